@@ -26,6 +26,9 @@ pub fn code_for(e: &anyhow::Error) -> i32 {
         if cause.is::<BadInput>() || cause.is::<MapError>() || cause.is::<SimError>() {
             return 2;
         }
+        if let Some(le) = cause.downcast_ref::<toponav_learn::LearnError>() {
+            return if le.is_bad_input() { 2 } else { 1 };
+        }
         if let Some(ev) = cause.downcast_ref::<EvalError>() {
             return if ev.is_bad_input() { 2 } else { 1 };
         }

@@ -34,6 +34,8 @@ enum Command {
     Bench(cmd::bench::BenchArgs),
     /// Render camera images with landmark boxes; write images/, labels.json, dataset.json.
     Dataset(cmd::dataset::DatasetArgs),
+    /// Train the CNN + CBAM landmark detector (or fine-tune it on COCO-labelled images).
+    TrainDetector(cmd::train_detector::TrainDetectorArgs),
 }
 
 fn main() {
@@ -44,6 +46,7 @@ fn main() {
         Command::Map { command } => cmd::map::run(command),
         Command::Bench(a) => cmd::bench::run(a),
         Command::Dataset(a) => cmd::dataset::run(a),
+        Command::TrainDetector(a) => cmd::train_detector::run(a),
     };
     if let Err(e) = result {
         let code = exit::code_for(&e);

@@ -14,15 +14,20 @@
 
 pub mod agent;
 pub mod detection;
+pub mod detector;
 pub mod error;
+pub mod fsutil;
 pub mod geometry;
+pub mod image;
 pub mod msgs;
 pub mod seeds;
 
 pub use agent::{Agent, AgentSummary, EpisodeStart};
 pub use detection::{Detection, Detections};
+pub use detector::{range_at_bearing, Detector};
 pub use error::CoreError;
 pub use geometry::{normalize_angle, Pose2, Twist, Vec2};
+pub use image::{CameraIntrinsics, Image};
 pub use msgs::{ElevationPatch, Header, LaserScan, Observation, Odometry};
 pub use seeds::SeedRange;
 
@@ -30,7 +35,9 @@ pub use seeds::SeedRange;
 pub mod prelude {
     pub use crate::agent::{Agent, AgentSummary, EpisodeStart};
     pub use crate::detection::{Detection, Detections};
+    pub use crate::detector::{range_at_bearing, Detector};
     pub use crate::geometry::{normalize_angle, Pose2, Twist, Vec2};
+    pub use crate::image::{CameraIntrinsics, Image};
     pub use crate::msgs::{ElevationPatch, Header, LaserScan, Observation, Odometry};
     pub use crate::seeds::SeedRange;
 }

@@ -2,6 +2,7 @@
 
 use crate::detection::Detections;
 use crate::geometry::{Pose2, Twist, Vec2};
+use crate::image::Image;
 use serde::{Deserialize, Serialize};
 
 /// Timestamp and sequence number carried by every sensor reading.
@@ -131,4 +132,7 @@ pub struct Observation {
     /// Latest landmark detections (updated at the detector's rate; compare
     /// `header.seq` to tell a new frame).
     pub detections: Detections,
+    /// Latest camera frame (`None` when the source has no camera; updated at
+    /// the camera's rate, compare `header.seq` to tell a new frame).
+    pub image: Option<Image>,
 }

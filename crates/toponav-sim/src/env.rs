@@ -4,6 +4,13 @@
 //! slope slowdown, integrate, resolve collisions (stop at contact), update
 //! odometry, take a noisy LiDAR scan, and at their own rates the elevation
 //! patch and the coverage grid. Ground truth is kept for metrics only.
+//! Landmark detections come from the oracle, or from a camera-based
+//! [`Detector`](toponav_core::Detector) plugged in with [`Env::set_detector`].
+
+mod outcome;
+mod plug;
+
+pub use outcome::{EpisodeStats, StepOutcome};
 
 use crate::config::SimConfig;
 use crate::coverage::{Coverage, FreeMask};
@@ -14,51 +21,7 @@ use crate::world::{StartGoal, World};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use std::sync::Arc;
-use toponav_core::{Header, Observation, Odometry, Pose2, Twist};
-
-/// What one step reports besides the observation.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct StepOutcome {
-    /// Sparse extrinsic reward: 1 when the goal is reached, else 0.
-    pub reward: f64,
-    /// The episode ended by reaching the goal (or by a collision when the
-    /// config ends episodes on collision).
-    pub terminated: bool,
-    /// The episode ended by the time limit.
-    pub truncated: bool,
-    /// The robot touched an obstacle or steep terrain during this step.
-    pub collided: bool,
-    /// The goal was reached (ground truth).
-    pub reached_goal: bool,
-}
-
-/// Ground-truth statistics of the running (or finished) episode.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct EpisodeStats {
-    /// Reached the goal within the time limit.
-    pub success: bool,
-    /// Elapsed simulated time, seconds.
-    pub time_s: f64,
-    /// Distance driven, metres (ground truth).
-    pub path_length_m: f64,
-    /// Fraction of the reachable free area seen, [0, 1].
-    pub coverage: f64,
-    /// Collision incidents: contact begins, not within 1 s and 0.2 m of the
-    /// previous contact (pushing against one obstacle is one incident).
-    pub collisions: u32,
-    /// Steps spent in contact.
-    pub contact_steps: u32,
-    /// Shortest collision-free path, metres.
-    pub shortest_path_m: f64,
-    /// Time limit of the episode, seconds.
-    pub time_limit_s: f64,
-    /// Straight-line distance from the robot to the goal at the end, metres.
-    pub final_goal_distance_m: f64,
-    /// The episode hit its time limit.
-    pub timed_out: bool,
-    /// Control steps taken.
-    pub steps: u64,
-}
+use toponav_core::{Detections, Header, Observation, Odometry, Pose2, Twist};
 
 struct Episode {
     pair: StartGoal,
@@ -67,6 +30,11 @@ struct Episode {
     odom: OdometryModel,
     coverage: Coverage,
     rng: ChaCha8Rng,
+    /// Camera noise stream (plugged-in detector only), apart from `rng`.
+    camera_rng: ChaCha8Rng,
+    /// The oracle's detections while a detector is plugged in (the oracle
+    /// still runs so `rng` advances exactly as without a detector).
+    oracle_detections: Detections,
     obs: Observation,
     stats: EpisodeStats,
     in_contact: bool,
@@ -88,6 +56,7 @@ pub struct Env {
     coverage_enabled: bool,
     oracle: OracleDetector,
     detect_every: u64,
+    plugged: Option<plug::Plugged>,
     ep: Option<Episode>,
 }
 
@@ -130,6 +99,7 @@ impl Env {
             coverage_enabled: true,
             oracle,
             detect_every,
+            plugged: None,
             ep: None,
         })
     }
@@ -170,6 +140,7 @@ impl Env {
     /// Starts an episode from an explicit start/goal pair.
     pub fn reset_with(&mut self, sg: StartGoal, seed: u64) -> Result<&Observation, SimError> {
         let rng = ChaCha8Rng::seed_from_u64(seed);
+        let camera_rng = ChaCha8Rng::seed_from_u64(seed ^ plug::CAMERA_SEED_XOR);
         let odom = OdometryModel::new(&self.cfg.odometry, sg.start);
         let coverage = Coverage::new(&self.mask, &self.cfg.coverage, sg.start.position());
         let ep_cfg = &self.cfg.episode;
@@ -192,6 +163,8 @@ impl Env {
             odom,
             coverage,
             rng,
+            camera_rng,
+            oracle_detections: Detections::default(),
             obs,
             stats,
             in_contact: false,
@@ -238,8 +211,23 @@ impl Env {
                 stamp: t,
                 seq: step / self.detect_every,
             };
+            let out = if self.plugged.is_some() {
+                &mut ep.oracle_detections
+            } else {
+                &mut ep.obs.detections
+            };
             self.oracle
-                .detect_into(&self.world, ep.pose, h, &mut ep.rng, &mut ep.obs.detections);
+                .detect_into(&self.world, ep.pose, h, &mut ep.rng, out);
+        }
+        if let Some(p) = self.plugged.as_mut().filter(|p| p.due(first, step)) {
+            p.frame(
+                &self.world,
+                ep.pose,
+                t,
+                step,
+                &mut ep.camera_rng,
+                &mut ep.obs,
+            );
         }
         if self.coverage_enabled && (first || step % self.coverage_every == 0) {
             ep.coverage.observe(&self.world, &self.mask, ep.pose);

@@ -1,8 +1,9 @@
 //! `toponav dataset`: camera images with landmark boxes, for the detector.
 //!
 //! Images come from random free poses in generated worlds: the `train` split
-//! uses training seeds (`S ..`, within 0..999999), the `heldout` split
-//! evaluation seeds (`2000000 + S ..`). Writes `images/NNNNNN.png`,
+//! uses training seeds (`S ..`, within 0..999999), the `validation` split
+//! validation seeds (`1000000 + S ..`, for model selection), the `heldout`
+//! split evaluation seeds (`2000000 + S ..`, reported only). Writes `images/NNNNNN.png`,
 //! `labels.json` and `dataset.json` (both schema 1).
 
 use super::common::{commit, load_config};
@@ -36,7 +37,8 @@ pub struct DatasetArgs {
     /// Comma-separated scenarios (open, features, terrain), cycled per world.
     #[arg(long, default_value = "open,features,terrain")]
     scenario: String,
-    /// `train` (training seeds) or `heldout` (evaluation seeds).
+    /// `train` (training seeds), `validation` (validation seeds) or
+    /// `heldout` (evaluation seeds).
     #[arg(long, default_value = "train")]
     split: String,
     /// Images per generated world.
@@ -102,10 +104,11 @@ pub fn run(a: DatasetArgs) -> Result<()> {
     }
     let range = match a.split.as_str() {
         "train" => SeedRange::Training,
+        "validation" => SeedRange::Validation,
         "heldout" => SeedRange::Evaluation,
         s => {
             return Err(bad(format!(
-                "--split: expected train or heldout, got {s:?}"
+                "--split: expected train, validation or heldout, got {s:?}"
             )))
         }
     };
@@ -191,10 +194,10 @@ pub fn run(a: DatasetArgs) -> Result<()> {
         }
     }
     bar.finish_and_clear();
-    let split = if range == SeedRange::Training {
-        "train"
-    } else {
-        "heldout"
+    let split = match range {
+        SeedRange::Training => "train",
+        SeedRange::Validation => "validation",
+        SeedRange::Evaluation => "heldout",
     };
     write_json(
         &a.out.join("labels.json"),

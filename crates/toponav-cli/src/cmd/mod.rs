@@ -6,3 +6,4 @@ pub mod dataset;
 pub mod eval;
 pub mod map;
 pub mod run;
+pub mod train_detector;

@@ -12,12 +12,18 @@
 //! trees get a crown. [`ColumnLabel`]s say what each column shows and
 //! [`Camera::labels`] turns them into 2D boxes.
 
+mod labels;
+
 use crate::error::SimError;
-use crate::world::{HitObject, ObjectClass, ObjectIndex, World};
+use crate::world::{ObjectClass, ObjectIndex, World};
+pub use labels::{BoxLabel, ColumnLabel, CrownSpan};
 use rand::Rng;
 use rand_distr::{Distribution, StandardNormal};
 use serde::{Deserialize, Serialize};
-use toponav_core::{Header, Pose2, Vec2};
+/// The RGB8 frame type, defined in the core so detectors need not depend on
+/// the simulator.
+pub use toponav_core::Image;
+use toponav_core::{CameraIntrinsics, Pose2, Vec2};
 
 /// Camera settings. Not from the paper (which gives no camera model); sized
 /// for a small CPU detector.
@@ -101,92 +107,13 @@ impl CameraConfig {
     }
 }
 
-/// An RGB8 image, row-major, row 0 at the top.
-#[derive(Debug, Clone, PartialEq, Default)]
-pub struct Image {
-    /// Time stamp and sequence number (set by the caller).
-    pub header: Header,
-    /// Width, pixels.
-    pub width: u32,
-    /// Height, pixels.
-    pub height: u32,
-    /// `width * height * 3` bytes, RGB.
-    pub data: Vec<u8>,
-}
-
-impl Image {
-    /// A black image.
-    pub fn new(width: u32, height: u32) -> Self {
-        Self {
-            header: Header::default(),
-            width,
-            height,
-            data: vec![0; width as usize * height as usize * 3],
-        }
-    }
-    /// The pixel at column `x`, row `y`.
-    pub fn pixel(&self, x: u32, y: u32) -> [u8; 3] {
-        let i = (y as usize * self.width as usize + x as usize) * 3;
-        [self.data[i], self.data[i + 1], self.data[i + 2]]
-    }
-}
-
-/// A tree crown's visible rows in one column.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct CrownSpan {
-    /// The tree's landmark (index into `World::landmarks`).
-    pub landmark: u32,
-    /// First (top) row drawn, pixels.
-    pub top_row: u32,
-    /// Last (bottom) row drawn, pixels, inclusive.
-    pub bottom_row: u32,
-    /// Distance from the camera to the crown's near side, metres.
-    pub range: f64,
-}
-
-/// What one image column shows.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ColumnLabel {
-    /// The object drawn in the column (`None`: only sky and ground).
-    pub object: Option<HitObject>,
-    /// Its landmark (index into `World::landmarks`), if it is one.
-    pub landmark: Option<u32>,
-    /// Distance along the column's ray to the object, metres (`+inf` if none).
-    pub range: f64,
-    /// First (top) row of the object, pixels (meaningful when `object` is set).
-    pub top_row: u32,
-    /// Last (bottom) row of the object, pixels, inclusive.
-    pub bottom_row: u32,
-    /// A tree crown drawn over the column, if any.
-    pub crown: Option<CrownSpan>,
-}
-
-/// One visible landmark's 2D box.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct BoxLabel {
-    /// Index into `World::landmarks`.
-    pub landmark: u32,
-    /// The landmark's instance id (`Landmark::id`).
-    pub instance_id: u32,
-    /// Its class.
-    pub class: ObjectClass,
-    /// Box `[x0, y0, x1, y1]`, pixels, x1/y1 exclusive (x0 = first column).
-    pub bbox: [u32; 4],
-    /// Nearest distance over its columns, metres: the surface hit (what a
-    /// LiDAR beam at that bearing returns) or, for a crown, its near side.
-    pub range: f64,
-    /// Bearing of the box's centre column, radians, robot frame
-    /// (counter-clockwise, 0 = straight ahead).
-    pub bearing: f64,
-}
-
 /// The camera, bound to one world's [`ObjectIndex`].
 #[derive(Debug, Clone)]
 pub struct Camera {
     cfg: CameraConfig,
     index: ObjectIndex,
-    /// Pinhole focal length, pixels.
-    focal: f64,
+    /// Pinhole intrinsics (`fx` is the focal length, pixels).
+    intrinsics: CameraIntrinsics,
     /// Per column: bearing in the robot frame, radians.
     bearings: Vec<f64>,
 }
@@ -235,17 +162,24 @@ impl Camera {
     /// A camera for `world` (builds its object index).
     pub fn new(cfg: &CameraConfig, world: &World) -> Result<Self, SimError> {
         cfg.validate()?;
-        let w = cfg.width as f64;
-        let focal = (w / 2.0) / (cfg.hfov_deg.to_radians() / 2.0).tan();
+        let intrinsics =
+            CameraIntrinsics::from_hfov(cfg.width, cfg.height, cfg.hfov_deg.to_radians());
         let bearings = (0..cfg.width)
-            .map(|c| ((w / 2.0 - (c as f64 + 0.5)) / focal).atan())
+            .map(|c| intrinsics.column_bearing(c as f64 + 0.5))
             .collect();
         Ok(Self {
             cfg: cfg.clone(),
             index: ObjectIndex::new(world),
-            focal,
+            intrinsics,
             bearings,
         })
+    }
+
+    /// The pinhole intrinsics (`cx = width / 2`): their
+    /// [`CameraIntrinsics::column_bearing`] at `c + 0.5` equals
+    /// [`Camera::column_bearing`]`(c)` exactly.
+    pub fn intrinsics(&self) -> CameraIntrinsics {
+        self.intrinsics
     }
 
     /// The configuration.
@@ -253,7 +187,11 @@ impl Camera {
         &self.cfg
     }
 
-    /// Bearing of image column `c` (pixel centre), radians, robot frame.
+    /// Bearing of image column `c` (pixel centre), radians, robot frame
+    /// (counter-clockwise, 0 = straight ahead).
+    ///
+    /// # Panics
+    /// If `c >= width`.
     pub fn column_bearing(&self, c: u32) -> f64 {
         self.bearings[c as usize]
     }
@@ -273,7 +211,7 @@ impl Camera {
         out.width = self.cfg.width;
         out.height = self.cfg.height;
         out.data.resize(w * h * 3, 0);
-        let f = self.focal;
+        let f = self.intrinsics.fx;
         let cy = h as f64 / 2.0;
         let m = self.cfg.mount_height_m;
         let o = pose.position();
@@ -390,7 +328,7 @@ impl Camera {
         labels: &mut [ColumnLabel],
     ) {
         let (w, h) = (self.cfg.width as usize, self.cfg.height as usize);
-        let (f, cy, m) = (self.focal, h as f64 / 2.0, self.cfg.mount_height_m);
+        let (f, cy, m) = (self.intrinsics.fx, h as f64 / 2.0, self.cfg.mount_height_m);
         let fog_d = self.cfg.fog_distance_m;
         let half_fov = (self.cfg.hfov_deg.to_radians() / 2.0).tan();
         for c in &world.circles {
@@ -459,48 +397,5 @@ impl Camera {
                 }
             }
         }
-    }
-
-    /// 2D boxes of the landmarks visible in `columns` (from
-    /// [`Camera::render`] in `world`): per landmark the columns where it is
-    /// drawn (trunk/body or crown), their top and bottom rows, nearest
-    /// range; sorted by landmark index.
-    pub fn labels(&self, world: &World, columns: &[ColumnLabel]) -> Vec<BoxLabel> {
-        use std::collections::BTreeMap;
-        // landmark -> (x0, y0, x1, y1 inclusive, range)
-        let mut acc: BTreeMap<u32, (u32, u32, u32, u32, f64)> = BTreeMap::new();
-        let mut add = |li: u32, x: u32, y0: u32, y1: u32, r: f64| {
-            let e = acc.entry(li).or_insert((x, y0, x, y1, r));
-            e.0 = e.0.min(x);
-            e.1 = e.1.min(y0);
-            e.2 = e.2.max(x);
-            e.3 = e.3.max(y1);
-            e.4 = e.4.min(r);
-        };
-        for (x, c) in columns.iter().enumerate() {
-            if let (Some(li), Some(_)) = (c.landmark, c.object) {
-                add(li, x as u32, c.top_row, c.bottom_row, c.range);
-            }
-            if let Some(cr) = c.crown {
-                add(cr.landmark, x as u32, cr.top_row, cr.bottom_row, cr.range);
-            }
-        }
-        let mut out = Vec::new();
-        for (li, (x0, y0, x1, y1, r)) in acc {
-            let Some(l) = world.landmarks.get(li as usize) else {
-                continue;
-            };
-            let xc = (x0 + x1 + 1) as f64 / 2.0;
-            let bearing = ((self.cfg.width as f64 / 2.0 - xc) / self.focal).atan();
-            out.push(BoxLabel {
-                landmark: li,
-                instance_id: l.id,
-                class: l.appearance.class,
-                bbox: [x0, y0, x1 + 1, y1 + 1],
-                range: r,
-                bearing,
-            });
-        }
-        out
     }
 }

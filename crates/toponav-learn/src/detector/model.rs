@@ -1,0 +1,226 @@
+//! The detector model: backbone + ROI head over fixed sliding windows;
+//! inference (scores, boxes, NMS, `f_ROI`) and the training loss with its
+//! gradient for one image.
+
+use super::backbone::{Backbone, BackboneCache};
+use super::config::DetectorConfig;
+use super::head::{Bin, RoiHead};
+use super::sample::{iou, GtBox};
+use super::windows::{decode, sample, windows, Sampling};
+use crate::error::LearnError;
+use crate::nn::{sigmoid, FeatureMap, ParamStore};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+/// One detection in input pixels.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Detected {
+    /// `[x0, y0, x1, y1]`, input pixels.
+    pub bbox: [f32; 4],
+    /// `P_ROI` in [0, 1].
+    pub score: f32,
+    /// `f_ROI` (length `feature_len`), as the head computes it.
+    pub feature: Vec<f32>,
+}
+
+/// Loss of one image (or a sum over images).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct LossParts {
+    /// Binary cross-entropy of `P_ROI`, mean over sampled windows.
+    pub cls: f64,
+    /// Smooth-L1 box regression, mean over positive windows.
+    pub reg: f64,
+    /// Positive windows sampled.
+    pub positives: usize,
+    /// Windows sampled.
+    pub sampled: usize,
+}
+
+/// The model and its parameters.
+#[derive(Debug, Clone)]
+pub struct DetectorModel {
+    /// Configuration it was built from.
+    pub cfg: DetectorConfig,
+    /// All parameters.
+    pub store: ParamStore,
+    /// Backbone.
+    pub backbone: Backbone,
+    /// ROI head.
+    pub head: RoiHead,
+    /// Sliding windows, input pixels.
+    pub windows: Vec<[f32; 4]>,
+    bins: Vec<Vec<Bin>>,
+    fmap: (usize, usize),
+}
+
+/// Smooth-L1 transition point (Detectron's 1/9).
+const BETA: f32 = 1.0 / 9.0;
+
+impl DetectorModel {
+    /// A freshly initialised model (seed `cfg.seed`).
+    pub fn new(cfg: &DetectorConfig) -> Result<Self, LearnError> {
+        cfg.validate()?;
+        let mut rng = ChaCha8Rng::seed_from_u64(cfg.seed);
+        let mut store = ParamStore::new();
+        let backbone = Backbone::new(cfg, &mut store, &mut rng);
+        let head = RoiHead::new(&mut store, backbone.channels, cfg.roi_bins, cfg.feature_len, &mut rng);
+        let fmap = backbone.out_hw(cfg.input_height as usize, cfg.input_width as usize);
+        let windows = windows(cfg);
+        let bins = windows
+            .iter()
+            .map(|w| head.bins_of(w, backbone.stride, fmap.0, fmap.1))
+            .collect();
+        Ok(Self {
+            cfg: cfg.clone(),
+            store,
+            backbone,
+            head,
+            windows,
+            bins,
+            fmap,
+        })
+    }
+
+    /// Feature-map rows and columns.
+    pub fn feature_hw(&self) -> (usize, usize) {
+        self.fmap
+    }
+
+    /// The network input for an RGB8 image of the configured size.
+    pub fn input(&self, rgb: &[u8]) -> Result<FeatureMap, LearnError> {
+        let (w, h) = (self.cfg.input_width as usize, self.cfg.input_height as usize);
+        if rgb.len() != w * h * 3 {
+            return Err(LearnError::Config {
+                field: "image".into(),
+                message: format!(
+                    "expected {w}x{h} RGB ({} bytes), got {} bytes",
+                    w * h * 3,
+                    rgb.len()
+                ),
+            });
+        }
+        Ok(FeatureMap::from_rgb8(w, h, rgb))
+    }
+
+    /// Detects landmarks with parameters `p` (normally `self.store.data`):
+    /// every window scored, boxes regressed, thresholded, NMS, best first.
+    pub fn detect_with(&self, p: &[f32], x: &FeatureMap) -> Vec<Detected> {
+        self.detect_params(p, x, self.cfg.score_threshold)
+    }
+
+    /// [`DetectorModel::detect`] keeping everything scored at or above
+    /// `threshold` (for precision-recall curves).
+    pub fn detect_with_threshold(&self, x: &FeatureMap, threshold: f32) -> Vec<Detected> {
+        self.detect_params(&self.store.data, x, threshold)
+    }
+
+    fn detect_params(&self, p: &[f32], x: &FeatureMap, threshold: f32) -> Vec<Detected> {
+        let mut cache = BackboneCache::default();
+        let f = self.backbone.forward(p, x, &mut cache);
+        let all: Vec<&[Bin]> = self.bins.iter().map(|b| b.as_slice()).collect();
+        let out = self.head.forward(p, &f, &all);
+        let (w, h) = (self.cfg.input_width as f32, self.cfg.input_height as f32);
+        let fl = self.cfg.feature_len;
+        let mut cands: Vec<Detected> = (0..out.rows)
+            .filter_map(|r| {
+                let score = sigmoid(out.logits[r]);
+                (score >= threshold).then(|| Detected {
+                    bbox: decode(&self.windows[r], &out.reg[r * 4..r * 4 + 4], w, h),
+                    score,
+                    feature: out.f_roi[r * fl..(r + 1) * fl].to_vec(),
+                })
+            })
+            .collect();
+        cands.sort_by(|a, b| b.score.total_cmp(&a.score));
+        let mut kept: Vec<Detected> = Vec::new();
+        for c in cands {
+            if kept.len() >= self.cfg.max_detections {
+                break;
+            }
+            if kept.iter().all(|k| iou(&k.bbox, &c.bbox) < self.cfg.nms_iou) {
+                kept.push(c);
+            }
+        }
+        kept
+    }
+
+    /// [`DetectorModel::detect_with`] with the model's own parameters.
+    pub fn detect(&self, x: &FeatureMap) -> Vec<Detected> {
+        self.detect_with(&self.store.data, x)
+    }
+
+    /// Loss of one image and its gradient (added into `grads`), with
+    /// windows sampled from `rng`.
+    pub fn loss_grad<R: Rng + ?Sized>(
+        &self,
+        p: &[f32],
+        x: &FeatureMap,
+        gt: &[GtBox],
+        sampling: &Sampling,
+        rng: &mut R,
+        grads: &mut [f32],
+    ) -> LossParts {
+        let picked = sample(&self.windows, gt, sampling, rng);
+        if picked.is_empty() {
+            return LossParts::default();
+        }
+        let mut cache = BackboneCache::default();
+        let f = self.backbone.forward(p, x, &mut cache);
+        let wins: Vec<&[Bin]> = picked.iter().map(|s| self.bins[s.window].as_slice()).collect();
+        let out = self.head.forward(p, &f, &wins);
+        let n = picked.len() as f32;
+        let npos = picked.iter().filter(|s| s.target.is_some()).count();
+        let mut dlog = vec![0.0; picked.len()];
+        let mut dreg = vec![0.0; picked.len() * 4];
+        let (mut lc, mut lr) = (0.0f64, 0.0f64);
+        for (r, s) in picked.iter().enumerate() {
+            let z = out.logits[r];
+            let y = if s.target.is_some() { 1.0 } else { 0.0 };
+            lc += (z.max(0.0) - z * y + (1.0 + (-z.abs()).exp()).ln()) as f64;
+            dlog[r] = (sigmoid(z) - y) / n;
+            if let Some(t) = s.target {
+                for k in 0..4 {
+                    let d = out.reg[r * 4 + k] - t[k];
+                    let (l, g) = if d.abs() < BETA {
+                        (0.5 * d * d / BETA, d / BETA)
+                    } else {
+                        (d.abs() - 0.5 * BETA, d.signum())
+                    };
+                    lr += l as f64;
+                    dreg[r * 4 + k] = g / npos as f32;
+                }
+            }
+        }
+        let df = self.head.backward(p, grads, &out, &dlog, &dreg, (f.c, f.h, f.w));
+        self.backbone.backward(p, grads, &cache, &df);
+        LossParts {
+            cls: lc / n as f64,
+            reg: if npos > 0 { lr / npos as f64 } else { 0.0 },
+            positives: npos,
+            sampled: picked.len(),
+        }
+    }
+
+    /// Multiply-accumulates of one forward pass (backbone convolutions and
+    /// head layers over every window).
+    pub fn forward_macs(&self) -> usize {
+        let (mut h, mut w) = (self.cfg.input_height as usize, self.cfg.input_width as usize);
+        let mut macs = self.backbone.stem.macs(h, w);
+        (h, w) = self.backbone.stem.out_hw(h, w);
+        if let Some(pool) = &self.backbone.pool {
+            (h, w) = pool.out_hw(h, w);
+        }
+        for b in &self.backbone.blocks {
+            let (h0, w0) = (h, w);
+            for c in &b.convs {
+                macs += c.macs(h, w);
+                (h, w) = c.out_hw(h, w);
+            }
+            if let Some(pr) = &b.proj {
+                macs += pr.macs(h0, w0);
+            }
+        }
+        let hd = &self.head;
+        macs + self.windows.len() * (hd.fc.inputs * hd.fc.outputs + hd.fc.outputs * 5)
+    }
+}

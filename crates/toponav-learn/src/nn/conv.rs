@@ -1,0 +1,216 @@
+//! 2D convolution by im2col and one GEMM per image (forward and backward).
+
+use super::gemm::sgemm;
+use super::map::FeatureMap;
+use super::params::{Init, ParamRef, ParamStore};
+use rand::Rng;
+
+/// A square-kernel convolution with bias, zero padding.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Conv2d {
+    /// Input channels.
+    pub cin: usize,
+    /// Output channels.
+    pub cout: usize,
+    /// Kernel size, pixels (square).
+    pub k: usize,
+    /// Stride, pixels.
+    pub stride: usize,
+    /// Zero padding on every side, pixels.
+    pub pad: usize,
+    /// Weights `cout x (cin * k * k)`.
+    pub weight: ParamRef,
+    /// Bias `cout`.
+    pub bias: ParamRef,
+}
+
+/// What the backward pass needs from the forward pass.
+#[derive(Debug, Clone, Default)]
+pub struct ConvCache {
+    /// Input shape `(c, h, w)`.
+    pub in_shape: (usize, usize, usize),
+    /// The im2col matrix `(cin * k * k) x (oh * ow)`.
+    pub cols: Vec<f32>,
+}
+
+impl Conv2d {
+    /// Adds the layer's tensors (`{name}.weight`, `{name}.bias`) to `store`,
+    /// He-initialised for a following ReLU, scaled by `gain`.
+    #[allow(clippy::too_many_arguments)]
+    pub fn new<R: Rng + ?Sized>(
+        store: &mut ParamStore,
+        name: &str,
+        cin: usize,
+        cout: usize,
+        k: usize,
+        stride: usize,
+        pad: usize,
+        rng: &mut R,
+    ) -> Self {
+        let fan_in = cin * k * k;
+        let weight = store.add(
+            format!("{name}.weight"),
+            &[cout, cin, k, k],
+            Init::He { fan_in },
+            rng,
+        );
+        let bias = store.add(format!("{name}.bias"), &[cout], Init::Zeros, rng);
+        Self {
+            cin,
+            cout,
+            k,
+            stride,
+            pad,
+            weight,
+            bias,
+        }
+    }
+
+    /// Output rows and columns for an `h x w` input.
+    pub fn out_hw(&self, h: usize, w: usize) -> (usize, usize) {
+        (
+            (h + 2 * self.pad).saturating_sub(self.k) / self.stride + 1,
+            (w + 2 * self.pad).saturating_sub(self.k) / self.stride + 1,
+        )
+    }
+
+    fn im2col(&self, x: &FeatureMap, oh: usize, ow: usize, cols: &mut Vec<f32>) {
+        let (k, s, p) = (self.k, self.stride, self.pad as isize);
+        let n = oh * ow;
+        cols.clear();
+        cols.resize(self.cin * k * k * n, 0.0);
+        for c in 0..self.cin {
+            let plane = &x.data[c * x.h * x.w..(c + 1) * x.h * x.w];
+            for ky in 0..k {
+                for kx in 0..k {
+                    let row = (c * k + ky) * k + kx;
+                    let out = &mut cols[row * n..(row + 1) * n];
+                    for oy in 0..oh {
+                        let iy = (oy * s + ky) as isize - p;
+                        if iy < 0 || iy >= x.h as isize {
+                            continue;
+                        }
+                        let src = &plane[iy as usize * x.w..(iy as usize + 1) * x.w];
+                        let dst = &mut out[oy * ow..(oy + 1) * ow];
+                        for (ox, d) in dst.iter_mut().enumerate() {
+                            let ix = (ox * s + kx) as isize - p;
+                            if ix >= 0 && ix < x.w as isize {
+                                *d = src[ix as usize];
+                            }
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    fn col2im(&self, dcols: &[f32], oh: usize, ow: usize, dx: &mut FeatureMap) {
+        let (k, s, p) = (self.k, self.stride, self.pad as isize);
+        let n = oh * ow;
+        for c in 0..self.cin {
+            let (h, w) = (dx.h, dx.w);
+            let plane = &mut dx.data[c * h * w..(c + 1) * h * w];
+            for ky in 0..k {
+                for kx in 0..k {
+                    let row = (c * k + ky) * k + kx;
+                    let src = &dcols[row * n..(row + 1) * n];
+                    for oy in 0..oh {
+                        let iy = (oy * s + ky) as isize - p;
+                        if iy < 0 || iy >= h as isize {
+                            continue;
+                        }
+                        let dst = &mut plane[iy as usize * w..(iy as usize + 1) * w];
+                        for ox in 0..ow {
+                            let ix = (ox * s + kx) as isize - p;
+                            if ix >= 0 && ix < w as isize {
+                                dst[ix as usize] += src[oy * ow + ox];
+                            }
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    /// Forward pass; fills `cache` for [`Conv2d::backward`].
+    pub fn forward(&self, params: &[f32], x: &FeatureMap, cache: &mut ConvCache) -> FeatureMap {
+        assert_eq!(x.c, self.cin, "Conv2d: wrong input channels");
+        let (oh, ow) = self.out_hw(x.h, x.w);
+        self.im2col(x, oh, ow, &mut cache.cols);
+        cache.in_shape = (x.c, x.h, x.w);
+        let n = oh * ow;
+        let kk = self.cin * self.k * self.k;
+        let mut y = FeatureMap::zeros(self.cout, oh, ow);
+        let b = self.bias.of(params);
+        for (o, row) in y.data.chunks_exact_mut(n).enumerate() {
+            row.fill(b[o]);
+        }
+        sgemm(
+            self.cout,
+            kk,
+            n,
+            1.0,
+            self.weight.of(params),
+            false,
+            &cache.cols,
+            false,
+            1.0,
+            &mut y.data,
+        );
+        y
+    }
+
+    /// Backward pass: accumulates weight and bias gradients into `grads`
+    /// and returns the gradient with respect to the input.
+    pub fn backward(
+        &self,
+        params: &[f32],
+        grads: &mut [f32],
+        cache: &ConvCache,
+        dy: &FeatureMap,
+    ) -> FeatureMap {
+        let (c, h, w) = cache.in_shape;
+        let n = dy.h * dy.w;
+        let kk = self.cin * self.k * self.k;
+        // dW += dY * cols^T
+        sgemm(
+            self.cout,
+            n,
+            kk,
+            1.0,
+            &dy.data,
+            false,
+            &cache.cols,
+            true,
+            1.0,
+            self.weight.of_mut(grads),
+        );
+        let db = self.bias.of_mut(grads);
+        for (o, row) in dy.data.chunks_exact(n).enumerate() {
+            db[o] += row.iter().sum::<f32>();
+        }
+        // dcols = W^T * dY
+        let mut dcols = vec![0.0; kk * n];
+        sgemm(
+            kk,
+            self.cout,
+            n,
+            1.0,
+            self.weight.of(params),
+            true,
+            &dy.data,
+            false,
+            0.0,
+            &mut dcols,
+        );
+        let mut dx = FeatureMap::zeros(c, h, w);
+        self.col2im(&dcols, dy.h, dy.w, &mut dx);
+        dx
+    }
+
+    /// Multiply-accumulates of one forward pass on an `h x w` input.
+    pub fn macs(&self, h: usize, w: usize) -> usize {
+        let (oh, ow) = self.out_hw(h, w);
+        oh * ow * self.cout * self.cin * self.k * self.k
+    }
+}

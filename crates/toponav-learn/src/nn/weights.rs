@@ -1,0 +1,156 @@
+//! Weight files: safetensors (a JSON header naming each tensor's dtype and
+//! shape, then the raw little-endian data), written atomically. Every
+//! tensor is checked on load: F32 only, shape equal to the model's, finite
+//! values; a missing or unknown tensor is an error naming it.
+
+use super::params::ParamStore;
+use crate::error::LearnError;
+use safetensors::tensor::{Dtype, TensorView};
+use safetensors::SafeTensors;
+use std::collections::{BTreeMap, HashMap};
+use std::path::Path;
+
+/// A loaded weight file.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct WeightsFile {
+    /// Where it was read from (for messages).
+    pub path: String,
+    /// The header's `__metadata__` strings.
+    pub metadata: BTreeMap<String, String>,
+    /// Tensors by name: shape and values.
+    pub tensors: BTreeMap<String, (Vec<usize>, Vec<f32>)>,
+}
+
+fn f32_bytes(v: &[f32]) -> Vec<u8> {
+    v.iter().flat_map(|x| x.to_le_bytes()).collect()
+}
+
+/// Writes `store`'s tensors plus `extra` ones (optimiser state, ...) and
+/// `metadata` to `path`, atomically.
+pub fn save(
+    path: &Path,
+    store: &ParamStore,
+    extra: &[(String, Vec<usize>, &[f32])],
+    metadata: &BTreeMap<String, String>,
+) -> Result<(), LearnError> {
+    let mut bytes: Vec<(String, Vec<usize>, Vec<u8>)> = store
+        .entries
+        .iter()
+        .map(|e| (e.name.clone(), e.shape.clone(), f32_bytes(e.at.of(&store.data))))
+        .collect();
+    for (name, shape, data) in extra {
+        bytes.push((name.clone(), shape.clone(), f32_bytes(data)));
+    }
+    let io = |message: String| LearnError::Io {
+        path: path.display().to_string(),
+        message,
+    };
+    let views = bytes
+        .iter()
+        .map(|(n, s, b)| {
+            TensorView::new(Dtype::F32, s.clone(), b)
+                .map(|v| (n.clone(), v))
+                .map_err(|e| io(format!("tensor {n}: {e}")))
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    let meta: HashMap<String, String> = metadata.clone().into_iter().collect();
+    let out = safetensors::serialize(views, &Some(meta)).map_err(|e| io(e.to_string()))?;
+    toponav_core::fsutil::write_atomic(path, &out).map_err(|e| io(e.to_string()))
+}
+
+/// Reads and checks a weight file (any safetensors file of F32 tensors).
+pub fn load(path: &Path) -> Result<WeightsFile, LearnError> {
+    let p = path.display().to_string();
+    let bytes = std::fs::read(path).map_err(|e| LearnError::Io {
+        path: p.clone(),
+        message: e.to_string(),
+    })?;
+    parse(&p, &bytes)
+}
+
+/// [`load`] from bytes already read; `path` names them in errors.
+pub fn parse(path: &str, bytes: &[u8]) -> Result<WeightsFile, LearnError> {
+    let bad = |field: &str, message: String| LearnError::BadFile {
+        path: path.into(),
+        field: field.into(),
+        message,
+    };
+    let st = SafeTensors::deserialize(bytes)
+        .map_err(|e| bad("header", format!("not a safetensors file ({e:?})")))?;
+    let (_, meta) = SafeTensors::read_metadata(bytes)
+        .map_err(|e| bad("header", format!("not a safetensors file ({e:?})")))?;
+    let metadata = meta
+        .metadata()
+        .clone()
+        .unwrap_or_default()
+        .into_iter()
+        .collect();
+    let mut tensors = BTreeMap::new();
+    for (name, view) in st.tensors() {
+        if view.dtype() != Dtype::F32 {
+            return Err(bad(&name, format!("dtype {:?}, expected F32", view.dtype())));
+        }
+        let vals: Vec<f32> = view
+            .data()
+            .chunks_exact(4)
+            .map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]]))
+            .collect();
+        if let Some(i) = vals.iter().position(|v| !v.is_finite()) {
+            return Err(bad(&name, format!("element {i} is {}", vals[i])));
+        }
+        tensors.insert(name, (view.shape().to_vec(), vals));
+    }
+    Ok(WeightsFile {
+        path: path.into(),
+        metadata,
+        tensors,
+    })
+}
+
+impl WeightsFile {
+    /// Copies the file's tensors into `store`: every tensor of the store
+    /// must be present with the same shape; tensors of the file not in the
+    /// store are errors unless their name starts with one of `allowed_extra`.
+    pub fn fill(&self, store: &mut ParamStore, allowed_extra: &[&str]) -> Result<(), LearnError> {
+        let bad = |field: &str, message: String| LearnError::BadFile {
+            path: self.path.clone(),
+            field: field.into(),
+            message,
+        };
+        for e in &store.entries {
+            let Some((shape, vals)) = self.tensors.get(&e.name) else {
+                return Err(bad(&e.name, "missing tensor (the file is for another model)".into()));
+            };
+            if *shape != e.shape {
+                return Err(bad(
+                    &e.name,
+                    format!("shape {shape:?} does not fit the model's {:?}", e.shape),
+                ));
+            }
+            e.at.of_mut(&mut store.data).copy_from_slice(vals);
+        }
+        for name in self.tensors.keys() {
+            if store.entry(name).is_none() && !allowed_extra.iter().any(|p| name.starts_with(p)) {
+                return Err(bad(name, "unknown tensor (the file is for another model)".into()));
+            }
+        }
+        Ok(())
+    }
+
+    /// An extra tensor's values, checked for length.
+    pub fn extra(&self, name: &str, len: usize) -> Result<&[f32], LearnError> {
+        match self.tensors.get(name) {
+            Some((_, v)) if v.len() == len => Ok(v),
+            Some((_, v)) => Err(LearnError::BadFile {
+                path: self.path.clone(),
+                field: name.into(),
+                message: format!("{} values, expected {len}", v.len()),
+            }),
+            None => Err(LearnError::BadFile {
+                path: self.path.clone(),
+                field: name.into(),
+                message: "missing tensor".into(),
+            }),
+        }
+    }
+}
