@@ -36,6 +36,8 @@ enum Command {
     Dataset(cmd::dataset::DatasetArgs),
     /// Train the CNN + CBAM landmark detector (or fine-tune it on COCO-labelled images).
     TrainDetector(cmd::train_detector::TrainDetectorArgs),
+    /// Score trained detectors on labelled images: AP@0.5, re-identification; write detector_eval.json, pr.png.
+    EvalDetector(cmd::eval_detector::EvalDetectorArgs),
 }
 
 fn main() {
@@ -47,6 +49,7 @@ fn main() {
         Command::Bench(a) => cmd::bench::run(a),
         Command::Dataset(a) => cmd::dataset::run(a),
         Command::TrainDetector(a) => cmd::train_detector::run(a),
+        Command::EvalDetector(a) => cmd::eval_detector::run(a),
     };
     if let Err(e) = result {
         let code = exit::code_for(&e);

@@ -17,6 +17,8 @@ pub struct TopoNavConfig {
     pub dwa: DwaConfig,
     /// TopoNav: Algorithms 1 and 2, the topological map, the reward structure.
     pub toponav: TopoNavAgentConfig,
+    /// Landmark detection: the learned detector's weights and camera.
+    pub perception: crate::perception::PerceptionConfig,
 }
 
 impl TopoNavConfig {
@@ -45,6 +47,7 @@ impl TopoNavConfig {
         self.dwa
             .validate()
             .map_err(|e| EvalError::Invalid(format!("dwa: {e}")))?;
+        self.perception.validate()?;
         Ok(())
     }
 

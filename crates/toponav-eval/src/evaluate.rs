@@ -166,6 +166,7 @@ pub fn run_plan(
                 let mut env =
                     Env::with_free_mask(t.world.clone(), cfg.sim.clone(), t.mask.clone())?;
                 let mut agent = make_agent(&t.method, cfg)?;
+                cfg.perception.plug(&mut env, &t.method)?;
                 let id = EpisodeId {
                     scenario: t.scenario.clone(),
                     world_seed: t.world_seed,

@@ -23,10 +23,11 @@ pub const CONTRACT_METHODS: [&str; 12] = [
 
 /// Methods implemented in this build, in report order.
 pub fn available_methods() -> Vec<&'static str> {
-    vec!["toponav-heuristic", "dwa"]
+    vec!["toponav", "toponav-no-attention", "toponav-heuristic", "dwa"]
 }
 
-/// Builds the agent for a method name.
+/// Builds the agent for a method name (plug its detector into the env
+/// with [`crate::perception::PerceptionConfig::plug`]).
 pub fn make_agent(name: &str, cfg: &TopoNavConfig) -> Result<Box<dyn Agent>, EvalError> {
     match name {
         "dwa" => Ok(Box::new(
@@ -37,6 +38,18 @@ pub fn make_agent(name: &str, cfg: &TopoNavConfig) -> Result<Box<dyn Agent>, Eva
             TopoNavAgent::new(name, cfg.toponav_for_sim(), cfg.dwa_for_robot())
                 .map_err(|e| EvalError::Invalid(format!("toponav: {e}")))?,
         )),
+        // Until the h-DQN lands (issue 5), `toponav` and
+        // `toponav-no-attention` are the Algorithm 1 agent driven by the
+        // learned CNN detector (with / without CBAM); `toponav-heuristic`
+        // is the same agent on the oracle detector.
+        "toponav" | "toponav-no-attention" => {
+            let mut t = cfg.toponav_for_sim();
+            t.map.feature_threshold = cfg.perception.feature_threshold;
+            Ok(Box::new(
+                TopoNavAgent::new(name, t, cfg.dwa_for_robot())
+                    .map_err(|e| EvalError::Invalid(format!("toponav: {e}")))?,
+            ))
+        }
         n if CONTRACT_METHODS.contains(&n) => Err(EvalError::Invalid(format!(
             "method `{n}` is part of the plan but not implemented in this build yet; available: {}",
             available_methods().join(", ")

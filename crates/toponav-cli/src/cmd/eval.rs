@@ -211,6 +211,7 @@ fn example_pictures(
         for m in &plan.methods {
             let mut env = Env::new(world.clone(), cfg.sim.clone())?;
             let mut agent = make_agent(m, cfg)?;
+            cfg.perception.plug(&mut env, m)?;
             let id = EpisodeId {
                 scenario: label.clone(),
                 world_seed: seed,

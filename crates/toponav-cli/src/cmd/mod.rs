@@ -4,6 +4,7 @@ pub mod bench;
 pub mod common;
 pub mod dataset;
 pub mod eval;
+pub mod eval_detector;
 pub mod map;
 pub mod run;
 pub mod train_detector;

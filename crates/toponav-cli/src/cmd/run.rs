@@ -96,6 +96,7 @@ pub fn run(a: RunArgs) -> Result<()> {
             .map_err(|e| bad(format!("--prior-map {}: {e}", prior.display())))?;
     }
     let mut env = Env::new(world.clone(), cfg.sim.clone())?;
+    cfg.perception.plug(&mut env, &a.method)?;
     let id = EpisodeId {
         scenario: label.clone(),
         world_seed: a.seed,

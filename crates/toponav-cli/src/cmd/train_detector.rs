@@ -129,7 +129,26 @@ fn write_log(path: &Path, h: &[EpochRecord]) -> Result<()> {
 }
 
 fn write_curve(path: &Path, h: &[EpochRecord]) -> Result<()> {
-    let _ = (path, h);
+    use toponav_eval::plot::{LineChart, Series};
+    let s = |name: &str, f: &dyn Fn(&EpochRecord) -> f64| Series {
+        name: name.into(),
+        points: h.iter().map(|r| (r.epoch as f64, f(r))).collect(),
+    };
+    LineChart {
+        title: "detector training".into(),
+        x_label: "epoch".into(),
+        y_label: "loss / AP@0.5".into(),
+        series: vec![
+            s("train cls loss", &|r| r.train_cls),
+            s("train box loss", &|r| r.train_reg),
+            s("val AP@0.5", &|r| r.val_ap as f64),
+            s("val recall", &|r| r.val_recall as f64),
+        ],
+        log_x: false,
+        width: 800,
+        height: 480,
+    }
+    .to_png(path)?;
     Ok(())
 }
 

@@ -85,7 +85,7 @@ impl Default for DetectorConfig {
             window_spans_px: vec![[0.0, 40.0], [0.0, 56.0], [14.0, 40.0], [24.0, 38.0], [28.0, 34.0]],
             window_step_px: 4.0,
             score_threshold: 0.5,
-            nms_iou: 0.4,
+            nms_iou: 0.3,
             max_detections: 16,
             seed: 0,
         }

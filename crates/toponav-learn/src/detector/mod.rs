@@ -1,5 +1,6 @@
 //! The landmark detector of the paper (Sec. III-B).
 
+pub mod assess;
 pub mod backbone;
 pub mod cnn;
 pub mod config;
@@ -21,3 +22,4 @@ pub use windows::Sampling;
 pub use persist::{load_detector, save_detector, LoadedDetector};
 pub use train::{evaluate, DetectorTrainer, EpochRecord, TrainConfig};
 pub use cnn::CnnDetector;
+pub use assess::{assess, Assessment, ThresholdChoice};

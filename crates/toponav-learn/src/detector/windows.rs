@@ -71,8 +71,11 @@ pub struct Sampled {
 pub struct Sampling {
     /// Windows at or above this IoU with a box are positives.
     pub positive_iou: f32,
-    /// Windows below this IoU with every box are negatives.
+    /// Windows below this IoU with every box are negatives (Fast R-CNN's
+    /// background range reaches 0.5, so near misses are taught too).
     pub negative_iou: f32,
+    /// Windows at or above this IoU with an ignored box are not sampled.
+    pub ignore_iou: f32,
     /// The best window of a box is a positive if its IoU reaches this.
     pub best_iou: f32,
     /// Windows per image.
@@ -85,7 +88,8 @@ impl Default for Sampling {
     fn default() -> Self {
         Self {
             positive_iou: 0.5,
-            negative_iou: 0.3,
+            negative_iou: 0.5,
+            ignore_iou: 0.3,
             best_iou: 0.25,
             per_image: 64,
             max_positives: 16,
@@ -94,7 +98,7 @@ impl Default for Sampling {
 }
 
 /// Samples training windows for one image. Windows overlapping an ignored
-/// box (IoU >= `negative_iou`) are neither positive nor negative.
+/// box (IoU >= `ignore_iou`) are neither positive nor negative.
 pub fn sample<R: Rng + ?Sized>(
     wins: &[[f32; 4]],
     gt: &[GtBox],
@@ -109,7 +113,7 @@ pub fn sample<R: Rng + ?Sized>(
         for (gi, g) in gt.iter().enumerate() {
             let v = iou(w, &g.bbox);
             if g.ignore {
-                near_ignored |= v >= s.negative_iou;
+                near_ignored |= v >= s.ignore_iou;
                 continue;
             }
             if v > best {

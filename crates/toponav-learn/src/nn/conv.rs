@@ -74,28 +74,38 @@ impl Conv2d {
         )
     }
 
+    /// Output columns `ox` whose input column `ox * s + kx - p` lies in
+    /// `0..w`.
+    fn valid_range(out: usize, s: usize, kx: usize, p: usize, w: usize) -> (usize, usize) {
+        // ox * s + kx >= p  and  ox * s + kx < w + p
+        let lo = if kx >= p { 0 } else { (p - kx).div_ceil(s) };
+        let hi = if w + p > kx { ((w + p - kx).div_ceil(s)).min(out) } else { 0 };
+        (lo.min(hi), hi)
+    }
+
     fn im2col(&self, x: &FeatureMap, oh: usize, ow: usize, cols: &mut Vec<f32>) {
-        let (k, s, p) = (self.k, self.stride, self.pad as isize);
+        let (k, s, p) = (self.k, self.stride, self.pad);
         let n = oh * ow;
         cols.clear();
         cols.resize(self.cin * k * k * n, 0.0);
         for c in 0..self.cin {
             let plane = &x.data[c * x.h * x.w..(c + 1) * x.h * x.w];
             for ky in 0..k {
+                let (ylo, yhi) = Self::valid_range(oh, s, ky, p, x.h);
                 for kx in 0..k {
+                    let (xlo, xhi) = Self::valid_range(ow, s, kx, p, x.w);
                     let row = (c * k + ky) * k + kx;
                     let out = &mut cols[row * n..(row + 1) * n];
-                    for oy in 0..oh {
-                        let iy = (oy * s + ky) as isize - p;
-                        if iy < 0 || iy >= x.h as isize {
-                            continue;
-                        }
-                        let src = &plane[iy as usize * x.w..(iy as usize + 1) * x.w];
-                        let dst = &mut out[oy * ow..(oy + 1) * ow];
-                        for (ox, d) in dst.iter_mut().enumerate() {
-                            let ix = (ox * s + kx) as isize - p;
-                            if ix >= 0 && ix < x.w as isize {
-                                *d = src[ix as usize];
+                    for oy in ylo..yhi {
+                        let iy = oy * s + ky - p;
+                        let src = &plane[iy * x.w..(iy + 1) * x.w];
+                        let dst = &mut out[oy * ow + xlo..oy * ow + xhi];
+                        let ix0 = xlo * s + kx - p;
+                        if s == 1 {
+                            dst.copy_from_slice(&src[ix0..ix0 + (xhi - xlo)]);
+                        } else {
+                            for (j, d) in dst.iter_mut().enumerate() {
+                                *d = src[ix0 + j * s];
                             }
                         }
                     }
@@ -105,25 +115,29 @@ impl Conv2d {
     }
 
     fn col2im(&self, dcols: &[f32], oh: usize, ow: usize, dx: &mut FeatureMap) {
-        let (k, s, p) = (self.k, self.stride, self.pad as isize);
+        let (k, s, p) = (self.k, self.stride, self.pad);
         let n = oh * ow;
+        let (h, w) = (dx.h, dx.w);
         for c in 0..self.cin {
-            let (h, w) = (dx.h, dx.w);
             let plane = &mut dx.data[c * h * w..(c + 1) * h * w];
             for ky in 0..k {
+                let (ylo, yhi) = Self::valid_range(oh, s, ky, p, h);
                 for kx in 0..k {
+                    let (xlo, xhi) = Self::valid_range(ow, s, kx, p, w);
                     let row = (c * k + ky) * k + kx;
                     let src = &dcols[row * n..(row + 1) * n];
-                    for oy in 0..oh {
-                        let iy = (oy * s + ky) as isize - p;
-                        if iy < 0 || iy >= h as isize {
-                            continue;
-                        }
-                        let dst = &mut plane[iy as usize * w..(iy as usize + 1) * w];
-                        for ox in 0..ow {
-                            let ix = (ox * s + kx) as isize - p;
-                            if ix >= 0 && ix < w as isize {
-                                dst[ix as usize] += src[oy * ow + ox];
+                    for oy in ylo..yhi {
+                        let iy = oy * s + ky - p;
+                        let dst = &mut plane[iy * w..(iy + 1) * w];
+                        let srow = &src[oy * ow + xlo..oy * ow + xhi];
+                        let ix0 = xlo * s + kx - p;
+                        if s == 1 {
+                            for (d, v) in dst[ix0..ix0 + (xhi - xlo)].iter_mut().zip(srow) {
+                                *d += v;
+                            }
+                        } else {
+                            for (j, v) in srow.iter().enumerate() {
+                                dst[ix0 + j * s] += v;
                             }
                         }
                     }

@@ -1,0 +1,129 @@
+//! Which landmark detector a method uses: the simulator's oracle (fast,
+//! ground-truth appearance features) or the learned CNN detector of the
+//! paper (camera images, `f_ROI` features), with or without CBAM.
+//! Weight files are loaded once per process and shared between episodes.
+
+use crate::error::EvalError;
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::sync::{Arc, Mutex};
+use toponav_learn::detector::{load_detector, CnnDetector, DetectorModel};
+use toponav_sim::sensors::CameraConfig;
+use toponav_sim::Env;
+
+/// The `[perception]` section.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct PerceptionConfig {
+    /// Weights of the detector with CBAM (method `toponav`). A relative
+    /// path is looked up in the working folder, then in the repository.
+    pub weights: String,
+    /// Weights of the detector trained without CBAM (`toponav-no-attention`).
+    pub weights_no_attention: String,
+    /// The robot's camera (the detector runs at `camera.rate_hz`).
+    pub camera: CameraConfig,
+    /// `IsNewNode` feature threshold for the CNN's unit-length `f_ROI`
+    /// (Euclidean distance on the unit sphere, 0..2); replaces
+    /// `toponav.map.feature_threshold`, which is scaled for the oracle's
+    /// features. Chosen on validation images (ARCHITECTURE.md).
+    pub feature_threshold: f64,
+}
+
+impl Default for PerceptionConfig {
+    fn default() -> Self {
+        Self {
+            weights: "assets/detector/detector.safetensors".into(),
+            weights_no_attention: "assets/detector/detector-no-attention.safetensors".into(),
+            camera: CameraConfig::default(),
+            feature_threshold: 0.5,
+        }
+    }
+}
+
+/// The detector a method uses.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum DetectorChoice {
+    /// The simulator's oracle.
+    Oracle,
+    /// The CNN with CBAM.
+    Cnn,
+    /// The CNN trained without CBAM.
+    CnnNoAttention,
+}
+
+/// Which detector each method uses.
+pub fn detector_for(method: &str) -> DetectorChoice {
+    match method {
+        "toponav" => DetectorChoice::Cnn,
+        "toponav-no-attention" => DetectorChoice::CnnNoAttention,
+        _ => DetectorChoice::Oracle,
+    }
+}
+
+/// Resolves a weights path: as given, else relative to the repository root.
+pub fn resolve(path: &str) -> PathBuf {
+    let p = PathBuf::from(path);
+    if p.is_absolute() || p.exists() {
+        return p;
+    }
+    let repo = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..").join(&p);
+    if repo.exists() {
+        repo
+    } else {
+        p
+    }
+}
+
+static MODELS: Mutex<BTreeMap<PathBuf, Arc<DetectorModel>>> = Mutex::new(BTreeMap::new());
+
+/// Loads (once) the model stored at `path`.
+pub fn shared_model(path: &str) -> Result<Arc<DetectorModel>, EvalError> {
+    let p = resolve(path);
+    let mut cache = MODELS.lock().unwrap_or_else(|e| e.into_inner());
+    if let Some(m) = cache.get(&p) {
+        return Ok(m.clone());
+    }
+    let m = Arc::new(
+        load_detector(&p)
+            .map_err(|e| EvalError::Input {
+                path: p.clone(),
+                message: format!(
+                    "{e} (detector weights; train them with `toponav train-detector`)"
+                ),
+            })?
+            .model,
+    );
+    cache.insert(p, m.clone());
+    Ok(m)
+}
+
+impl PerceptionConfig {
+    /// Plugs the detector `method` uses into `env` (nothing for the oracle).
+    pub fn plug(&self, env: &mut Env, method: &str) -> Result<(), EvalError> {
+        let path = match detector_for(method) {
+            DetectorChoice::Oracle => {
+                env.clear_detector();
+                return Ok(());
+            }
+            DetectorChoice::Cnn => &self.weights,
+            DetectorChoice::CnnNoAttention => &self.weights_no_attention,
+        };
+        let model = shared_model(path)?;
+        env.set_detector(Box::new(CnnDetector::new(model, path.clone())), self.camera.clone())?;
+        Ok(())
+    }
+
+    /// Checks ranges; errors name the field.
+    pub fn validate(&self) -> Result<(), EvalError> {
+        self.camera
+            .validate()
+            .map_err(|e| EvalError::Invalid(format!("perception.{e}")))?;
+        if !(self.feature_threshold.is_finite() && self.feature_threshold >= 0.0) {
+            return Err(EvalError::Invalid(
+                "perception.feature_threshold: must be finite and >= 0".into(),
+            ));
+        }
+        Ok(())
+    }
+}
