@@ -35,6 +35,10 @@ pub struct EpisodeRecord {
     pub final_goal_distance_m: f64,
     /// Time limit, seconds.
     pub time_limit_s: f64,
+    /// Nodes of the method's topological map at the end (methods without
+    /// a map: `None`).
+    #[serde(default)]
+    pub map_nodes: Option<u32>,
 }
 
 impl EpisodeRecord {
@@ -61,12 +65,12 @@ impl EpisodeRecord {
     }
 
     /// Header line of `episodes.csv`.
-    pub const CSV_HEADER: &'static str = "scenario,method,world_seed,pair,episode_seed,success,time_s,path_length_m,coverage,collisions,timed_out,shortest_path_m,start_goal_distance_m,final_goal_distance_m,time_limit_s,spl,soft_spl";
+    pub const CSV_HEADER: &'static str = "scenario,method,world_seed,pair,episode_seed,success,time_s,path_length_m,coverage,collisions,timed_out,shortest_path_m,start_goal_distance_m,final_goal_distance_m,time_limit_s,spl,soft_spl,map_nodes";
 
     /// One CSV line (no newline), fixed precision so files are reproducible.
     pub fn csv_line(&self) -> String {
         format!(
-            "{},{},{},{},{},{},{:.3},{:.4},{:.5},{},{},{:.4},{:.4},{:.4},{:.2},{:.5},{:.5}",
+            "{},{},{},{},{},{},{:.3},{:.4},{:.5},{},{},{:.4},{:.4},{:.4},{:.2},{:.5},{:.5},{}",
             self.scenario,
             self.method,
             self.world_seed,
@@ -83,7 +87,8 @@ impl EpisodeRecord {
             self.final_goal_distance_m,
             self.time_limit_s,
             self.spl(),
-            self.soft_spl()
+            self.soft_spl(),
+            self.map_nodes.map(|n| n.to_string()).unwrap_or_default()
         )
     }
 }
@@ -94,6 +99,7 @@ mod tests {
 
     fn rec(success: bool, path: f64, final_d: f64) -> EpisodeRecord {
         EpisodeRecord {
+            map_nodes: None,
             scenario: "open".into(),
             method: "dwa".into(),
             world_seed: 0,

@@ -56,7 +56,7 @@ pub fn render_report(
         "Columns marked *paper* are the figures printed in the TopoNav paper (Table I), from its own \
          Unity and real-robot experiments: compare trends, not absolute seconds.\n"
     );
-    let metrics: [(&str, &str, f64, usize, &str); 6] = [
+    let metrics: [(&str, &str, f64, usize, &str); 7] = [
         (
             "Success rate (%)",
             "success_rate",
@@ -87,6 +87,7 @@ pub fn render_report(
             2,
             "",
         ),
+        ("Topological map size (nodes at the end)", "map_nodes", 1.0, 1, ""),
     ];
     let _ = writeln!(s, "## Table I layout: methods across scenarios\n");
     for (title, key, scale, digits, paper_key) in metrics {
@@ -115,6 +116,7 @@ pub fn render_report(
                         }
                         "coverage" => (Some(r.coverage), r.coverage_ci95),
                         "spl" => (Some(r.spl), r.spl_ci95),
+                        "map_nodes" => (r.map_nodes, None),
                         _ => (
                             Some(r.collisions_per_episode),
                             r.collisions_per_episode_ci95,

@@ -47,6 +47,10 @@ pub struct ResultRow {
     pub collisions_per_episode_ci95: Option<[f64; 2]>,
     /// Fraction of episodes that ended by the time limit.
     pub timeout_rate: f64,
+    /// Mean nodes of the topological map at the end of an episode (methods
+    /// with a map only).
+    #[serde(default)]
+    pub map_nodes: Option<f64>,
 }
 
 fn ci(v: &[f64], key: &str) -> Option<[f64; 2]> {
@@ -63,6 +67,7 @@ pub fn aggregate(scenario: &str, method: &str, recs: &[&EpisodeRecord]) -> Resul
     let spl: Vec<f64> = recs.iter().map(|r| r.spl()).collect();
     let soft: Vec<f64> = recs.iter().map(|r| r.soft_spl()).collect();
     let coll: Vec<f64> = recs.iter().map(|r| r.collisions as f64).collect();
+    let nodes: Vec<f64> = recs.iter().filter_map(|r| r.map_nodes.map(f64::from)).collect();
     let key = |m: &str| format!("{scenario}/{method}/{m}");
     let some_mean = |v: &[f64]| (!v.is_empty()).then(|| mean(v));
     ResultRow {
@@ -92,6 +97,7 @@ pub fn aggregate(scenario: &str, method: &str, recs: &[&EpisodeRecord]) -> Resul
         } else {
             recs.iter().filter(|r| r.timed_out).count() as f64 / n as f64
         },
+        map_nodes: some_mean(&nodes),
     }
 }
 

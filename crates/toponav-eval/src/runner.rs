@@ -48,6 +48,9 @@ pub fn run_episode(
         cmd = agent.act(obs);
     }
     let s = env.stats();
+    let summary = agent.summary();
+    let map_nodes = (summary.topomap_json.is_some() || !summary.nodes.is_empty())
+        .then_some(summary.nodes.len() as u32);
     let pair = env.pair().expect("episode ran");
     Ok(EpisodeRecord {
         scenario: id.scenario.clone(),
@@ -65,5 +68,6 @@ pub fn run_episode(
         start_goal_distance_m: pair.start.position().dist(pair.goal),
         final_goal_distance_m: s.final_goal_distance_m,
         time_limit_s: s.time_limit_s,
+        map_nodes,
     })
 }

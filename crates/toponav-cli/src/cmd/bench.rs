@@ -9,6 +9,7 @@ use clap::Args;
 use serde_json::json;
 use std::path::PathBuf;
 use std::sync::Arc;
+use rand::SeedableRng;
 use std::time::Instant;
 use toponav_core::{Pose2, Twist, Vec2};
 use toponav_eval::io::write_json;
@@ -213,6 +214,8 @@ pub fn run(a: BenchArgs) -> Result<()> {
             });
         }
     }
+    eprintln!("bench: landmark detector...");
+    figs.extend(detector_figures(a.quick)?);
     let at = |name: &str| {
         figs.iter()
             .find(|f| f.name == name)
@@ -238,4 +241,76 @@ pub fn run(a: BenchArgs) -> Result<()> {
     write_json(&a.out.join("bench.json"), &out)?;
     println!("wrote {}", a.out.join("bench.json").display());
     Ok(())
+}
+
+/// Detector speed on one core: one 128x64 image through the default model
+/// (with CBAM on every block, and without CBAM), a batch of 16 images
+/// (per image), and one training step on one image (forward + backward).
+fn detector_figures(quick: bool) -> Result<Vec<Fig>> {
+    use toponav_learn::detector::{CbamPlacement, DetectorConfig, DetectorModel, GtBox, Sampling};
+    let reps = if quick { 20 } else { 300 };
+    let rgb: Vec<u8> = (0..128 * 64 * 3).map(|i| (i * 37 % 251) as u8).collect();
+    let mut figs = Vec::new();
+    for (cbam, suffix) in [(CbamPlacement::EveryBlock, ""), (CbamPlacement::None, "_no_attention")] {
+        let cfg = DetectorConfig {
+            cbam,
+            ..Default::default()
+        };
+        let m = DetectorModel::new(&cfg)?;
+        let x = m.input(&rgb)?;
+        let _ = m.detect(&x);
+        let mut times = Vec::with_capacity(reps);
+        for _ in 0..reps {
+            let t0 = Instant::now();
+            std::hint::black_box(m.detect(&x));
+            times.push(t0.elapsed().as_secs_f64() * 1e3);
+        }
+        figs.push(Fig {
+            name: format!("detector.forward_ms.single{suffix}"),
+            value: median(times),
+            unit: "ms",
+            note: format!(
+                "one 128x64 image, {} windows, {:.1} M multiply-adds, median (target <= 5 ms)",
+                m.windows.len(),
+                m.forward_macs() as f64 / 1e6
+            ),
+        });
+        if suffix.is_empty() {
+            let batch: Vec<_> = (0..16).map(|_| x.clone()).collect();
+            let t0 = Instant::now();
+            let n = reps.div_ceil(16).max(2);
+            for _ in 0..n {
+                for xi in &batch {
+                    std::hint::black_box(m.detect(xi));
+                }
+            }
+            figs.push(Fig {
+                name: "detector.forward_ms.batch16_per_image".into(),
+                value: t0.elapsed().as_secs_f64() * 1e3 / (n * 16) as f64,
+                unit: "ms",
+                note: "batch of 16 images, one core, per image".into(),
+            });
+            let gt = vec![GtBox {
+                bbox: [40.0, 2.0, 52.0, 38.0],
+                class: "tree".into(),
+                instance_id: None,
+                ignore: false,
+            }];
+            let mut g = m.store.zeros();
+            let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(0);
+            let mut times = Vec::new();
+            for _ in 0..reps.min(100) {
+                let t0 = Instant::now();
+                m.loss_grad(&m.store.data, &x, &gt, &Sampling::default(), &mut rng, &mut g);
+                times.push(t0.elapsed().as_secs_f64() * 1e3);
+            }
+            figs.push(Fig {
+                name: "detector.train_step_ms.per_image".into(),
+                value: median(times),
+                unit: "ms",
+                note: "forward + backward of one image, 64 sampled windows, one core".into(),
+            });
+        }
+    }
+    Ok(figs)
 }
