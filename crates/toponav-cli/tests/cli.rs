@@ -192,6 +192,8 @@ fn eval_results_do_not_depend_on_jobs() {
             "eval",
             "--scenarios",
             "open,terrain",
+            "--methods",
+            "toponav,dwa",
             "--episodes",
             "4",
             "--jobs",

@@ -14,6 +14,7 @@ pub mod picture;
 pub mod plot;
 pub mod render;
 pub mod report;
+pub mod report_perception;
 pub mod results;
 pub mod runner;
 pub mod stats;

@@ -23,7 +23,12 @@ pub const CONTRACT_METHODS: [&str; 12] = [
 
 /// Methods implemented in this build, in report order.
 pub fn available_methods() -> Vec<&'static str> {
-    vec!["toponav", "toponav-no-attention", "toponav-heuristic", "dwa"]
+    vec![
+        "toponav",
+        "toponav-no-attention",
+        "toponav-heuristic",
+        "dwa",
+    ]
 }
 
 /// Builds the agent for a method name (plug its detector into the env

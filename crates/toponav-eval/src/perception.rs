@@ -110,7 +110,10 @@ impl PerceptionConfig {
             DetectorChoice::CnnNoAttention => &self.weights_no_attention,
         };
         let model = shared_model(path)?;
-        env.set_detector(Box::new(CnnDetector::new(model, path.clone())), self.camera.clone())?;
+        env.set_detector(
+            Box::new(CnnDetector::new(model, path.clone())),
+            self.camera.clone(),
+        )?;
         Ok(())
     }
 

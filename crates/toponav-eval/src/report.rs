@@ -87,7 +87,13 @@ pub fn render_report(
             2,
             "",
         ),
-        ("Topological map size (nodes at the end)", "map_nodes", 1.0, 1, ""),
+        (
+            "Topological map size (nodes at the end)",
+            "map_nodes",
+            1.0,
+            1,
+            "",
+        ),
     ];
     let _ = writeln!(s, "## Table I layout: methods across scenarios\n");
     for (title, key, scale, digits, paper_key) in metrics {

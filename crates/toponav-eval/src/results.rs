@@ -67,7 +67,10 @@ pub fn aggregate(scenario: &str, method: &str, recs: &[&EpisodeRecord]) -> Resul
     let spl: Vec<f64> = recs.iter().map(|r| r.spl()).collect();
     let soft: Vec<f64> = recs.iter().map(|r| r.soft_spl()).collect();
     let coll: Vec<f64> = recs.iter().map(|r| r.collisions as f64).collect();
-    let nodes: Vec<f64> = recs.iter().filter_map(|r| r.map_nodes.map(f64::from)).collect();
+    let nodes: Vec<f64> = recs
+        .iter()
+        .filter_map(|r| r.map_nodes.map(f64::from))
+        .collect();
     let key = |m: &str| format!("{scenario}/{method}/{m}");
     let some_mean = |v: &[f64]| (!v.is_empty()).then(|| mean(v));
     ResultRow {

@@ -7,7 +7,11 @@ use toponav_learn::detector::{CbamPlacement, DetectorConfig, DetectorModel, GtBo
 use toponav_learn::nn::FeatureMap;
 
 fn main() {
-    for cbam in [CbamPlacement::EveryBlock, CbamPlacement::Final, CbamPlacement::None] {
+    for cbam in [
+        CbamPlacement::EveryBlock,
+        CbamPlacement::Final,
+        CbamPlacement::None,
+    ] {
         let cfg = DetectorConfig {
             cbam,
             ..Default::default()
@@ -32,7 +36,14 @@ fn main() {
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(0);
         let t = Instant::now();
         for _ in 0..n {
-            m.loss_grad(&m.store.data, &x, &gt, &Sampling::default(), &mut rng, &mut g);
+            m.loss_grad(
+                &m.store.data,
+                &x,
+                &gt,
+                &Sampling::default(),
+                &mut rng,
+                &mut g,
+            );
         }
         let tr = t.elapsed().as_secs_f64() / n as f64 * 1e3;
         println!(

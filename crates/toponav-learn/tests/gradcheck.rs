@@ -7,7 +7,14 @@ use rand_chacha::ChaCha8Rng;
 use toponav_learn::nn::*;
 
 fn rand_map(c: usize, h: usize, w: usize, rng: &mut ChaCha8Rng) -> FeatureMap {
-    FeatureMap::from_vec(c, h, w, (0..c * h * w).map(|_| rng.random_range(-1.0..1.0)).collect())
+    FeatureMap::from_vec(
+        c,
+        h,
+        w,
+        (0..c * h * w)
+            .map(|_| rng.random_range(-1.0..1.0))
+            .collect(),
+    )
 }
 
 /// Checks `f` (params, input -> (loss, dparams, dinput)) against central
@@ -28,7 +35,12 @@ where
         let dn = f(&p, x).0;
         let num = (up - dn) / (2.0 * eps as f64);
         let err = (num - gp[i] as f64).abs() / (num.abs() + gp[i].abs() as f64 + 1e-2);
-        assert!(err < 0.05, "param {i} ({}): numeric {num} analytic {}", name(store, i), gp[i]);
+        assert!(
+            err < 0.05,
+            "param {i} ({}): numeric {num} analytic {}",
+            name(store, i),
+            gp[i]
+        );
         worst = worst.max(err);
     }
     let stride_x = (x.data.len() / 60).max(1);
@@ -40,7 +52,11 @@ where
         let dn = f(&store.data, &xx).0;
         let num = (up - dn) / (2.0 * eps as f64);
         let err = (num - gx.data[i] as f64).abs() / (num.abs() + gx.data[i].abs() as f64 + 1e-2);
-        assert!(err < 0.05, "input {i}: numeric {num} analytic {}", gx.data[i]);
+        assert!(
+            err < 0.05,
+            "input {i}: numeric {num} analytic {}",
+            gx.data[i]
+        );
         worst = worst.max(err);
     }
     eprintln!("worst relative error {worst:.4}");
@@ -69,7 +85,10 @@ fn conv2d_strided_padded_gradients_match_finite_differences() {
     let mut rng = ChaCha8Rng::seed_from_u64(1);
     let mut store = ParamStore::new();
     let conv = Conv2d::new(&mut store, "c", 3, 4, 3, 2, 1, &mut rng);
-    store.data.iter_mut().for_each(|v| *v += rng.random_range(-0.1..0.1));
+    store
+        .data
+        .iter_mut()
+        .for_each(|v| *v += rng.random_range(-0.1..0.1));
     let x = rand_map(3, 7, 9, &mut rng);
     check(&store, &x, |p, x| {
         let mut cache = ConvCache::default();
@@ -87,7 +106,10 @@ fn cbam_gradients_match_finite_differences() {
     let mut rng = ChaCha8Rng::seed_from_u64(2);
     let mut store = ParamStore::new();
     let cb = Cbam::new(&mut store, "a", 8, 2, &mut rng);
-    store.data.iter_mut().for_each(|v| *v += rng.random_range(-0.1..0.1));
+    store
+        .data
+        .iter_mut()
+        .for_each(|v| *v += rng.random_range(-0.1..0.1));
     let x = rand_map(8, 5, 6, &mut rng);
     check(&store, &x, |p, x| {
         let mut cache = CbamCache::default();
@@ -130,7 +152,11 @@ fn linear_and_maxpool_gradients_match() {
     let mut rng = ChaCha8Rng::seed_from_u64(4);
     let mut store = ParamStore::new();
     let lin = Linear::new(&mut store, "l", 12, 5, false, &mut rng);
-    let pool = MaxPool2d { k: 3, stride: 2, pad: 1 };
+    let pool = MaxPool2d {
+        k: 3,
+        stride: 2,
+        pad: 1,
+    };
     let x = rand_map(3, 4, 4, &mut rng);
     check(&store, &x, |p, x| {
         let mut am = Vec::new();

@@ -6,10 +6,10 @@
 use super::common::{commit, machine};
 use anyhow::Result;
 use clap::Args;
+use rand::SeedableRng;
 use serde_json::json;
 use std::path::PathBuf;
 use std::sync::Arc;
-use rand::SeedableRng;
 use std::time::Instant;
 use toponav_core::{Pose2, Twist, Vec2};
 use toponav_eval::io::write_json;
@@ -251,7 +251,10 @@ fn detector_figures(quick: bool) -> Result<Vec<Fig>> {
     let reps = if quick { 20 } else { 300 };
     let rgb: Vec<u8> = (0..128 * 64 * 3).map(|i| (i * 37 % 251) as u8).collect();
     let mut figs = Vec::new();
-    for (cbam, suffix) in [(CbamPlacement::EveryBlock, ""), (CbamPlacement::None, "_no_attention")] {
+    for (cbam, suffix) in [
+        (CbamPlacement::EveryBlock, ""),
+        (CbamPlacement::None, "_no_attention"),
+    ] {
         let cfg = DetectorConfig {
             cbam,
             ..Default::default()
@@ -301,7 +304,14 @@ fn detector_figures(quick: bool) -> Result<Vec<Fig>> {
             let mut times = Vec::new();
             for _ in 0..reps.min(100) {
                 let t0 = Instant::now();
-                m.loss_grad(&m.store.data, &x, &gt, &Sampling::default(), &mut rng, &mut g);
+                m.loss_grad(
+                    &m.store.data,
+                    &x,
+                    &gt,
+                    &Sampling::default(),
+                    &mut rng,
+                    &mut g,
+                );
                 times.push(t0.elapsed().as_secs_f64() * 1e3);
             }
             figs.push(Fig {

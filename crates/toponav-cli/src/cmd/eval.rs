@@ -151,7 +151,11 @@ pub fn run(a: EvalArgs) -> Result<()> {
     write_atomic(&dir.join("episodes.csv"), csv.as_bytes())?;
     write_config(&dir, &cfg)?;
     let images = example_pictures(&plan, &cfg, &dir)?;
-    let report = render_report(&rows, &labels, &plan.methods, episodes, &images);
+    let mut report = render_report(&rows, &labels, &plan.methods, episodes, &images);
+    report.push_str(&toponav_eval::report_perception::perception_section(
+        &toponav_eval::perception::resolve("assets/detector/detector_eval.json"),
+        &plan.methods,
+    ));
     write_atomic(&dir.join("REPORT.md"), report.as_bytes())?;
     let info = json!({
         "schema": 1,

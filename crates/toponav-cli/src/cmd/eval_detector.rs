@@ -63,7 +63,11 @@ pub fn run(a: EvalDetectorArgs) -> Result<()> {
         );
         series.push(Series {
             name: format!("{name} (AP {:.3})", d.ap),
-            points: r.pr_curve.iter().map(|p| (p.0 as f64, p.1 as f64)).collect(),
+            points: r
+                .pr_curve
+                .iter()
+                .map(|p| (p.0 as f64, p.1 as f64))
+                .collect(),
         });
         rows.push(json!({
             "name": name,

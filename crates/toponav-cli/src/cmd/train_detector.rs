@@ -15,9 +15,8 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 use toponav_learn::detector::{
-    evaluate, load_coco, load_detector, load_sim_dataset, resize_to, save_detector,
-    CbamPlacement, DetectorConfig, DetectorModel, DetectorTrainer, EpochRecord, LabeledImage,
-    MinBox, TrainConfig,
+    assess, load_coco, load_detector, load_sim_dataset, resize_to, save_detector, CbamPlacement,
+    DetectorConfig, DetectorModel, DetectorTrainer, EpochRecord, LabeledImage, MinBox, TrainConfig,
 };
 
 /// Arguments of `toponav train-detector`.
@@ -73,7 +72,10 @@ pub struct TrainDetectorArgs {
     threads: Option<usize>,
 }
 
-fn load_images(a: &TrainDetectorArgs, cfg: &DetectorConfig) -> Result<(Vec<LabeledImage>, Vec<LabeledImage>, String)> {
+fn load_images(
+    a: &TrainDetectorArgs,
+    cfg: &DetectorConfig,
+) -> Result<(Vec<LabeledImage>, Vec<LabeledImage>, String)> {
     let fit = |v: Vec<LabeledImage>| -> Vec<LabeledImage> {
         v.into_iter()
             .map(|i| {
@@ -87,7 +89,10 @@ fn load_images(a: &TrainDetectorArgs, cfg: &DetectorConfig) -> Result<(Vec<Label
     };
     let mb = MinBox::default();
     if let Some(dir) = &a.images {
-        let ann = a.coco.clone().unwrap_or_else(|| dir.join("annotations.json"));
+        let ann = a
+            .coco
+            .clone()
+            .unwrap_or_else(|| dir.join("annotations.json"));
         let train = fit(load_coco(&ann, dir, mb)?);
         let val = match &a.val {
             Some(v) if v.is_file() => fit(load_coco(v, dir, mb)?),
@@ -97,7 +102,9 @@ fn load_images(a: &TrainDetectorArgs, cfg: &DetectorConfig) -> Result<(Vec<Label
         return Ok((train, val, format!("coco:{}", ann.display())));
     }
     let Some(dir) = &a.data else {
-        return Err(bad("give --data DIR (from `toponav dataset`) or --images DIR (COCO)"));
+        return Err(bad(
+            "give --data DIR (from `toponav dataset`) or --images DIR (COCO)",
+        ));
     };
     let train = fit(load_sim_dataset(dir, mb)?);
     let val = match &a.val {
@@ -112,16 +119,28 @@ fn parse_cbam(s: &str) -> Result<CbamPlacement> {
         "every-block" => Ok(CbamPlacement::EveryBlock),
         "final" => Ok(CbamPlacement::Final),
         "none" => Ok(CbamPlacement::None),
-        _ => Err(bad(format!("--cbam: expected every-block, final or none, got {s:?}"))),
+        _ => Err(bad(format!(
+            "--cbam: expected every-block, final or none, got {s:?}"
+        ))),
     }
 }
 
 fn write_log(path: &Path, h: &[EpochRecord]) -> Result<()> {
-    let mut s = String::from("epoch,steps,lr,train_cls,train_reg,val_ap,val_precision,val_recall,seconds\n");
+    let mut s = String::from("epoch,steps,lr,train_cls,train_reg,val_ap,val_precision,val_recall,seconds,train_embed,val_reid\n");
     for r in h {
         s.push_str(&format!(
-            "{},{},{:.3e},{:.5},{:.5},{:.4},{:.4},{:.4},{:.1}\n",
-            r.epoch, r.steps, r.lr, r.train_cls, r.train_reg, r.val_ap, r.val_precision, r.val_recall, r.seconds
+            "{},{},{:.3e},{:.5},{:.5},{:.4},{:.4},{:.4},{:.1},{:.5},{:.4}\n",
+            r.epoch,
+            r.steps,
+            r.lr,
+            r.train_cls,
+            r.train_reg,
+            r.val_ap,
+            r.val_precision,
+            r.val_recall,
+            r.seconds,
+            r.train_embed,
+            r.val_reid
         ));
     }
     toponav_eval::io::write_atomic(path, s.as_bytes())?;
@@ -143,6 +162,8 @@ fn write_curve(path: &Path, h: &[EpochRecord]) -> Result<()> {
             s("train box loss", &|r| r.train_reg),
             s("val AP@0.5", &|r| r.val_ap as f64),
             s("val recall", &|r| r.val_recall as f64),
+            s("train embedding loss", &|r| r.train_embed),
+            s("val re-id accuracy", &|r| r.val_reid as f64),
         ],
         log_x: false,
         width: 800,
@@ -161,7 +182,13 @@ fn read_log(path: &Path) -> Result<Vec<EpochRecord>> {
             f.get(k)
                 .and_then(|v| v.parse::<f64>().ok())
                 .filter(|v| v.is_finite())
-                .ok_or_else(|| bad(format!("{}: line {}: field {k} is not a number", path.display(), i + 1)))
+                .ok_or_else(|| {
+                    bad(format!(
+                        "{}: line {}: field {k} is not a number",
+                        path.display(),
+                        i + 1
+                    ))
+                })
         };
         out.push(EpochRecord {
             epoch: num(0)? as usize,
@@ -173,6 +200,8 @@ fn read_log(path: &Path) -> Result<Vec<EpochRecord>> {
             val_precision: num(6)? as f32,
             val_recall: num(7)? as f32,
             seconds: num(8)?,
+            train_embed: num(9).unwrap_or(0.0),
+            val_reid: num(10).unwrap_or(0.0) as f32,
         });
     }
     Ok(out)
@@ -184,7 +213,9 @@ pub fn run(a: TrainDetectorArgs) -> Result<()> {
         if n == 0 {
             return Err(bad("--threads: must be at least 1"));
         }
-        let _ = rayon::ThreadPoolBuilder::new().num_threads(n).build_global();
+        let _ = rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build_global();
     }
     let ck_path = a.out.join("checkpoint.safetensors");
     let fine_tune = a.images.is_some();
@@ -200,11 +231,18 @@ pub fn run(a: TrainDetectorArgs) -> Result<()> {
     let mut trainer = if a.resume {
         let l = load_detector(&ck_path)?;
         let meta = |k: &str| l.metadata.get(k).cloned().unwrap_or_default();
-        tcfg = serde_json::from_str(&meta("train_config"))
-            .map_err(|e| bad(format!("{}: __metadata__.train_config: {e}", ck_path.display())))?;
-        let epoch: usize = meta("epoch")
-            .parse()
-            .map_err(|_| bad(format!("{}: __metadata__.epoch: not a number", ck_path.display())))?;
+        tcfg = serde_json::from_str(&meta("train_config")).map_err(|e| {
+            bad(format!(
+                "{}: __metadata__.train_config: {e}",
+                ck_path.display()
+            ))
+        })?;
+        let epoch: usize = meta("epoch").parse().map_err(|_| {
+            bad(format!(
+                "{}: __metadata__.epoch: not a number",
+                ck_path.display()
+            ))
+        })?;
         best_ap = meta("best_val_ap").parse().unwrap_or(f32::NEG_INFINITY);
         if let Some(e) = a.epochs {
             tcfg.epochs = e;
@@ -219,16 +257,18 @@ pub fn run(a: TrainDetectorArgs) -> Result<()> {
         eprintln!("resuming {} at epoch {epoch}", ck_path.display());
         t
     } else {
-        let init = a.init.clone().or_else(|| {
-            fine_tune.then(|| PathBuf::from("assets/detector/detector.safetensors"))
-        });
+        let init = a
+            .init
+            .clone()
+            .or_else(|| fine_tune.then(|| PathBuf::from("assets/detector/detector.safetensors")));
         let model = match &init {
             Some(p) => load_detector(p)?.model,
             None => {
                 let mut cfg = match &a.config {
                     None => DetectorConfig::default(),
                     Some(p) => {
-                        let text = std::fs::read_to_string(p).map_err(|e| bad(format!("{}: {e}", p.display())))?;
+                        let text = std::fs::read_to_string(p)
+                            .map_err(|e| bad(format!("{}: {e}", p.display())))?;
                         toml::from_str(&text).map_err(|e| bad(format!("{}: {e}", p.display())))?
                     }
                 };
@@ -279,8 +319,10 @@ pub fn run(a: TrainDetectorArgs) -> Result<()> {
     );
     let bar = ProgressBar::new((tcfg.epochs * train.len().div_ceil(tcfg.batch_size)) as u64);
     bar.set_style(
-        ProgressStyle::with_template("{spinner} [{elapsed_precise}] {bar:40} {pos}/{len} steps  ETA {eta}  {msg}")
-            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+        ProgressStyle::with_template(
+            "{spinner} [{elapsed_precise}] {bar:40} {pos}/{len} steps  ETA {eta}  {msg}",
+        )
+        .unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
     bar.set_position((trainer.epoch * train.len().div_ceil(tcfg.batch_size)) as u64);
     let started = Instant::now();
@@ -288,7 +330,8 @@ pub fn run(a: TrainDetectorArgs) -> Result<()> {
         let t0 = Instant::now();
         let base = bar.position();
         let loss = trainer.train_epoch(&train, &mut |done, _| bar.set_position(base + done as u64));
-        let (_, s) = evaluate(&trainer.model, val_set);
+        let asm = assess(&trainer.model, val_set, 0);
+        let s = asm.detection.clone();
         let rec = EpochRecord {
             epoch: trainer.epoch,
             steps: trainer.adam.t,
@@ -299,11 +342,14 @@ pub fn run(a: TrainDetectorArgs) -> Result<()> {
             val_precision: s.precision,
             val_recall: s.recall,
             seconds: t0.elapsed().as_secs_f64(),
+            train_embed: loss.embed,
+            val_reid: asm.reid.accuracy,
         };
         bar.set_message(format!("epoch {} val AP {:.3}", rec.epoch, rec.val_ap));
         bar.println(format!(
-            "epoch {:>3}: cls {:.4} box {:.4}  val AP@0.5 {:.3} P {:.3} R {:.3}  ({:.0} s)",
-            rec.epoch, rec.train_cls, rec.train_reg, rec.val_ap, rec.val_precision, rec.val_recall, rec.seconds
+            "epoch {:>3}: cls {:.4} box {:.4} embed {:.4}  val AP@0.5 {:.3} P {:.3} R {:.3} re-id {:.3}  ({:.0} s)",
+            rec.epoch, rec.train_cls, rec.train_reg, rec.train_embed, rec.val_ap, rec.val_precision, rec.val_recall,
+            rec.val_reid, rec.seconds
         ));
         trainer.history.push(rec.clone());
         let improved = rec.val_ap > best_ap;
@@ -317,7 +363,12 @@ pub fn run(a: TrainDetectorArgs) -> Result<()> {
         write_log(&a.out.join("log.csv"), &trainer.history)?;
         write_curve(&a.out.join("curve.png"), &trainer.history)?;
         if improved {
-            save_detector(&a.out.join("detector.safetensors"), &trainer.model, None, &meta)?;
+            save_detector(
+                &a.out.join("detector.safetensors"),
+                &trainer.model,
+                None,
+                &meta,
+            )?;
             let sidecar = json!({
                 "what": "TopoNav landmark detector (ResNet + CBAM, sliding-window ROI head), toponav-learn",
                 "command": std::env::args().collect::<Vec<_>>().join(" "),
@@ -327,7 +378,8 @@ pub fn run(a: TrainDetectorArgs) -> Result<()> {
                 "validation_images": val_set.len(),
                 "epoch": rec.epoch,
                 "epochs_planned": tcfg.epochs,
-                "validation": {"ap50": s.ap, "precision": s.precision, "recall": s.recall, "score_threshold": cfg.score_threshold},
+                "validation": {"ap50": s.ap, "precision": s.precision, "recall": s.recall, "score_threshold": cfg.score_threshold,
+                    "reid_accuracy": asm.reid.accuracy, "feature_threshold": asm.feature_threshold},
                 "train_config": tcfg,
                 "detector_config": cfg,
                 "parameters": trainer.model.store.len(),

@@ -14,6 +14,9 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 
+/// A matched detection's `(instance id, world seed, unit feature)`.
+type Reid = (u32, u64, Vec<f32>);
+
 /// How well one distance threshold separates same-landmark pairs from
 /// different-landmark pairs (same world, other images).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
@@ -48,7 +51,7 @@ pub struct Assessment {
 
 /// Runs the detector over `images` and assesses it.
 pub fn assess(model: &DetectorModel, images: &[LabeledImage], seed: u64) -> Assessment {
-    let per_image: Vec<(Vec<ScoredBox>, Vec<(u32, u64, Vec<f32>)>)> = images
+    let per_image: Vec<(Vec<ScoredBox>, Vec<Reid>)> = images
         .par_iter()
         .map(|img| {
             let x = FeatureMap::from_rgb8(img.width as usize, img.height as usize, &img.rgb);
@@ -94,7 +97,11 @@ pub fn assess(model: &DetectorModel, images: &[LabeledImage], seed: u64) -> Asse
 }
 
 fn dist(a: &[f32], b: &[f32]) -> f32 {
-    a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum::<f32>().sqrt()
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x - y) * (x - y))
+        .sum::<f32>()
+        .sqrt()
 }
 
 /// The threshold maximising the mean of `same_merged` and

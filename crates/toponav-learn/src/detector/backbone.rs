@@ -48,10 +48,21 @@ impl Backbone {
                 for (i, &w) in cfg.widths.iter().enumerate() {
                     let stride = if i == 0 { 1 } else { 2 };
                     let name = format!("backbone.stage{i}.block0");
-                    blocks.push(ResBlock::basic(store, &name, cin, w, stride, per_block, rng));
+                    blocks.push(ResBlock::basic(
+                        store, &name, cin, w, stride, per_block, rng,
+                    ));
                     cin = w;
                 }
-                Self::finish(cfg, store, stem, None, blocks, 1 << cfg.widths.len(), cin, rng)
+                Self::finish(
+                    cfg,
+                    store,
+                    stem,
+                    None,
+                    blocks,
+                    1 << cfg.widths.len(),
+                    cin,
+                    rng,
+                )
             }
             Arch::Resnet50 => {
                 let stem = Conv2d::new(store, "backbone.stem", 3, 64, 7, 2, 3, rng);
@@ -61,11 +72,17 @@ impl Backbone {
                     pad: 1,
                 };
                 let mut cin = 64;
-                for (s, (&n, &mid)) in [3usize, 4, 6, 3].iter().zip(&[64usize, 128, 256, 512]).enumerate() {
+                for (s, (&n, &mid)) in [3usize, 4, 6, 3]
+                    .iter()
+                    .zip(&[64usize, 128, 256, 512])
+                    .enumerate()
+                {
                     for b in 0..n {
                         let stride = if s > 0 && b == 0 { 2 } else { 1 };
                         let name = format!("backbone.stage{s}.block{b}");
-                        blocks.push(ResBlock::bottleneck(store, &name, cin, mid, stride, per_block, rng));
+                        blocks.push(ResBlock::bottleneck(
+                            store, &name, cin, mid, stride, per_block, rng,
+                        ));
                         cin = 4 * mid;
                     }
                 }
@@ -105,7 +122,9 @@ impl Backbone {
         if let Some(pool) = &self.pool {
             h = pool.forward(&h, &mut cache.pool_at);
         }
-        cache.blocks.resize_with(self.blocks.len(), Default::default);
+        cache
+            .blocks
+            .resize_with(self.blocks.len(), Default::default);
         for (b, c) in self.blocks.iter().zip(cache.blocks.iter_mut()) {
             h = b.forward(p, &h, c);
         }

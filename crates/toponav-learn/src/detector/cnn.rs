@@ -15,7 +15,9 @@ use super::sample::LabeledImage;
 use crate::error::LearnError;
 use std::path::Path;
 use std::sync::Arc;
-use toponav_core::{range_at_bearing, CameraIntrinsics, Detection, Detections, Detector, Image, LaserScan};
+use toponav_core::{
+    range_at_bearing, CameraIntrinsics, Detection, Detections, Detector, Image, LaserScan,
+};
 
 /// A detector model bound to the control loop.
 #[derive(Debug, Clone)]
@@ -64,10 +66,19 @@ impl Detector for CnnDetector {
         self.model.cfg.feature_len
     }
 
-    fn detect(&mut self, image: &Image, camera: &CameraIntrinsics, scan: &LaserScan, out: &mut Detections) {
+    fn detect(
+        &mut self,
+        image: &Image,
+        camera: &CameraIntrinsics,
+        scan: &LaserScan,
+        out: &mut Detections,
+    ) {
         out.items.clear();
         let cfg = &self.model.cfg;
-        if image.width == 0 || image.height == 0 || image.data.len() != image.width as usize * image.height as usize * 3 {
+        if image.width == 0
+            || image.height == 0
+            || image.data.len() != image.width as usize * image.height as usize * 3
+        {
             return;
         }
         let x = if image.width == cfg.input_width && image.height == cfg.input_height {
@@ -81,7 +92,8 @@ impl Detector for CnnDetector {
                 boxes: Vec::new(),
                 world_seed: None,
             };
-            self.model.input(&resize_to(&li, cfg.input_width, cfg.input_height).rgb)
+            self.model
+                .input(&resize_to(&li, cfg.input_width, cfg.input_height).rgb)
         };
         let Ok(x) = x else { return };
         let sx = image.width as f64 / cfg.input_width as f64;
@@ -89,7 +101,8 @@ impl Detector for CnnDetector {
         for d in self.model.detect(&x) {
             let (c0, c1) = (d.bbox[0] as f64 * sx, d.bbox[2] as f64 * sx);
             let bearing = camera.column_bearing((c0 + c1) / 2.0);
-            let half = ((camera.column_bearing(c0) - camera.column_bearing(c1)).abs() / 2.0).max(half_beam);
+            let half = ((camera.column_bearing(c0) - camera.column_bearing(c1)).abs() / 2.0)
+                .max(half_beam);
             let Some(range) = range_at_bearing(scan, bearing, half) else {
                 continue;
             };

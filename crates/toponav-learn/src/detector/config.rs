@@ -82,7 +82,13 @@ impl Default for DetectorConfig {
             roi_bins: [2, 2],
             feature_len: 64,
             window_widths_px: vec![6.0, 12.0, 24.0, 48.0],
-            window_spans_px: vec![[0.0, 40.0], [0.0, 56.0], [14.0, 40.0], [24.0, 38.0], [28.0, 34.0]],
+            window_spans_px: vec![
+                [0.0, 40.0],
+                [0.0, 56.0],
+                [14.0, 40.0],
+                [24.0, 38.0],
+                [28.0, 34.0],
+            ],
             window_step_px: 4.0,
             score_threshold: 0.5,
             nms_iou: 0.3,
@@ -131,7 +137,10 @@ impl DetectorConfig {
             return bad("feature_len", "must be 1..=4096");
         }
         if self.window_widths_px.is_empty()
-            || self.window_widths_px.iter().any(|w| !(w.is_finite() && *w > 0.0))
+            || self
+                .window_widths_px
+                .iter()
+                .any(|w| !(w.is_finite() && *w > 0.0))
         {
             return bad("window_widths_px", "needs positive widths");
         }

@@ -146,8 +146,10 @@ impl RoiHead {
         }
     }
 
-    /// Backward pass from the logit and regression gradients; accumulates
+    /// Backward pass from the logit and regression gradients (plus an
+    /// optional gradient on `f_ROI` itself, from the embedding loss); accumulates
     /// parameter gradients and returns the feature-map gradient.
+    #[allow(clippy::too_many_arguments)]
     pub fn backward(
         &self,
         p: &[f32],
@@ -155,6 +157,7 @@ impl RoiHead {
         out: &HeadOut,
         dlogits: &[f32],
         dreg: &[f32],
+        df_extra: Option<&[f32]>,
         fshape: (usize, usize, usize),
     ) -> FeatureMap {
         let rows = out.rows;
@@ -168,6 +171,11 @@ impl RoiHead {
             .unwrap_or_default();
         for (a, b) in df.iter_mut().zip(&df2) {
             *a += b;
+        }
+        if let Some(e) = df_extra {
+            for (a, b) in df.iter_mut().zip(e) {
+                *a += b;
+            }
         }
         relu_backward(&out.f_roi, &mut df);
         let dpooled = self

@@ -5,11 +5,11 @@
 use super::backbone::{Backbone, BackboneCache};
 use super::config::DetectorConfig;
 use super::head::{Bin, RoiHead};
-use super::sample::{iou, GtBox};
-use super::windows::{decode, sample, windows, Sampling};
+use super::sample::iou;
+use super::windows::{decode, windows};
 use crate::error::LearnError;
 use crate::nn::{sigmoid, FeatureMap, ParamStore};
-use rand::{Rng, SeedableRng};
+use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
 /// One detection in input pixels.
@@ -34,6 +34,8 @@ pub struct LossParts {
     pub positives: usize,
     /// Windows sampled.
     pub sampled: usize,
+    /// Landmark embedding loss (trainer, across images), mean over pairs.
+    pub embed: f64,
 }
 
 /// The model and its parameters.
@@ -49,12 +51,9 @@ pub struct DetectorModel {
     pub head: RoiHead,
     /// Sliding windows, input pixels.
     pub windows: Vec<[f32; 4]>,
-    bins: Vec<Vec<Bin>>,
+    pub(crate) bins: Vec<Vec<Bin>>,
     fmap: (usize, usize),
 }
-
-/// Smooth-L1 transition point (Detectron's 1/9).
-const BETA: f32 = 1.0 / 9.0;
 
 impl DetectorModel {
     /// A freshly initialised model (seed `cfg.seed`).
@@ -63,7 +62,13 @@ impl DetectorModel {
         let mut rng = ChaCha8Rng::seed_from_u64(cfg.seed);
         let mut store = ParamStore::new();
         let backbone = Backbone::new(cfg, &mut store, &mut rng);
-        let head = RoiHead::new(&mut store, backbone.channels, cfg.roi_bins, cfg.feature_len, &mut rng);
+        let head = RoiHead::new(
+            &mut store,
+            backbone.channels,
+            cfg.roi_bins,
+            cfg.feature_len,
+            &mut rng,
+        );
         let fmap = backbone.out_hw(cfg.input_height as usize, cfg.input_width as usize);
         let windows = windows(cfg);
         let bins = windows
@@ -88,7 +93,10 @@ impl DetectorModel {
 
     /// The network input for an RGB8 image of the configured size.
     pub fn input(&self, rgb: &[u8]) -> Result<FeatureMap, LearnError> {
-        let (w, h) = (self.cfg.input_width as usize, self.cfg.input_height as usize);
+        let (w, h) = (
+            self.cfg.input_width as usize,
+            self.cfg.input_height as usize,
+        );
         if rgb.len() != w * h * 3 {
             return Err(LearnError::Config {
                 field: "image".into(),
@@ -137,7 +145,10 @@ impl DetectorModel {
             if kept.len() >= self.cfg.max_detections {
                 break;
             }
-            if kept.iter().all(|k| iou(&k.bbox, &c.bbox) < self.cfg.nms_iou) {
+            if kept
+                .iter()
+                .all(|k| iou(&k.bbox, &c.bbox) < self.cfg.nms_iou)
+            {
                 kept.push(c);
             }
         }
@@ -149,62 +160,13 @@ impl DetectorModel {
         self.detect_with(&self.store.data, x)
     }
 
-    /// Loss of one image and its gradient (added into `grads`), with
-    /// windows sampled from `rng`.
-    pub fn loss_grad<R: Rng + ?Sized>(
-        &self,
-        p: &[f32],
-        x: &FeatureMap,
-        gt: &[GtBox],
-        sampling: &Sampling,
-        rng: &mut R,
-        grads: &mut [f32],
-    ) -> LossParts {
-        let picked = sample(&self.windows, gt, sampling, rng);
-        if picked.is_empty() {
-            return LossParts::default();
-        }
-        let mut cache = BackboneCache::default();
-        let f = self.backbone.forward(p, x, &mut cache);
-        let wins: Vec<&[Bin]> = picked.iter().map(|s| self.bins[s.window].as_slice()).collect();
-        let out = self.head.forward(p, &f, &wins);
-        let n = picked.len() as f32;
-        let npos = picked.iter().filter(|s| s.target.is_some()).count();
-        let mut dlog = vec![0.0; picked.len()];
-        let mut dreg = vec![0.0; picked.len() * 4];
-        let (mut lc, mut lr) = (0.0f64, 0.0f64);
-        for (r, s) in picked.iter().enumerate() {
-            let z = out.logits[r];
-            let y = if s.target.is_some() { 1.0 } else { 0.0 };
-            lc += (z.max(0.0) - z * y + (1.0 + (-z.abs()).exp()).ln()) as f64;
-            dlog[r] = (sigmoid(z) - y) / n;
-            if let Some(t) = s.target {
-                for k in 0..4 {
-                    let d = out.reg[r * 4 + k] - t[k];
-                    let (l, g) = if d.abs() < BETA {
-                        (0.5 * d * d / BETA, d / BETA)
-                    } else {
-                        (d.abs() - 0.5 * BETA, d.signum())
-                    };
-                    lr += l as f64;
-                    dreg[r * 4 + k] = g / npos as f32;
-                }
-            }
-        }
-        let df = self.head.backward(p, grads, &out, &dlog, &dreg, (f.c, f.h, f.w));
-        self.backbone.backward(p, grads, &cache, &df);
-        LossParts {
-            cls: lc / n as f64,
-            reg: if npos > 0 { lr / npos as f64 } else { 0.0 },
-            positives: npos,
-            sampled: picked.len(),
-        }
-    }
-
     /// Multiply-accumulates of one forward pass (backbone convolutions and
     /// head layers over every window).
     pub fn forward_macs(&self) -> usize {
-        let (mut h, mut w) = (self.cfg.input_height as usize, self.cfg.input_width as usize);
+        let (mut h, mut w) = (
+            self.cfg.input_height as usize,
+            self.cfg.input_width as usize,
+        );
         let mut macs = self.backbone.stem.macs(h, w);
         (h, w) = self.backbone.stem.out_hw(h, w);
         if let Some(pool) = &self.backbone.pool {

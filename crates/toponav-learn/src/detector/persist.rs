@@ -70,16 +70,27 @@ pub fn from_file(file: WeightsFile) -> Result<LoadedDetector, LearnError> {
     };
     match file.metadata.get("format") {
         Some(f) if f == FORMAT => {}
-        Some(f) => return Err(bad("__metadata__.format", format!("{f:?}, expected {FORMAT:?}"))),
-        None => return Err(bad("__metadata__.format", "missing: not a detector file".into())),
+        Some(f) => {
+            return Err(bad(
+                "__metadata__.format",
+                format!("{f:?}, expected {FORMAT:?}"),
+            ))
+        }
+        None => {
+            return Err(bad(
+                "__metadata__.format",
+                "missing: not a detector file".into(),
+            ))
+        }
     }
     let cfg_text = file
         .metadata
         .get("config")
         .ok_or_else(|| bad("__metadata__.config", "missing".into()))?;
-    let cfg: DetectorConfig = serde_json::from_str(cfg_text)
+    let cfg: DetectorConfig =
+        serde_json::from_str(cfg_text).map_err(|e| bad("__metadata__.config", e.to_string()))?;
+    cfg.validate()
         .map_err(|e| bad("__metadata__.config", e.to_string()))?;
-    cfg.validate().map_err(|e| bad("__metadata__.config", e.to_string()))?;
     let mut model = DetectorModel::new(&cfg)?;
     file.fill(&mut model.store, &["optim."])?;
     let adam = match (file.tensors.get("optim.m"), file.metadata.get("adam.t")) {

@@ -3,9 +3,11 @@
 //! on the thread count), Adam with a cosine learning-rate decay, horizontal
 //! flips, evaluation on a validation split after every epoch.
 
+use super::embed::{contrastive, EmbedRow};
 use super::metrics::{DetectionEval, DetectionSummary};
 use super::model::{DetectorModel, LossParts};
 use super::sample::{GtBox, LabeledImage, ScoredBox};
+use super::step::TrainForward;
 use super::windows::Sampling;
 use crate::error::LearnError;
 use crate::nn::{Adam, AdamConfig, FeatureMap};
@@ -33,6 +35,11 @@ pub struct TrainConfig {
     pub per_image: usize,
     /// Shuffling, flips and window sampling seed.
     pub seed: u64,
+    /// Weight of the landmark embedding loss ([`super::embed`]); 0 turns
+    /// it off. Batches then hold images of few worlds (see `train_epoch`).
+    pub embed_weight: f32,
+    /// Margin of the embedding loss (distance of unit vectors, 0..2).
+    pub embed_margin: f32,
 }
 
 impl Default for TrainConfig {
@@ -48,6 +55,8 @@ impl Default for TrainConfig {
             hflip: true,
             per_image: 64,
             seed: 0,
+            embed_weight: 0.5,
+            embed_margin: 1.0,
         }
     }
 }
@@ -65,6 +74,9 @@ pub struct EpochRecord {
     pub train_cls: f64,
     /// Mean regression loss over the epoch.
     pub train_reg: f64,
+    /// Mean embedding loss over the epoch.
+    #[serde(default)]
+    pub train_embed: f64,
     /// Validation average precision at IoU 0.5.
     pub val_ap: f32,
     /// Validation precision at the detector's score threshold.
@@ -73,6 +85,9 @@ pub struct EpochRecord {
     pub val_recall: f32,
     /// Wall time of the epoch, seconds.
     pub seconds: f64,
+    /// Validation re-identification accuracy (triplets).
+    #[serde(default)]
+    pub val_reid: f32,
 }
 
 /// The model, its optimiser and where training stands.
@@ -104,7 +119,12 @@ pub fn hflip(img: &LabeledImage) -> LabeledImage {
         .boxes
         .iter()
         .map(|b| GtBox {
-            bbox: [w as f32 - b.bbox[2], b.bbox[1], w as f32 - b.bbox[0], b.bbox[3]],
+            bbox: [
+                w as f32 - b.bbox[2],
+                b.bbox[1],
+                w as f32 - b.bbox[0],
+                b.bbox[3],
+            ],
             ..b.clone()
         })
         .collect();
@@ -143,10 +163,27 @@ impl DetectorTrainer {
     }
 
     /// Trains one epoch over `train`; `progress(done, total)` after every batch.
-    pub fn train_epoch(&mut self, train: &[LabeledImage], progress: &mut dyn FnMut(usize, usize)) -> LossParts {
-        let mut rng = ChaCha8Rng::seed_from_u64(self.cfg.seed ^ (self.epoch as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15));
-        let mut order: Vec<usize> = (0..train.len()).collect();
-        order.shuffle(&mut rng);
+    pub fn train_epoch(
+        &mut self,
+        train: &[LabeledImage],
+        progress: &mut dyn FnMut(usize, usize),
+    ) -> LossParts {
+        let mut rng = ChaCha8Rng::seed_from_u64(
+            self.cfg.seed ^ (self.epoch as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15),
+        );
+        // Worlds in random order, each world's images together (in random
+        // order), so a batch holds several views of the same landmarks.
+        let mut worlds: std::collections::BTreeMap<Option<u64>, Vec<usize>> = Default::default();
+        for (i, img) in train.iter().enumerate() {
+            worlds.entry(img.world_seed).or_default().push(i);
+        }
+        let mut groups: Vec<Vec<usize>> = worlds.into_values().collect();
+        groups.shuffle(&mut rng);
+        let mut order = Vec::with_capacity(train.len());
+        for mut g in groups {
+            g.shuffle(&mut rng);
+            order.extend(g);
+        }
         let per_epoch = train.len().div_ceil(self.cfg.batch_size) as u64;
         let total = per_epoch * self.cfg.epochs as u64;
         let sampling = Sampling {
@@ -158,21 +195,73 @@ impl DetectorTrainer {
         let mut batches = 0usize;
         for (bi, batch) in order.chunks(self.cfg.batch_size).enumerate() {
             let seeds: Vec<u64> = batch.iter().map(|_| rng.random()).collect();
-            let flips: Vec<bool> = batch.iter().map(|_| self.cfg.hflip && rng.random_bool(0.5)).collect();
+            let flips: Vec<bool> = batch
+                .iter()
+                .map(|_| self.cfg.hflip && rng.random_bool(0.5))
+                .collect();
             let model = &self.model;
             let p = &model.store.data;
-            let results: Vec<(Vec<f32>, LossParts)> = batch
+            let imgs: Vec<LabeledImage> = batch
+                .iter()
+                .zip(&flips)
+                .map(|(&i, &flip)| {
+                    if flip {
+                        hflip(&train[i])
+                    } else {
+                        train[i].clone()
+                    }
+                })
+                .collect();
+            let fws: Vec<TrainForward> = imgs
                 .par_iter()
-                .zip(seeds.par_iter().zip(flips.par_iter()))
-                .map(|(&i, (&seed, &flip))| {
-                    let img = if flip { hflip(&train[i]) } else { train[i].clone() };
-                    let x = FeatureMap::from_rgb8(img.width as usize, img.height as usize, &img.rgb);
-                    let mut g = vec![0.0; p.len()];
+                .zip(seeds.par_iter())
+                .map(|(img, &seed)| {
+                    let x =
+                        FeatureMap::from_rgb8(img.width as usize, img.height as usize, &img.rgb);
                     let mut r = ChaCha8Rng::seed_from_u64(seed);
-                    let l = model.loss_grad(p, &x, &img.boxes, &sampling, &mut r, &mut g);
+                    model.forward_train(p, &x, &img.boxes, &sampling, &mut r)
+                })
+                .collect();
+            // Embedding loss across the batch's positive windows.
+            let fl = model.cfg.feature_len;
+            let mut rows = Vec::new();
+            let mut feats: Vec<&[f32]> = Vec::new();
+            if self.cfg.embed_weight > 0.0 {
+                for (bi2, (fw, img)) in fws.iter().zip(&imgs).enumerate() {
+                    for (r, smp) in fw.picked.iter().enumerate() {
+                        let inst = smp.gt.and_then(|g| img.boxes[g].instance_id);
+                        if let (Some(instance), Some(world)) = (inst, img.world_seed) {
+                            rows.push(EmbedRow {
+                                image: bi2,
+                                row: r,
+                                world,
+                                instance,
+                            });
+                            feats.push(&fw.out.f_roi[r * fl..(r + 1) * fl]);
+                        }
+                    }
+                }
+            }
+            let (embed_loss, egrads) = contrastive(&rows, &feats, self.cfg.embed_margin);
+            let mut df: Vec<Option<Vec<f32>>> = vec![None; fws.len()];
+            let scale = self.cfg.embed_weight * batch.len() as f32;
+            for (row, g) in rows.iter().zip(&egrads) {
+                let d =
+                    df[row.image].get_or_insert_with(|| vec![0.0; fws[row.image].out.rows * fl]);
+                for (a, b) in d[row.row * fl..(row.row + 1) * fl].iter_mut().zip(g) {
+                    *a += scale * b;
+                }
+            }
+            let results: Vec<(Vec<f32>, LossParts)> = fws
+                .par_iter()
+                .zip(df.par_iter())
+                .map(|(fw, d)| {
+                    let mut g = vec![0.0; p.len()];
+                    let l = model.backward_train(p, fw, d.as_deref(), &mut g);
                     (g, l)
                 })
                 .collect();
+            sum.embed += embed_loss * batch.len() as f64;
             let mut grad = vec![0.0f32; p.len()];
             let k = 1.0 / batch.len() as f32;
             for (g, l) in &results {
@@ -194,13 +283,17 @@ impl DetectorTrainer {
         LossParts {
             cls: sum.cls / n,
             reg: sum.reg / n,
+            embed: sum.embed / n,
             ..sum
         }
     }
 }
 
 /// Runs the detector over `images` (in parallel) and scores it at IoU 0.5.
-pub fn evaluate(model: &DetectorModel, images: &[LabeledImage]) -> (DetectionEval, DetectionSummary) {
+pub fn evaluate(
+    model: &DetectorModel,
+    images: &[LabeledImage],
+) -> (DetectionEval, DetectionSummary) {
     let preds: Vec<Vec<ScoredBox>> = images
         .par_iter()
         .map(|img| {

@@ -36,7 +36,12 @@ pub fn encode(a: &[f32; 4], g: &[f32; 4]) -> [f32; 4] {
     let (gw, gh) = ((g[2] - g[0]).max(0.5), (g[3] - g[1]).max(0.5));
     let (ax, ay) = (a[0] + aw / 2.0, a[1] + ah / 2.0);
     let (gx, gy) = (g[0] + gw / 2.0, g[1] + gh / 2.0);
-    [(gx - ax) / aw, (gy - ay) / ah, (gw / aw).ln(), (gh / ah).ln()]
+    [
+        (gx - ax) / aw,
+        (gy - ay) / ah,
+        (gw / aw).ln(),
+        (gh / ah).ln(),
+    ]
 }
 
 /// The box that regression output `t` gives for window `a`, clipped to
@@ -63,6 +68,8 @@ pub struct Sampled {
     pub window: usize,
     /// Regression target when positive.
     pub target: Option<[f32; 4]>,
+    /// The ground-truth box it matches, when positive.
+    pub gt: Option<usize>,
 }
 
 /// IoU thresholds and sample sizes for training (Fast R-CNN's rule:
@@ -144,11 +151,13 @@ pub fn sample<R: Rng + ?Sized>(
         .map(|&(wi, gi)| Sampled {
             window: wi,
             target: Some(encode(&wins[wi], &gt[gi].bbox)),
+            gt: Some(gi),
         })
         .collect();
     out.extend(neg.iter().map(|&wi| Sampled {
         window: wi,
         target: None,
+        gt: None,
     }));
     out
 }

@@ -54,7 +54,16 @@ impl ResBlock {
         rng: &mut R,
     ) -> Self {
         let convs = vec![
-            Conv2d::new(store, &format!("{name}.conv1"), cin, cout, 3, stride, 1, rng),
+            Conv2d::new(
+                store,
+                &format!("{name}.conv1"),
+                cin,
+                cout,
+                3,
+                stride,
+                1,
+                rng,
+            ),
             Conv2d::new(store, &format!("{name}.conv2"), cout, cout, 3, 1, 1, rng),
         ];
         Self::finish(store, name, cin, cout, stride, convs, cbam, rng)
@@ -140,11 +149,22 @@ impl ResBlock {
     }
 
     /// Backward pass; accumulates parameter gradients, returns `dx`.
-    pub fn backward(&self, p: &[f32], g: &mut [f32], cache: &BlockCache, dy: &FeatureMap) -> FeatureMap {
+    pub fn backward(
+        &self,
+        p: &[f32],
+        g: &mut [f32],
+        cache: &BlockCache,
+        dy: &FeatureMap,
+    ) -> FeatureMap {
         let mut d = dy.clone();
         relu_backward(&cache.y.data, &mut d.data);
         let a = self.alpha.of(p)[0];
-        self.alpha.of_mut(g)[0] += d.data.iter().zip(&cache.branch.data).map(|(x, y)| x * y).sum::<f32>();
+        self.alpha.of_mut(g)[0] += d
+            .data
+            .iter()
+            .zip(&cache.branch.data)
+            .map(|(x, y)| x * y)
+            .sum::<f32>();
         let mut dx = match &self.proj {
             Some(pr) => pr.backward(p, g, &cache.proj, &d),
             None => d.clone(),

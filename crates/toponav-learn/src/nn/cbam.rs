@@ -43,6 +43,7 @@ pub struct CbamCache {
     ms: Vec<f32>,
 }
 
+#[allow(clippy::needless_range_loop)] // index loops mirror the equations
 impl Cbam {
     /// Adds `{name}.mlp1`, `{name}.mlp2`, `{name}.spatial` to `store`;
     /// `reduction` is Woo et al.'s `r` (16 in their paper); the hidden width
@@ -88,7 +89,9 @@ impl Cbam {
         let mc: Vec<f32> = (0..c).map(|ch| sigmoid(out[ch] + out[c + ch])).collect();
         let mut x1 = x.clone();
         for ch in 0..c {
-            x1.data[ch * n..(ch + 1) * n].iter_mut().for_each(|v| *v *= mc[ch]);
+            x1.data[ch * n..(ch + 1) * n]
+                .iter_mut()
+                .for_each(|v| *v *= mc[ch]);
         }
         // Spatial attention.
         let mut desc = FeatureMap::zeros(2, x.h, x.w);
@@ -127,7 +130,13 @@ impl Cbam {
     }
 
     /// Backward pass; accumulates parameter gradients, returns `dF`.
-    pub fn backward(&self, p: &[f32], g: &mut [f32], cache: &CbamCache, dy: &FeatureMap) -> FeatureMap {
+    pub fn backward(
+        &self,
+        p: &[f32],
+        g: &mut [f32],
+        cache: &CbamCache,
+        dy: &FeatureMap,
+    ) -> FeatureMap {
         let x = &cache.x;
         let (c, n) = (x.c, x.plane());
         // Through y = x1 * ms.
@@ -135,7 +144,11 @@ impl Cbam {
         let mut dms = vec![0.0; n];
         for ch in 0..c {
             let rows = ch * n..(ch + 1) * n;
-            for (i, (d, &v)) in dx1.data[rows.clone()].iter_mut().zip(&cache.x1.data[rows]).enumerate() {
+            for (i, (d, &v)) in dx1.data[rows.clone()]
+                .iter_mut()
+                .zip(&cache.x1.data[rows])
+                .enumerate()
+            {
                 dms[i] += *d * v;
                 *d *= cache.ms[i];
             }
@@ -144,7 +157,10 @@ impl Cbam {
             1,
             x.h,
             x.w,
-            dms.iter().zip(&cache.ms).map(|(d, m)| d * m * (1.0 - m)).collect(),
+            dms.iter()
+                .zip(&cache.ms)
+                .map(|(d, m)| d * m * (1.0 - m))
+                .collect(),
         );
         let ddesc = self.spatial.backward(p, g, &cache.conv, &dz);
         for i in 0..n {
@@ -166,7 +182,11 @@ impl Cbam {
             }
             dmc[ch] = s;
         }
-        let da: Vec<f32> = dmc.iter().zip(&cache.mc).map(|(d, m)| d * m * (1.0 - m)).collect();
+        let da: Vec<f32> = dmc
+            .iter()
+            .zip(&cache.mc)
+            .map(|(d, m)| d * m * (1.0 - m))
+            .collect();
         // Both MLP rows (avg, max) get the same output gradient.
         let mut dout = da.clone();
         dout.extend_from_slice(&da);
@@ -181,7 +201,9 @@ impl Cbam {
             .unwrap_or_default();
         for ch in 0..c {
             let davg = dpooled[ch] / n as f32;
-            dx.data[ch * n..(ch + 1) * n].iter_mut().for_each(|v| *v += davg);
+            dx.data[ch * n..(ch + 1) * n]
+                .iter_mut()
+                .for_each(|v| *v += davg);
             dx.data[ch * n + cache.max_at[ch] as usize] += dpooled[c + ch];
         }
         dx

@@ -79,7 +79,11 @@ impl Conv2d {
     fn valid_range(out: usize, s: usize, kx: usize, p: usize, w: usize) -> (usize, usize) {
         // ox * s + kx >= p  and  ox * s + kx < w + p
         let lo = if kx >= p { 0 } else { (p - kx).div_ceil(s) };
-        let hi = if w + p > kx { ((w + p - kx).div_ceil(s)).min(out) } else { 0 };
+        let hi = if w + p > kx {
+            ((w + p - kx).div_ceil(s)).min(out)
+        } else {
+            0
+        };
         (lo.min(hi), hi)
     }
 

@@ -62,7 +62,11 @@ impl MaxPool2d {
     }
 
     /// Backward pass: routes each output gradient to its argmax.
-    pub fn backward(in_shape: (usize, usize, usize), argmax: &[u32], dy: &FeatureMap) -> FeatureMap {
+    pub fn backward(
+        in_shape: (usize, usize, usize),
+        argmax: &[u32],
+        dy: &FeatureMap,
+    ) -> FeatureMap {
         let mut dx = FeatureMap::zeros(in_shape.0, in_shape.1, in_shape.2);
         for (g, &i) in dy.data.iter().zip(argmax) {
             dx.data[i as usize] += g;

@@ -36,7 +36,13 @@ pub fn save(
     let mut bytes: Vec<(String, Vec<usize>, Vec<u8>)> = store
         .entries
         .iter()
-        .map(|e| (e.name.clone(), e.shape.clone(), f32_bytes(e.at.of(&store.data))))
+        .map(|e| {
+            (
+                e.name.clone(),
+                e.shape.clone(),
+                f32_bytes(e.at.of(&store.data)),
+            )
+        })
         .collect();
     for (name, shape, data) in extra {
         bytes.push((name.clone(), shape.clone(), f32_bytes(data)));
@@ -88,7 +94,10 @@ pub fn parse(path: &str, bytes: &[u8]) -> Result<WeightsFile, LearnError> {
     let mut tensors = BTreeMap::new();
     for (name, view) in st.tensors() {
         if view.dtype() != Dtype::F32 {
-            return Err(bad(&name, format!("dtype {:?}, expected F32", view.dtype())));
+            return Err(bad(
+                &name,
+                format!("dtype {:?}, expected F32", view.dtype()),
+            ));
         }
         let vals: Vec<f32> = view
             .data()
@@ -119,7 +128,10 @@ impl WeightsFile {
         };
         for e in &store.entries {
             let Some((shape, vals)) = self.tensors.get(&e.name) else {
-                return Err(bad(&e.name, "missing tensor (the file is for another model)".into()));
+                return Err(bad(
+                    &e.name,
+                    "missing tensor (the file is for another model)".into(),
+                ));
             };
             if *shape != e.shape {
                 return Err(bad(
@@ -131,7 +143,10 @@ impl WeightsFile {
         }
         for name in self.tensors.keys() {
             if store.entry(name).is_none() && !allowed_extra.iter().any(|p| name.starts_with(p)) {
-                return Err(bad(name, "unknown tensor (the file is for another model)".into()));
+                return Err(bad(
+                    name,
+                    "unknown tensor (the file is for another model)".into(),
+                ));
             }
         }
         Ok(())
