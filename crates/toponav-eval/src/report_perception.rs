@@ -2,6 +2,7 @@
 //! the held-out images (from `assets/detector/detector_eval.json`, written
 //! by `toponav eval-detector`), and which detector each method used.
 
+use crate::results::ResultRow;
 use serde_json::Value;
 use std::fmt::Write;
 use std::path::Path;
@@ -12,8 +13,43 @@ fn num(v: &Value, digits: usize) -> String {
 
 /// Markdown for the perception section, or a line saying the file is
 /// missing. `methods` are the evaluated methods.
-pub fn perception_section(eval_file: &Path, methods: &[String]) -> String {
+pub fn perception_section(eval_file: &Path, methods: &[String], rows: &[ResultRow]) -> String {
     let mut s = String::from("## Perception: the learned landmark detector\n\n");
+    if rows
+        .iter()
+        .any(|r| r.method == "toponav" || r.method == "toponav-no-attention")
+    {
+        let _ = writeln!(
+            s,
+            "Navigation with the learned detector against the oracle (same agent, Algorithm 1; same episodes):\n\n| Scenario | Method (detector) | Success rate | SPL | Map nodes at the end |\n|---|---|---|---|---|"
+        );
+        let mut scen: Vec<&str> = Vec::new();
+        for r in rows {
+            if !scen.contains(&r.scenario.as_str()) {
+                scen.push(&r.scenario);
+            }
+        }
+        for sc in scen {
+            for (m, d) in [
+                ("toponav", "CNN + CBAM"),
+                ("toponav-no-attention", "CNN, no CBAM"),
+                ("toponav-heuristic", "oracle"),
+            ] {
+                if let Some(r) = rows.iter().find(|r| r.scenario == sc && r.method == m) {
+                    let _ = writeln!(
+                        s,
+                        "| {sc} | {m} ({d}) | {:.0} % [{:.0}, {:.0}] | {:.3} | {} |",
+                        100.0 * r.success_rate,
+                        100.0 * r.success_rate_ci95[0],
+                        100.0 * r.success_rate_ci95[1],
+                        r.spl,
+                        r.map_nodes.map_or("—".into(), |n| format!("{n:.1}"))
+                    );
+                }
+            }
+        }
+        let _ = writeln!(s);
+    }
     let uses: Vec<String> = methods
         .iter()
         .map(|m| {

@@ -13,5 +13,6 @@
 pub mod detector;
 pub mod error;
 pub mod nn;
+pub mod rl;
 
 pub use error::LearnError;

@@ -155,6 +155,7 @@ pub fn run(a: EvalArgs) -> Result<()> {
     report.push_str(&toponav_eval::report_perception::perception_section(
         &toponav_eval::perception::resolve("assets/detector/detector_eval.json"),
         &plan.methods,
+        &rows,
     ));
     write_atomic(&dir.join("REPORT.md"), report.as_bytes())?;
     let info = json!({
