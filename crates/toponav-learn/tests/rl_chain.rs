@@ -64,7 +64,7 @@ fn train(seed: u64, env_steps: usize) -> (DqnLearner, Option<u64>) {
         l.observe(&Transition::new(one_hot(s), a, r, one_hot(n), done));
         if l.train_step(&mut rng).is_some()
             && first.is_none()
-            && l.updates() % 100 == 0
+            && l.updates().is_multiple_of(100)
             && greedy_steps(&l) == Some(N - 1)
         {
             first = Some(l.updates());
@@ -78,7 +78,11 @@ fn train(seed: u64, env_steps: usize) -> (DqnLearner, Option<u64>) {
 #[test]
 fn dqn_solves_the_chain() {
     let fresh = DqnLearner::new(config(), N, 2, &mut ChaCha8Rng::seed_from_u64(7)).unwrap();
-    assert_eq!(greedy_steps(&fresh), None, "an untrained net should not solve the chain");
+    assert_eq!(
+        greedy_steps(&fresh),
+        None,
+        "an untrained net should not solve the chain"
+    );
     let (l, first) = train(7, 3_000);
     let steps = greedy_steps(&l);
     println!(
@@ -88,7 +92,11 @@ fn dqn_solves_the_chain() {
         steps,
         l.q_values(&one_hot(0))
     );
-    assert_eq!(steps, Some(N - 1), "greedy policy should walk straight to the goal");
+    assert_eq!(
+        steps,
+        Some(N - 1),
+        "greedy policy should walk straight to the goal"
+    );
     // V*(start) = gamma^8 = 0.43 (the reward comes on the 9th step).
     let q = l.q_values(&one_hot(0));
     assert!((q[1] - 0.9f32.powi(8)).abs() < 0.02, "{q:?}");

@@ -2,13 +2,20 @@
 //! a row, start in s2, actions left / right; "right" succeeds with
 //! probability 0.5 (else the agent moves left), "left" always moves left;
 //! s1 is terminal and pays 1.00 if s6 was visited on the way, else 0.01.
-//! The best policy (go right until s6, then left) earns about 0.21 per
-//! episode; a flat learner on the state alone cannot tell "s6 visited"
-//! apart and settles for 0.01. The h-DQN's meta-controller picks a goal
-//! state (the current one masked out) and learns on SMDP transitions
-//! (extrinsic reward summed over the option, discount gamma^k); the
-//! sub-controller `Q(s, a; g)` learns from intrinsic reward 1 for reaching
-//! the goal, with h-DQN's per-goal success-rate epsilon.
+//! "Right" in s6 stays there with probability 0.5. Episodes are cut after
+//! 60 primitive steps (no reward). The best policy (right until s6, then
+//! left) earns about 0.2 per episode; a flat learner on the state alone
+//! cannot tell "s6 visited" apart: it settles for 0.01 (go left at once)
+//! or, sometimes, "always right", whose way back from s6 is a random walk
+//! the cap often cuts. The h-DQN's meta-controller picks a goal state (the
+//! current one masked out) and learns on SMDP transitions (extrinsic
+//! reward summed over the option, discount gamma^k; updated every
+//! primitive step as in Kulkarni et al.); the sub-controller `Q(s, a; g)`
+//! (state and goal one-hot) learns from intrinsic reward 1 for reaching
+//! the goal, with the per-goal epsilon of [`GoalEpsilon`]. Both agents get
+//! the same budget of primitive steps and network size; returns are
+//! measured while training (Kulkarni et al.'s Fig. 3 metric) and greedily
+//! afterwards over 2 000 episodes.
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -42,7 +49,10 @@ struct Sdp {
 
 impl Sdp {
     fn new() -> Self {
-        Self { s: 1, visited: false }
+        Self {
+            s: 1,
+            visited: false,
+        }
     }
     /// Moves (0 = left, 1 = right); returns (extrinsic reward, terminal).
     fn step(&mut self, a: usize, rng: &mut ChaCha8Rng) -> (f32, bool) {
@@ -60,7 +70,7 @@ impl Sdp {
     }
 }
 
-fn cfg(eps_steps: u64) -> DqnConfig {
+fn cfg(eps_steps: u64, double_dqn: bool) -> DqnConfig {
     DqnConfig {
         hidden: vec![32],
         lr: 1e-3,
@@ -71,7 +81,7 @@ fn cfg(eps_steps: u64) -> DqnConfig {
         train_every: 1,
         target_update_period: 200,
         epsilon: LinearSchedule::new(1.0, 0.1, eps_steps),
-        double_dqn: envu("DOUBLE", 0) == 1,
+        double_dqn,
         ..Default::default()
     }
 }
@@ -126,7 +136,8 @@ fn hdqn_episode(h: &mut Hdqn, train: bool, rng: &mut ChaCha8Rng, env_rng: &mut C
             }
         }
         if train {
-            h.meta.observe(&opt.finish(one_hot(env.s), done, Some(not_here(env.s))));
+            h.meta
+                .observe(&opt.finish(one_hot(env.s), done, Some(not_here(env.s))));
         }
         if done {
             break;
@@ -136,12 +147,22 @@ fn hdqn_episode(h: &mut Hdqn, train: bool, rng: &mut ChaCha8Rng, env_rng: &mut C
 }
 
 /// One flat-DQN episode on the same observation (the state alone).
-fn flat_episode(l: &mut DqnLearner, train: bool, rng: &mut ChaCha8Rng, env_rng: &mut ChaCha8Rng) -> (f32, usize) {
+fn flat_episode(
+    l: &mut DqnLearner,
+    train: bool,
+    rng: &mut ChaCha8Rng,
+    env_rng: &mut ChaCha8Rng,
+) -> (f32, usize) {
     let mut env = Sdp::new();
     let mut ret = 0.0;
     for t in 1..=EPISODE_CAP {
         let x = one_hot(env.s);
-        let a = if train { l.act(&x, None, rng) } else { l.greedy(&x, None) }.unwrap();
+        let a = if train {
+            l.act(&x, None, rng)
+        } else {
+            l.greedy(&x, None)
+        }
+        .unwrap();
         let (r, term) = env.step(a, env_rng);
         ret += r;
         if train {
@@ -155,29 +176,25 @@ fn flat_episode(l: &mut DqnLearner, train: bool, rng: &mut ChaCha8Rng, env_rng: 
     (ret, EPISODE_CAP)
 }
 
-fn envu(k: &str, d: u64) -> u64 { std::env::var(k).ok().and_then(|v| v.parse().ok()).unwrap_or(d) }
-#[allow(non_snake_case)]
-fn BUDGET() -> u64 { envu("BUDGET", 20_000) }
+/// Primitive steps of training, for either agent.
+const BUDGET: u64 = 20_000;
 const EVAL_EPISODES: usize = 2_000;
 
-fn run_hdqn(seed: u64) -> (f32, f32) {
+/// Trains for [`BUDGET`] steps; returns (mean return while training,
+/// mean greedy return over [`EVAL_EPISODES`]).
+fn run_hdqn(seed: u64, double_dqn: bool) -> (f32, f32) {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let mut env_rng = ChaCha8Rng::seed_from_u64(seed ^ 0xE5);
     let mut h = Hdqn {
-        meta: DqnLearner::new(cfg(BUDGET() / 8), S, S, &mut rng).unwrap(),
-        sub: DqnLearner::new(cfg(BUDGET() / 2), 2 * S, 2, &mut rng).unwrap(),
-        goal_eps: GoalEpsilon::new(S, 50, 0.1, 1.0),
+        meta: DqnLearner::new(cfg(BUDGET / 8, double_dqn), S, S, &mut rng).unwrap(),
+        sub: DqnLearner::new(cfg(BUDGET / 2, double_dqn), 2 * S, 2, &mut rng).unwrap(),
+        // Success rate over the last 50 attempts, ramp over 500 attempts.
+        goal_eps: GoalEpsilon::new(S, 50, 0.1, 1.0, 500),
     };
     let (mut train_ret, mut eps) = (0.0, 0);
-    while h.sub.env_steps < BUDGET() {
+    while h.sub.env_steps < BUDGET {
         train_ret += hdqn_episode(&mut h, true, &mut rng, &mut env_rng);
         eps += 1;
-    }
-    for st in 1..S {
-        let m = not_here(st);
-        let g = h.meta.greedy(&one_hot(st), Some(&m)).unwrap();
-        let subs: Vec<usize> = (0..S).map(|g| h.sub.greedy(&goal_state(st, g), None).unwrap()).collect();
-        println!("state s{}: meta goal s{} q {:?}; sub actions per goal {:?}; goal eps {:?}", st + 1, g + 1, h.meta.q_values(&one_hot(st)), subs, (0..S).map(|g| h.goal_eps.epsilon(g)).collect::<Vec<_>>());
     }
     let mut eval_rng = ChaCha8Rng::seed_from_u64(99);
     let eval: f32 = (0..EVAL_EPISODES)
@@ -186,16 +203,16 @@ fn run_hdqn(seed: u64) -> (f32, f32) {
     (train_ret / eps as f32, eval / EVAL_EPISODES as f32)
 }
 
-fn run_flat(seed: u64) -> (f32, f32) {
+/// As [`run_hdqn`], for the flat DQN.
+fn run_flat(seed: u64, double_dqn: bool) -> (f32, f32) {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let mut env_rng = ChaCha8Rng::seed_from_u64(seed ^ 0xE5);
-    let mut l = DqnLearner::new(cfg(BUDGET() / 2), S, 2, &mut rng).unwrap();
+    let mut l = DqnLearner::new(cfg(BUDGET / 2, double_dqn), S, 2, &mut rng).unwrap();
     let (mut train_ret, mut eps) = (0.0, 0);
-    while l.env_steps < BUDGET() {
+    while l.env_steps < BUDGET {
         train_ret += flat_episode(&mut l, true, &mut rng, &mut env_rng).0;
         eps += 1;
     }
-    for st in 1..S { println!("flat s{}: q {:?}", st + 1, l.q_values(&one_hot(st))); }
     let mut eval_rng = ChaCha8Rng::seed_from_u64(99);
     let eval: f32 = (0..EVAL_EPISODES)
         .map(|_| flat_episode(&mut l, false, &mut rng, &mut eval_rng).0)
@@ -205,12 +222,37 @@ fn run_flat(seed: u64) -> (f32, f32) {
 
 #[test]
 fn hdqn_beats_flat_dqn_on_the_stochastic_decision_process() {
-    let seed = envu("SEED", 3);
-    let (h_train, h_eval) = run_hdqn(seed);
-    let (f_train, f_eval) = run_flat(seed);
+    // Seeds 0..8 (Double DQN): h-DQN greedy 0.1996..0.2050, 0.10..0.13 while
+    // training; flat greedy 0.010 (it learns to go left at once),
+    // 0.016..0.031 while training.
+    let (h_train, h_eval) = run_hdqn(3, true);
+    let (f_train, f_eval) = run_flat(3, true);
     println!(
-        "SDP after {} primitive steps: h-DQN mean return {h_eval:.4} greedy ({h_train:.4} while training); flat DQN {f_eval:.4} greedy ({f_train:.4} while training)", BUDGET()
+        "SDP, Double DQN, {BUDGET} primitive steps: h-DQN mean return {h_eval:.4} greedy ({h_train:.4} while training); flat DQN {f_eval:.4} greedy ({f_train:.4} while training)"
     );
-    assert!(h_eval > 0.1, "h-DQN should learn to visit s6 first: {h_eval}");
-    assert!(h_eval > f_eval + 0.08, "h-DQN {h_eval} vs flat {f_eval}");
+    assert!(
+        h_eval > 0.15,
+        "h-DQN should learn to visit s6 first: {h_eval}"
+    );
+    assert!(h_eval > f_eval + 0.1, "h-DQN {h_eval} vs flat {f_eval}");
+    assert!(
+        h_train > f_train + 0.04,
+        "h-DQN {h_train} vs flat {f_train} while training"
+    );
+    // Plain DQN targets: the flat learner sometimes finds "always right"
+    // (0.166 greedy: s6 reached as often, but the way back to s1 is a random
+    // walk that the 60-step cap often cuts), never "right, then left".
+    let (h_train, h_eval) = run_hdqn(3, false);
+    let (f_train, f_eval) = run_flat(3, false);
+    println!(
+        "SDP, plain DQN, {BUDGET} primitive steps: h-DQN mean return {h_eval:.4} greedy ({h_train:.4} while training); flat DQN {f_eval:.4} greedy ({f_train:.4} while training)"
+    );
+    assert!(
+        h_eval > 0.15 && h_eval > f_eval + 0.02,
+        "h-DQN {h_eval} vs flat {f_eval}"
+    );
+    assert!(
+        h_train > f_train + 0.03,
+        "h-DQN {h_train} vs flat {f_train} while training"
+    );
 }

@@ -11,7 +11,7 @@
 //! JSON, the dimensions and the counters.
 
 use super::config::DqnConfig;
-use super::qnet::{QNet, UpdateSettings, UpdateStats};
+use super::qnet::{QNet, UpdateStats};
 use super::replay::{Batch, ReplayBuffer, Transition};
 use super::schedule::{epsilon_greedy, greedy};
 use crate::error::LearnError;
@@ -41,7 +41,6 @@ pub struct DqnLearner {
     pub env_steps: u64,
     /// `env_steps` at the last update made by [`DqnLearner::train_step`].
     pub last_train_at: u64,
-    settings: UpdateSettings,
     batch: Batch,
 }
 
@@ -66,7 +65,6 @@ impl DqnLearner {
         let net = QNet::new(&cfg.layer_sizes(state_dim, n_actions), cfg.lr, rng);
         Ok(Self {
             replay: ReplayBuffer::new(cfg.replay_capacity, state_dim, n_actions),
-            settings: cfg.update_settings(),
             cfg,
             state_dim,
             n_actions,
@@ -150,7 +148,8 @@ impl DqnLearner {
         }
         self.replay
             .sample(self.cfg.batch_size, rng, &mut self.batch);
-        Some(self.net.update(&self.batch, &self.settings))
+        let settings = self.cfg.update_settings();
+        Some(self.net.update(&self.batch, &settings))
     }
 
     /// Gradient updates made.

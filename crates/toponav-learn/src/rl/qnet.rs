@@ -147,9 +147,9 @@ impl QNet {
         let mut dq = vec![0.0f32; b * a];
         let (mut loss, mut abs_td, mut sum_q) = (0.0f64, 0.0f64, 0.0f64);
         let inv_b = 1.0 / b as f32;
-        for i in 0..b {
-            let j = i * a + batch.actions[i];
-            let td = q[j] - y[i];
+        for (i, (&act, &yi)) in batch.actions.iter().zip(&y).enumerate() {
+            let j = i * a + act;
+            let td = q[j] - yi;
             loss += huber(td, s.huber_delta) as f64;
             abs_td += td.abs() as f64;
             sum_q += q[j] as f64;
@@ -172,7 +172,7 @@ impl QNet {
         }
         self.adam.step(&mut self.online.data, &self.grads);
         self.updates += 1;
-        if self.updates % s.target_update_period.max(1) == 0 {
+        if self.updates.is_multiple_of(s.target_update_period.max(1)) {
             self.update_target(s.target_tau);
         }
         UpdateStats {

@@ -11,6 +11,9 @@ use rand::Rng;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 
+/// Named F32 tensors for a weight file: name, shape, values.
+pub type NamedTensors = Vec<(String, Vec<usize>, Vec<f32>)>;
+
 /// One transition `(s, a, r, s', k, done)`; for a meta-controller (SMDP)
 /// transition `r` is the extrinsic reward accumulated over an option of
 /// `k` primitive steps and the bootstrap is discounted by `gamma^k`.
@@ -266,13 +269,7 @@ impl ReplayBuffer {
     /// The buffer as weight-file parts: metadata strings and F32 tensors
     /// named `{prefix}.states` and so on (integers and flags as exact
     /// floats). Empty when the buffer is empty.
-    pub fn to_parts(
-        &self,
-        prefix: &str,
-    ) -> (
-        BTreeMap<String, String>,
-        Vec<(String, Vec<usize>, Vec<f32>)>,
-    ) {
+    pub fn to_parts(&self, prefix: &str) -> (BTreeMap<String, String>, NamedTensors) {
         let mut meta = BTreeMap::new();
         for (k, v) in [
             ("capacity", self.capacity),
@@ -403,7 +400,7 @@ mod tests {
             i % 3,
             i as f32 * 0.1,
             vec![i as f32 + 1.0, 0.25],
-            i % 4 == 0,
+            i.is_multiple_of(4),
         )
         .with_steps(i as u32 % 5 + 1)
     }

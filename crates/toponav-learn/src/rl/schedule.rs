@@ -3,13 +3,21 @@
 //! per-goal epsilon for the sub-controller.
 //!
 //! Kulkarni et al. (2016, Algorithm 1) anneal the controller's exploration
-//! "adaptively by the success rate of reaching goal g". What we implement
-//! ([`GoalEpsilon`]): for each goal we keep the outcomes (reached / not) of
-//! its last `window` attempts and set
-//! `eps_g = clamp(1 - successes_g / window, eps_min, eps_max)`.
-//! Attempts not made yet count as failures, so a goal starts at `eps_max`
-//! and its epsilon falls only as reaching it becomes reliable (no extra
-//! warm-up parameter, and one lucky success cannot switch exploration off).
+//! for each goal adaptively, by the success rate of reaching that goal.
+//! What we implement ([`GoalEpsilon`]): for each goal `g` we keep the
+//! outcomes (reached / not) of its last `window` attempts and its total
+//! attempt count `n_g`, and set
+//!
+//! `eps_g = clamp(min(1 - successes_g / window, ramp(n_g)), eps_min, eps_max)`
+//!
+//! where `ramp` goes linearly from `eps_max` to `eps_min` over
+//! `anneal_attempts` attempts (0 = no ramp: success rate only). Attempts
+//! not made yet count as failures, so a goal starts at `eps_max`, its
+//! epsilon falls as soon as reaching it becomes reliable, and one lucky
+//! success cannot switch exploration off. The per-goal ramp bounds the
+//! exploration of goals that even a perfect controller reaches only
+//! sometimes (stochastic transitions), which the success rate alone would
+//! keep exploring at random forever.
 
 use rand::Rng;
 use serde::{Deserialize, Serialize};
@@ -94,27 +102,40 @@ pub fn epsilon_greedy<R: Rng + ?Sized>(
 }
 
 /// Per-goal epsilon from the success rate of the goal's last `window`
-/// attempts (see the module documentation). Serialisable for checkpoints.
+/// attempts and a per-goal ramp (see the module documentation).
+/// Serialisable for checkpoints.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct GoalEpsilon {
-    /// Attempts remembered per goal.
+    /// Attempts remembered per goal for the success rate.
     pub window: usize,
     /// Floor of epsilon.
     pub eps_min: f32,
     /// Ceiling of epsilon (the value of an untried goal).
     pub eps_max: f32,
+    /// Attempts of a goal over which its ramp goes from `eps_max` to
+    /// `eps_min` (0: no ramp).
+    pub anneal_attempts: u64,
     history: Vec<VecDeque<bool>>,
+    totals: Vec<u64>,
 }
 
 impl GoalEpsilon {
     /// Tracking for `n_goals` goals (more are added on first use).
-    pub fn new(n_goals: usize, window: usize, eps_min: f32, eps_max: f32) -> Self {
+    pub fn new(
+        n_goals: usize,
+        window: usize,
+        eps_min: f32,
+        eps_max: f32,
+        anneal_attempts: u64,
+    ) -> Self {
         Self {
             window: window.max(1),
             eps_min,
             eps_max,
+            anneal_attempts,
             history: vec![VecDeque::new(); n_goals],
+            totals: vec![0; n_goals],
         }
     }
 
@@ -122,7 +143,9 @@ impl GoalEpsilon {
     pub fn record(&mut self, goal: usize, success: bool) {
         if goal >= self.history.len() {
             self.history.resize(goal + 1, VecDeque::new());
+            self.totals.resize(goal + 1, 0);
         }
+        self.totals[goal] += 1;
         let h = &mut self.history[goal];
         h.push_back(success);
         while h.len() > self.window {
@@ -130,9 +153,9 @@ impl GoalEpsilon {
         }
     }
 
-    /// Attempts remembered for `goal` (at most `window`).
-    pub fn attempts(&self, goal: usize) -> usize {
-        self.history.get(goal).map_or(0, VecDeque::len)
+    /// Attempts recorded for `goal` in all.
+    pub fn attempts(&self, goal: usize) -> u64 {
+        self.totals.get(goal).copied().unwrap_or(0)
     }
 
     /// Successes among the last `window` attempts over `window` (attempts
@@ -145,9 +168,14 @@ impl GoalEpsilon {
         s as f32 / self.window as f32
     }
 
-    /// `clamp(1 - success_rate, eps_min, eps_max)`.
+    /// `clamp(min(1 - success_rate, ramp(attempts)), eps_min, eps_max)`.
     pub fn epsilon(&self, goal: usize) -> f32 {
-        (1.0 - self.success_rate(goal)).clamp(self.eps_min, self.eps_max)
+        let ramp = match self.anneal_attempts {
+            0 => self.eps_max,
+            n => LinearSchedule::new(self.eps_max, self.eps_min, n).value(self.attempts(goal)),
+        };
+        let e = (1.0 - self.success_rate(goal)).min(ramp);
+        e.max(self.eps_min).min(self.eps_max)
     }
 }
 
@@ -187,7 +215,7 @@ mod tests {
 
     #[test]
     fn goal_epsilon_falls_with_success() {
-        let mut g = GoalEpsilon::new(2, 4, 0.1, 1.0);
+        let mut g = GoalEpsilon::new(2, 4, 0.1, 1.0, 0);
         assert_eq!(g.epsilon(0), 1.0);
         g.record(0, true);
         assert_eq!(g.epsilon(0), 0.75);
@@ -200,6 +228,16 @@ mod tests {
         g.record(5, true);
         assert_eq!(g.attempts(5), 1);
         assert_eq!(g.epsilon(1), 1.0);
+        // The ramp bounds a goal that is never reached.
+        let mut r = GoalEpsilon::new(1, 4, 0.1, 1.0, 10);
+        for _ in 0..5 {
+            r.record(0, false);
+        }
+        assert!((r.epsilon(0) - 0.55).abs() < 1e-6);
+        for _ in 0..5 {
+            r.record(0, false);
+        }
+        assert_eq!(r.epsilon(0), 0.1);
         let back: GoalEpsilon = serde_json::from_str(&serde_json::to_string(&g).unwrap()).unwrap();
         assert_eq!(back, g);
     }
