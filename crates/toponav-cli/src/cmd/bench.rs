@@ -214,6 +214,14 @@ pub fn run(a: BenchArgs) -> Result<()> {
             });
         }
     }
+    eprintln!("bench: reference Q-network updates...");
+    let ups = toponav_learn::rl::bench::reference_update_rate(if a.quick { 20 } else { 300 });
+    figs.push(Fig {
+        name: "learn.updates_per_s.reference_mlp".into(),
+        value: ups,
+        unit: "updates/s",
+        note: "MLP 64-256-256-7, batch 128, Adam, Huber, target forward; one thread".into(),
+    });
     eprintln!("bench: landmark detector...");
     figs.extend(detector_figures(a.quick)?);
     let at = |name: &str| {

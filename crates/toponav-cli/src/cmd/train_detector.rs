@@ -29,7 +29,7 @@ pub struct TrainDetectorArgs {
     /// --split validation` folder, or with --coco a second COCO file.
     #[arg(long)]
     val: Option<PathBuf>,
-    /// Real labelled images (COCO JSON boxes, PNG files) to fine-tune on;
+    /// Real labelled images (COCO JSON boxes, PNG or JPEG files) to fine-tune on;
     /// starts from --init (default: the shipped weights).
     #[arg(long)]
     images: Option<PathBuf>,

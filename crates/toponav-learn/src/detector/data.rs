@@ -223,6 +223,65 @@ pub fn read_png(path: &Path) -> Result<(u32, u32, Vec<u8>), LearnError> {
     decode_png(&bytes, &file)
 }
 
+/// Reads a PNG or JPEG file (told apart by their magic bytes) as 8-bit RGB.
+pub fn read_image(path: &Path) -> Result<(u32, u32, Vec<u8>), LearnError> {
+    let file = path.display().to_string();
+    let bytes = std::fs::read(path).map_err(|e| LearnError::Io {
+        path: file.clone(),
+        message: e.to_string(),
+    })?;
+    if bytes.starts_with(&[0xFF, 0xD8]) {
+        decode_jpeg(&bytes, &file)
+    } else {
+        decode_png(&bytes, &file)
+    }
+}
+
+/// A JPEG as 8-bit RGB; sizes are checked before the pixels are decoded.
+pub fn decode_jpeg(bytes: &[u8], file: &str) -> Result<(u32, u32, Vec<u8>), LearnError> {
+    use jpeg_decoder::PixelFormat;
+    let mut dec = jpeg_decoder::Decoder::new(Cursor::new(bytes));
+    dec.read_info()
+        .map_err(|e| bad(file, "jpeg", e.to_string()))?;
+    let info = dec
+        .info()
+        .ok_or_else(|| bad(file, "jpeg", "no image header".to_string()))?;
+    let (w, h) = (info.width as u32, info.height as u32);
+    if w == 0 || h == 0 || w > MAX_IMAGE_SIDE || h > MAX_IMAGE_SIDE {
+        return Err(bad(
+            file,
+            "jpeg",
+            format!("{w}x{h} pixels: each side must be 1..={MAX_IMAGE_SIDE}"),
+        ));
+    }
+    let px = dec.decode().map_err(|e| bad(file, "jpeg", e.to_string()))?;
+    let n = w as usize * h as usize;
+    let rgb: Vec<u8> = match info.pixel_format {
+        PixelFormat::RGB24 => px,
+        PixelFormat::L8 => px.iter().flat_map(|&v| [v, v, v]).collect(),
+        PixelFormat::L16 => px
+            .chunks_exact(2)
+            .flat_map(|c| [c[0], c[0], c[0]])
+            .collect(),
+        PixelFormat::CMYK32 => px
+            .chunks_exact(4)
+            .flat_map(|c| {
+                let k = 255 - c[3] as u16;
+                let f = |v: u8| ((255 - v as u16) * k / 255) as u8;
+                [f(c[0]), f(c[1]), f(c[2])]
+            })
+            .collect(),
+    };
+    if rgb.len() != n * 3 {
+        return Err(bad(
+            file,
+            "jpeg",
+            "decoded size does not match the header".to_string(),
+        ));
+    }
+    Ok((w, h, rgb))
+}
+
 /// [`read_png`] on bytes already in memory; `file` names them in errors.
 pub fn decode_png(bytes: &[u8], file: &str) -> Result<(u32, u32, Vec<u8>), LearnError> {
     let png_err = |e: png::DecodingError| bad(file, "png", e.to_string());

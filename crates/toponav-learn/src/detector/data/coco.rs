@@ -4,7 +4,7 @@ use std::collections::BTreeMap;
 use std::path::Path;
 
 use super::json::{arr, bad, get, num, read_json, string, uint};
-use super::{read_png, relative_path, side, MinBox};
+use super::{read_image, relative_path, side, MinBox};
 use crate::detector::sample::{GtBox, LabeledImage};
 use crate::error::LearnError;
 
@@ -24,8 +24,8 @@ const BORDER_TOLERANCE_PX: f64 = 1.0;
 /// get `ignore = true`. Images without annotations are kept (all negative);
 /// a file without `annotations` (a test split) gives images without boxes.
 ///
-/// Only PNG images are supported: this crate has no JPEG decoder, so COCO's
-/// JPEGs must be converted first (`mogrify -format png *.jpg`).
+/// PNG and JPEG images are supported (baseline and progressive JPEG, RGB,
+/// grey or CMYK, converted to RGB).
 pub fn load_coco(
     annotations: &Path,
     images_dir: &Path,
@@ -71,18 +71,16 @@ pub fn load_coco(
         let name_field = format!("{at}.file_name");
         let name = string(get(e, "file_name", &file, &at)?, &file, &name_field)?;
         let rel = relative_path(name, &file, &name_field)?;
-        let is_png = rel
-            .extension()
-            .and_then(|x| x.to_str())
-            .is_some_and(|x| x.eq_ignore_ascii_case("png"));
-        if !is_png {
+        let supported = rel.extension().and_then(|x| x.to_str()).is_some_and(|x| {
+            ["png", "jpg", "jpeg"]
+                .iter()
+                .any(|e| x.eq_ignore_ascii_case(e))
+        });
+        if !supported {
             return Err(bad(
                 &file,
                 name_field,
-                format!(
-                    "{name:?}: only PNG images are supported (no JPEG decoder in this build); \
-                     convert the images to PNG and rename file_name"
-                ),
+                format!("{name:?}: only PNG and JPEG images are supported; convert the images"),
             ));
         }
         let width = side(get(e, "width", &file, &at)?, &file, &format!("{at}.width"))?;
@@ -147,7 +145,7 @@ pub fn load_coco(
     }
 
     for (i, img) in images.iter_mut().enumerate() {
-        let (w, h, rgb) = read_png(Path::new(&img.source))?;
+        let (w, h, rgb) = read_image(Path::new(&img.source))?;
         if (w, h) != (img.width, img.height) {
             return Err(bad(
                 &file,
@@ -279,7 +277,7 @@ mod tests {
                 "images[2]",
             ),
             ("\"width\": 20", "\"width\": -20", "images[0].width"),
-            ("c.png", "c.jpg", "images[2].file_name"),
+            ("c.png", "c.bmp", "images[2].file_name"),
         ];
         for (k, (from, to, field)) in cases.into_iter().enumerate() {
             assert!(COCO.contains(from), "{from}");
@@ -289,13 +287,48 @@ mod tests {
                     field: f, message, ..
                 }) => {
                     assert_eq!(f, field, "{to}: {message}");
-                    if to.contains("jpg") {
-                        assert!(message.contains("only PNG"), "{message}");
+                    if to.contains("bmp") {
+                        assert!(message.contains("only PNG and JPEG"), "{message}");
                     }
                 }
                 other => panic!("{to}: expected BadFile, got {other:?}"),
             }
             let _ = std::fs::remove_dir_all(&dir);
         }
+    }
+
+    #[test]
+    fn jpeg_images_load_as_rgb() {
+        let dir = temp_dir("coco-jpeg");
+        std::fs::create_dir_all(dir.join("img")).unwrap();
+        let (w, h) = (16u16, 8u16);
+        let px: Vec<u8> = (0..w as usize * h as usize)
+            .flat_map(|_| [200u8, 40, 40])
+            .collect();
+        jpeg_encoder::Encoder::new_file(dir.join("img/r.jpg"), 95)
+            .unwrap()
+            .encode(&px, w, h, jpeg_encoder::ColorType::Rgb)
+            .unwrap();
+        let ann = r#"{"images": [{"id": 1, "file_name": "r.jpg", "width": 16, "height": 8}],
+            "annotations": [{"id": 1, "image_id": 1, "category_id": 3, "bbox": [2, 1, 8, 6]}],
+            "categories": [{"id": 3, "name": "tree"}]}"#;
+        std::fs::write(dir.join("ann.json"), ann).unwrap();
+        let v = load_coco(
+            &dir.join("ann.json"),
+            &dir.join("img"),
+            MinBox {
+                min_width_px: 1.0,
+                min_height_px: 1.0,
+            },
+        )
+        .unwrap();
+        assert_eq!(
+            (v[0].width, v[0].height, v[0].rgb.len()),
+            (16, 8, 16 * 8 * 3)
+        );
+        let p = &v[0].rgb[3 * 20..3 * 20 + 3];
+        assert!(p[0] > 170 && p[1] < 80 && p[2] < 80, "{p:?}");
+        assert_eq!(v[0].boxes[0].bbox, [2.0, 1.0, 10.0, 7.0]);
+        let _ = std::fs::remove_dir_all(&dir);
     }
 }
