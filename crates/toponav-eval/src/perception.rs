@@ -26,10 +26,10 @@ pub struct PerceptionConfig {
     /// `IsNewNode` feature threshold for the CNN's unit-length `f_ROI`
     /// (Euclidean distance on the unit sphere, 0..2); replaces
     /// `toponav.map.feature_threshold`, which is scaled for the oracle's
-    /// features. Default 0.82: the distance that best separated "same
+    /// features. Default 0.78: the distance that best separated "same
     /// landmark, other image" from "another landmark of the same world"
-    /// pairs of the shipped detector on the validation images (70 % of
-    /// same pairs merged, 66 % of different pairs kept apart;
+    /// pairs of the shipped detector on the validation images (62 % of
+    /// same pairs merged, 76 % of different pairs kept apart;
     /// `assets/detector/detector.json`).
     pub feature_threshold: f64,
 }
@@ -40,7 +40,7 @@ impl Default for PerceptionConfig {
             weights: "assets/detector/detector.safetensors".into(),
             weights_no_attention: "assets/detector/detector-no-attention.safetensors".into(),
             camera: CameraConfig::default(),
-            feature_threshold: 0.82,
+            feature_threshold: 0.78,
         }
     }
 }

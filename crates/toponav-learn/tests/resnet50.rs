@@ -8,6 +8,7 @@ use toponav_learn::detector::{Arch, DetectorConfig, DetectorModel};
 fn resnet50_configuration_builds_and_detects() {
     let cfg = DetectorConfig {
         arch: Arch::Resnet50,
+        cbam: toponav_learn::detector::CbamPlacement::EveryBlock,
         input_width: 256,
         input_height: 128,
         window_widths_px: vec![16.0, 32.0, 64.0],

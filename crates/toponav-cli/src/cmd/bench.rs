@@ -252,7 +252,7 @@ pub fn run(a: BenchArgs) -> Result<()> {
 }
 
 /// Detector speed on one core: one 128x64 image through the default model
-/// (with CBAM on every block, and without CBAM), a batch of 16 images
+/// (CBAM on the final feature map; without CBAM; CBAM in every block), a batch of 16 images
 /// (per image), and one training step on one image (forward + backward).
 fn detector_figures(quick: bool) -> Result<Vec<Fig>> {
     use toponav_learn::detector::{CbamPlacement, DetectorConfig, DetectorModel, GtBox, Sampling};
@@ -260,8 +260,9 @@ fn detector_figures(quick: bool) -> Result<Vec<Fig>> {
     let rgb: Vec<u8> = (0..128 * 64 * 3).map(|i| (i * 37 % 251) as u8).collect();
     let mut figs = Vec::new();
     for (cbam, suffix) in [
-        (CbamPlacement::EveryBlock, ""),
+        (CbamPlacement::Final, ""),
         (CbamPlacement::None, "_no_attention"),
+        (CbamPlacement::EveryBlock, "_cbam_every_block"),
     ] {
         let cfg = DetectorConfig {
             cbam,

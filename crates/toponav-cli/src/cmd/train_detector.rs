@@ -48,7 +48,7 @@ pub struct TrainDetectorArgs {
     /// Detector configuration (TOML, `DetectorConfig` fields).
     #[arg(long)]
     config: Option<PathBuf>,
-    /// Attention placement: every-block (Woo et al.), final (once on the
+    /// Attention placement (default final): every-block (Woo et al.), final (once on the
     /// backbone's feature map) or none (the "w/o Attention" ablation).
     #[arg(long)]
     cbam: Option<String>,

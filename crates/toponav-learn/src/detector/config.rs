@@ -45,7 +45,10 @@ pub struct DetectorConfig {
     pub arch: Arch,
     /// Stage widths (channels) of the `small` backbone.
     pub widths: Vec<usize>,
-    /// CBAM placement.
+    /// CBAM placement. Default `final`: on the validation images it gave
+    /// AP@0.5 0.669 against 0.656 for CBAM in every block and 0.645 without
+    /// CBAM (one training run each, 12 epochs; ARCHITECTURE.md), and it is
+    /// the cheaper of the two.
     pub cbam: CbamPlacement,
     /// CBAM channel reduction `r` (Woo et al. use 16).
     pub cbam_reduction: usize,
@@ -77,7 +80,7 @@ impl Default for DetectorConfig {
             input_height: 64,
             arch: Arch::Small,
             widths: vec![16, 32, 64],
-            cbam: CbamPlacement::EveryBlock,
+            cbam: CbamPlacement::Final,
             cbam_reduction: 8,
             roi_bins: [2, 2],
             feature_len: 64,
