@@ -87,7 +87,7 @@ pub fn perception_section(eval_file: &Path, methods: &[String], rows: &[ResultRo
     );
     let _ = writeln!(
         s,
-        "| Detector | CBAM | AP@0.5 | Precision | Recall | Re-id accuracy | IsNewNode threshold (same merged / different kept) |\n|---|---|---|---|---|---|---|"
+        "| Detector | CBAM | AP@0.5 | Precision | Recall | Re-id accuracy | Best IsNewNode threshold on this split (same merged / different kept; the config uses the validation choice) |\n|---|---|---|---|---|---|---|"
     );
     for d in v["detectors"].as_array().into_iter().flatten() {
         let t = &d["feature_threshold"];
