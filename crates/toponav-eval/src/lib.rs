@@ -18,6 +18,7 @@ pub mod report_perception;
 pub mod results;
 pub mod runner;
 pub mod stats;
+pub mod train;
 
 pub use config::TopoNavConfig;
 pub use error::EvalError;

@@ -1,0 +1,271 @@
+//! The training loop of learned methods (`toponav train`): episodes on
+//! generated worlds from the *training* seeds, cycling the scenarios, with
+//! the agent learning inside its `act` calls; every `validate_every` steps a
+//! greedy evaluation on *validation* seeds picks the best weights; every
+//! `checkpoint_every` steps (at the next episode boundary) the agent
+//! (weights, optimisers, replay, RNG) and the loop's position are written
+//! atomically, so `--resume` continues exactly.
+
+use crate::config::TopoNavConfig;
+use crate::error::EvalError;
+use crate::metrics::EpisodeRecord;
+use crate::runner::{episode_seed, run_episode, EpisodeId};
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+use std::sync::Arc;
+use toponav_core::{Agent, SeedRange};
+use toponav_sim::world::World;
+use toponav_sim::{Env, Scenario};
+
+/// An agent that learns while it acts.
+pub trait Learner: Agent {
+    /// Training mode (explore, store transitions, update) or greedy.
+    fn set_training(&mut self, on: bool);
+    /// Learning counters for the log (epsilons, losses, updates).
+    fn stats(&self) -> serde_json::Value;
+    /// Writes weights, optimiser state and (if `with_replay`) the replay
+    /// buffers into folder `dir`, atomically per file.
+    fn save(&self, dir: &Path, with_replay: bool) -> Result<(), String>;
+    /// Reads what [`Learner::save`] wrote.
+    fn load(&mut self, dir: &Path) -> Result<(), String>;
+}
+
+/// What to train on.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TrainPlan {
+    /// Scenarios, cycled per world.
+    pub scenarios: Vec<Scenario>,
+    /// First training world seed, offset into the training range.
+    pub seed: u64,
+    /// Environment steps to train for.
+    pub steps: u64,
+    /// Checkpoint period, environment steps.
+    pub checkpoint_every: u64,
+    /// Validation period, environment steps.
+    pub validate_every: u64,
+    /// Validation episodes per scenario (validation seeds, pair 0 of each world).
+    pub validation_episodes: usize,
+}
+
+/// Where the loop stands (saved with every checkpoint).
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct TrainState {
+    /// Environment steps so far.
+    pub env_steps: u64,
+    /// Episodes so far.
+    pub episodes: u64,
+    /// Next episode: world index * pairs + pair.
+    pub cursor: u64,
+    /// Steps at the last validation.
+    pub last_validation: u64,
+    /// Steps at the last checkpoint.
+    pub last_checkpoint: u64,
+    /// Best validation score so far (mean of success rate and SPL).
+    pub best_score: Option<f64>,
+    /// Steps at which the best score was reached.
+    pub best_at_steps: Option<u64>,
+}
+
+/// One validation round.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Validation {
+    /// Steps trained when it ran.
+    pub env_steps: u64,
+    /// Success rate over the validation episodes.
+    pub success_rate: f64,
+    /// Mean SPL.
+    pub spl: f64,
+    /// `(success_rate + spl) / 2`, what picks the best weights.
+    pub score: f64,
+}
+
+/// What the loop reports to its caller.
+pub enum TrainEvent<'a> {
+    /// A training episode ended.
+    Episode(&'a EpisodeRecord, &'a TrainState),
+    /// A validation round ended.
+    Validated(&'a Validation),
+    /// A checkpoint was written.
+    Checkpoint(&'a TrainState),
+}
+
+fn world_for(
+    plan: &TrainPlan,
+    cfg: &TopoNavConfig,
+    w: u64,
+    range: SeedRange,
+) -> Result<(Scenario, u64, World), EvalError> {
+    let sc = plan.scenarios[(w as usize) % plan.scenarios.len()];
+    let seed = range.start() + plan.seed + w;
+    if seed >= range.end() {
+        return Err(EvalError::Invalid(format!(
+            "seed {seed} leaves the {} range",
+            range.name()
+        )));
+    }
+    Ok((sc, seed, sc.generate(seed, &cfg.sim)?))
+}
+
+/// Greedy episodes on validation seeds.
+pub fn validate(
+    agent: &mut dyn Learner,
+    cfg: &TopoNavConfig,
+    plan: &TrainPlan,
+    env_steps: u64,
+) -> Result<Validation, EvalError> {
+    agent.set_training(false);
+    let (mut ok, mut spl, mut n) = (0usize, 0.0, 0usize);
+    for (si, sc) in plan.scenarios.iter().enumerate() {
+        for e in 0..plan.validation_episodes {
+            let seed = SeedRange::Validation.start() + (si * 1000 + e) as u64;
+            let world = Arc::new(sc.generate(seed, &cfg.sim)?);
+            let mut env = Env::new(world, cfg.sim.clone())?;
+            env.set_coverage_enabled(false);
+            let id = EpisodeId {
+                scenario: sc.name().to_string(),
+                world_seed: seed,
+                pair: 0,
+                episode_seed: episode_seed(seed, 0),
+            };
+            let r = run_episode(&mut env, agent, &id)?;
+            ok += r.success as usize;
+            spl += r.spl();
+            n += 1;
+        }
+    }
+    agent.set_training(true);
+    let n = n.max(1) as f64;
+    let (success_rate, spl) = (ok as f64 / n, spl / n);
+    Ok(Validation {
+        env_steps,
+        success_rate,
+        spl,
+        score: (success_rate + spl) / 2.0,
+    })
+}
+
+/// Writes the agent and the loop state into `out/checkpoint/` as one unit:
+/// both go into `checkpoint.new/`, which then replaces `checkpoint/` by two
+/// renames (the old one is kept as `checkpoint.old/` until the swap is
+/// done), so a crash at any point leaves a complete checkpoint.
+pub fn write_checkpoint(
+    agent: &dyn Learner,
+    out: &Path,
+    state: &TrainState,
+) -> Result<(), EvalError> {
+    let io = |path: &Path| {
+        let path = path.to_path_buf();
+        move |source| EvalError::Io { path, source }
+    };
+    let (new, cur, old) = (
+        out.join("checkpoint.new"),
+        out.join("checkpoint"),
+        out.join("checkpoint.old"),
+    );
+    if new.exists() {
+        std::fs::remove_dir_all(&new).map_err(io(&new))?;
+    }
+    agent.save(&new, true).map_err(EvalError::Invalid)?;
+    crate::io::write_json(&new.join("train_state.json"), state)?;
+    if cur.exists() {
+        if old.exists() {
+            std::fs::remove_dir_all(&old).map_err(io(&old))?;
+        }
+        std::fs::rename(&cur, &old).map_err(io(&cur))?;
+    }
+    std::fs::rename(&new, &cur).map_err(io(&new))?;
+    if let Ok(d) = std::fs::File::open(out) {
+        let _ = d.sync_all();
+    }
+    if old.exists() {
+        std::fs::remove_dir_all(&old).map_err(io(&old))?;
+    }
+    Ok(())
+}
+
+/// The newest complete checkpoint folder in `out` (`checkpoint/`, or
+/// `checkpoint.old/` when a crash interrupted the swap) and its state.
+pub fn find_checkpoint(out: &Path) -> Result<(std::path::PathBuf, TrainState), EvalError> {
+    for name in ["checkpoint", "checkpoint.old"] {
+        let dir = out.join(name);
+        let f = dir.join("train_state.json");
+        if f.is_file() {
+            let text = std::fs::read_to_string(&f).map_err(|source| EvalError::Io {
+                path: f.clone(),
+                source,
+            })?;
+            let st: TrainState = serde_json::from_str(&text).map_err(|e| EvalError::Input {
+                path: f.clone(),
+                message: e.to_string(),
+            })?;
+            return Ok((dir, st));
+        }
+    }
+    Err(EvalError::Input {
+        path: out.join("checkpoint"),
+        message: "no checkpoint to resume from".into(),
+    })
+}
+
+/// Runs training from `state` until `plan.steps`; checkpoints into
+/// `out/checkpoint/` and the best weights (by validation) into `out/best/`.
+pub fn train(
+    agent: &mut dyn Learner,
+    cfg: &TopoNavConfig,
+    plan: &TrainPlan,
+    out: &Path,
+    mut state: TrainState,
+    on: &mut dyn FnMut(TrainEvent),
+) -> Result<TrainState, EvalError> {
+    if plan.scenarios.is_empty() {
+        return Err(EvalError::Invalid("--scenarios: give at least one".into()));
+    }
+    let ppw = cfg.sim.scenario.pairs_per_world.max(1) as u64;
+    let err = |e: String| EvalError::Invalid(e);
+    agent.set_training(true);
+    let mut current: Option<(u64, Scenario, u64, Arc<World>)> = None;
+    while state.env_steps < plan.steps {
+        let (w, pair) = (state.cursor / ppw, state.cursor % ppw);
+        if current.as_ref().map(|c| c.0) != Some(w) {
+            let (sc, seed, world) = world_for(plan, cfg, w, SeedRange::Training)?;
+            current = Some((w, sc, seed, Arc::new(world)));
+        }
+        let (_, sc, seed, world) = current.clone().expect("world set above");
+        if pair as usize >= world.pairs.len() {
+            state.cursor = (w + 1) * ppw;
+            continue;
+        }
+        let mut env = Env::new(world, cfg.sim.clone())?;
+        env.set_coverage_enabled(false);
+        let id = EpisodeId {
+            scenario: sc.name().to_string(),
+            world_seed: seed,
+            pair: pair as usize,
+            episode_seed: episode_seed(seed, pair as usize),
+        };
+        let rec = run_episode(&mut env, agent, &id)?;
+        state.env_steps += env.stats().steps;
+        state.episodes += 1;
+        state.cursor += 1;
+        on(TrainEvent::Episode(&rec, &state));
+        let last = state.env_steps >= plan.steps;
+        if plan.validate_every > 0
+            && (state.env_steps - state.last_validation >= plan.validate_every || last)
+        {
+            state.last_validation = state.env_steps;
+            let v = validate(agent, cfg, plan, state.env_steps)?;
+            if state.best_score.is_none_or(|b| v.score > b) {
+                state.best_score = Some(v.score);
+                state.best_at_steps = Some(state.env_steps);
+                agent.save(&out.join("best"), false).map_err(err)?;
+            }
+            on(TrainEvent::Validated(&v));
+        }
+        if state.env_steps - state.last_checkpoint >= plan.checkpoint_every || last {
+            state.last_checkpoint = state.env_steps;
+            write_checkpoint(agent, out, &state)?;
+            on(TrainEvent::Checkpoint(&state));
+        }
+    }
+    Ok(state)
+}
