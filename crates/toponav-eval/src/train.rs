@@ -81,8 +81,8 @@ pub struct Validation {
 
 /// What the loop reports to its caller.
 pub enum TrainEvent<'a> {
-    /// A training episode ended.
-    Episode(&'a EpisodeRecord, &'a TrainState),
+    /// A training episode ended (with the learner's counters).
+    Episode(&'a EpisodeRecord, &'a TrainState, serde_json::Value),
     /// A validation round ended.
     Validated(&'a Validation),
     /// A checkpoint was written.
@@ -247,7 +247,7 @@ pub fn train(
         state.env_steps += env.stats().steps;
         state.episodes += 1;
         state.cursor += 1;
-        on(TrainEvent::Episode(&rec, &state));
+        on(TrainEvent::Episode(&rec, &state, agent.stats()));
         let last = state.env_steps >= plan.steps;
         if plan.validate_every > 0
             && (state.env_steps - state.last_validation >= plan.validate_every || last)
