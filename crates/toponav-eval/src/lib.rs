@@ -4,6 +4,7 @@
 #![warn(missing_docs)]
 
 pub mod config;
+pub mod detection_picture;
 pub mod error;
 pub mod evaluate;
 pub mod io;

@@ -2,7 +2,8 @@
 //! detectors on a labelled split (normally `--split heldout` of `toponav
 //! dataset`), re-identification from `f_ROI`, the `IsNewNode` threshold
 //! that separates same/different landmarks best, and a precision-recall
-//! picture. Writes `detector_eval.json` and `pr.png`.
+//! picture. Writes `detector_eval.json`, `pr.png` and `examples.png`
+//! (the first detector on the first 12 images: truth green, detections red).
 
 use super::common::commit;
 use crate::exit::bad;
@@ -45,6 +46,39 @@ pub fn run(a: EvalDetectorArgs) -> Result<()> {
             None => (w.clone(), PathBuf::from(w)),
         };
         let model = load_detector(&path)?.model;
+        if rows.is_empty() {
+            // Example detections of the first detector on the first images.
+            use toponav_eval::detection_picture::{contact_sheet, Sheet};
+            let sheets: Vec<Sheet> = images
+                .iter()
+                .take(12)
+                .map(|img| {
+                    let x = toponav_learn::nn::FeatureMap::from_rgb8(
+                        img.width as usize,
+                        img.height as usize,
+                        &img.rgb,
+                    );
+                    Sheet {
+                        width: img.width,
+                        height: img.height,
+                        rgb: &img.rgb,
+                        truth: img.boxes.iter().map(|b| (b.bbox, b.ignore)).collect(),
+                        detections: model
+                            .detect(&x)
+                            .into_iter()
+                            .map(|d| (d.bbox, d.score))
+                            .collect(),
+                    }
+                })
+                .collect();
+            if let Some(pm) = contact_sheet(&sheets, 3, 3) {
+                std::fs::create_dir_all(&a.out)
+                    .map_err(|e| bad(format!("{}: {e}", a.out.display())))?;
+                let p = a.out.join("examples.png");
+                toponav_eval::render::save_png(&pm, &p)
+                    .map_err(|e| bad(format!("{}: {e}", p.display())))?;
+            }
+        }
         let t0 = Instant::now();
         let r = assess(&model, &images, a.seed);
         let secs = t0.elapsed().as_secs_f64();

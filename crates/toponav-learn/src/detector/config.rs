@@ -63,10 +63,18 @@ pub struct DetectorConfig {
     pub window_spans_px: Vec<[f32; 2]>,
     /// Sliding windows: horizontal step of window centres, pixels.
     pub window_step_px: f32,
-    /// Detections below this `P_ROI` are dropped.
+    /// Detections below this `P_ROI` are dropped. This and the two NMS
+    /// settings are the operating point, chosen after training for the best
+    /// F1 on the validation images (`examples/nms_sweep.rs`: 0.6 / 0.2 /
+    /// 0.7 gave precision 0.672, recall 0.673, against 0.545 / 0.721 at
+    /// 0.5 / 0.3 / off).
     pub score_threshold: f32,
     /// Non-maximum suppression IoU.
     pub nms_iou: f32,
+    /// Non-maximum suppression also drops a box whose intersection with a
+    /// kept box covers this fraction of the smaller of the two (thin
+    /// objects: side-by-side duplicates have a low IoU); 1 turns it off.
+    pub nms_min_overlap: f32,
     /// Most detections kept per image.
     pub max_detections: usize,
     /// Initialisation seed.
@@ -93,8 +101,9 @@ impl Default for DetectorConfig {
                 [28.0, 34.0],
             ],
             window_step_px: 4.0,
-            score_threshold: 0.5,
-            nms_iou: 0.3,
+            score_threshold: 0.6,
+            nms_iou: 0.2,
+            nms_min_overlap: 0.7,
             max_detections: 16,
             seed: 0,
         }
@@ -163,6 +172,9 @@ impl DetectorConfig {
         }
         if !(0.0..=1.0).contains(&self.nms_iou) {
             return bad("nms_iou", "must be in [0, 1]");
+        }
+        if !(0.0..=1.0).contains(&self.nms_min_overlap) {
+            return bad("nms_min_overlap", "must be in [0, 1]");
         }
         if self.max_detections == 0 {
             return bad("max_detections", "must be at least 1");

@@ -38,6 +38,20 @@ pub struct LossParts {
     pub embed: f64,
 }
 
+/// Intersection over the area of the smaller box (1 when one box lies
+/// inside the other).
+pub fn overlap_of_smaller(a: &[f32; 4], b: &[f32; 4]) -> f32 {
+    let iw = (a[2].min(b[2]) - a[0].max(b[0])).max(0.0);
+    let ih = (a[3].min(b[3]) - a[1].max(b[1])).max(0.0);
+    let area = |r: &[f32; 4]| (r[2] - r[0]).max(0.0) * (r[3] - r[1]).max(0.0);
+    let small = area(a).min(area(b));
+    if small <= 0.0 {
+        0.0
+    } else {
+        iw * ih / small
+    }
+}
+
 /// The model and its parameters.
 #[derive(Debug, Clone)]
 pub struct DetectorModel {
@@ -145,10 +159,10 @@ impl DetectorModel {
             if kept.len() >= self.cfg.max_detections {
                 break;
             }
-            if kept
-                .iter()
-                .all(|k| iou(&k.bbox, &c.bbox) < self.cfg.nms_iou)
-            {
+            if kept.iter().all(|k| {
+                iou(&k.bbox, &c.bbox) < self.cfg.nms_iou
+                    && overlap_of_smaller(&k.bbox, &c.bbox) < self.cfg.nms_min_overlap
+            }) {
                 kept.push(c);
             }
         }

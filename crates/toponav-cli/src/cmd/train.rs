@@ -1,0 +1,266 @@
+//! `toponav train`: trains a learned method on the training seeds, picks
+//! its best weights on the validation seeds, and writes `weights/` (the
+//! best), `weights.json` (how they were made), `train_log.csv` (one row per
+//! episode), `validation.csv`, `curve.png`, and `checkpoint/` (weights,
+//! optimisers, replay and the loop's position, swapped in atomically every
+//! `--checkpoint-every` steps; `--resume` continues from it exactly).
+
+use super::common::{commit, load_config, write_config};
+use crate::exit::bad;
+use anyhow::{Context, Result};
+use clap::Args;
+use indicatif::{ProgressBar, ProgressStyle};
+use serde_json::json;
+use std::collections::VecDeque;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+use toponav_eval::learners::{learnable_methods, make_learner};
+use toponav_eval::plot::{LineChart, Series};
+use toponav_eval::train::{find_checkpoint, train, TrainEvent, TrainPlan, TrainState};
+use toponav_sim::Scenario;
+
+/// Arguments of `toponav train`.
+#[derive(Args, Debug)]
+pub struct TrainArgs {
+    /// Learned method to train (see `toponav train --help` for the list).
+    #[arg(long, default_value = "toponav")]
+    method: String,
+    /// Environment steps (control periods) to train for.
+    #[arg(long, default_value_t = 200_000)]
+    steps: u64,
+    /// First training world seed (offset into 0..999999) and the agent's seed.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Output folder.
+    #[arg(long)]
+    out: PathBuf,
+    /// Continue the run in --out from its checkpoint.
+    #[arg(long)]
+    resume: bool,
+    /// Configuration file (TOML); unknown keys are rejected.
+    #[arg(long)]
+    config: Option<PathBuf>,
+    /// Comma-separated scenarios, cycled per world.
+    #[arg(long, default_value = "open,features,terrain")]
+    scenarios: String,
+    /// Checkpoint period, environment steps.
+    #[arg(long, default_value_t = 20_000)]
+    checkpoint_every: u64,
+    /// Validation period, environment steps.
+    #[arg(long, default_value_t = 20_000)]
+    validate_every: u64,
+    /// Validation episodes per scenario (validation seeds).
+    #[arg(long, default_value_t = 10)]
+    validation_episodes: usize,
+}
+
+/// `stats` is the learner's counters as JSON (a quoted CSV field).
+const LOG_HEADER: &str = "env_steps,episode,scenario,world_seed,pair,success,time_s,path_length_m,spl,collisions,wall_s,stats";
+
+fn write_curve(out: &Path, eps: &[(f64, f64)], vals: &[(f64, f64, f64)]) -> Result<()> {
+    // Success rate over the last 50 training episodes.
+    let mut ma = Vec::new();
+    let mut win: VecDeque<f64> = VecDeque::new();
+    for &(steps, s) in eps {
+        win.push_back(s);
+        if win.len() > 50 {
+            win.pop_front();
+        }
+        ma.push((steps, win.iter().sum::<f64>() / win.len() as f64));
+    }
+    LineChart {
+        title: "training".into(),
+        x_label: "environment steps".into(),
+        y_label: "success rate / SPL".into(),
+        series: vec![
+            Series::new("training success (last 50 episodes)", ma),
+            Series::new("validation success", vals.iter().map(|v| (v.0, v.1)).collect()),
+            Series::new("validation SPL", vals.iter().map(|v| (v.0, v.2)).collect()),
+        ],
+        log_x: false,
+        width: 800,
+        height: 480,
+    }
+    .to_png(&out.join("curve.png"))?;
+    Ok(())
+}
+
+/// Runs the command.
+pub fn run(a: TrainArgs) -> Result<()> {
+    if !learnable_methods().contains(&a.method.as_str()) {
+        return Err(bad(format!(
+            "--method: `{}` is not a learned method; learned methods: {}",
+            a.method,
+            learnable_methods().join(", ")
+        )));
+    }
+    if a.steps == 0 || a.checkpoint_every == 0 {
+        return Err(bad("--steps and --checkpoint-every must be at least 1"));
+    }
+    let scenarios = a
+        .scenarios
+        .split(',')
+        .map(|s| Scenario::parse(s.trim()).ok_or_else(|| bad(format!("--scenarios: unknown scenario {s:?}"))))
+        .collect::<Result<Vec<_>>>()?;
+    let cfg = load_config(a.config.as_deref(), None)?;
+    let plan = TrainPlan {
+        scenarios,
+        seed: a.seed,
+        steps: a.steps,
+        checkpoint_every: a.checkpoint_every,
+        validate_every: a.validate_every,
+        validation_episodes: a.validation_episodes,
+    };
+    let mut agent = make_learner(&a.method, &cfg, a.seed)?;
+    let state = if a.resume {
+        let (dir, st) = find_checkpoint(&a.out)?;
+        agent
+            .load(&dir)
+            .map_err(|e| bad(format!("{}: {e}", dir.display())))?;
+        eprintln!("resuming {} at {} steps", dir.display(), st.env_steps);
+        st
+    } else {
+        if a.out.join("checkpoint").exists() {
+            return Err(bad(format!(
+                "{}: holds a training run; use --resume or another --out",
+                a.out.display()
+            )));
+        }
+        TrainState::default()
+    };
+    std::fs::create_dir_all(&a.out).with_context(|| format!("creating {}", a.out.display()))?;
+    write_config(&a.out, &cfg)?;
+    let log_path = a.out.join("train_log.csv");
+    let mut log = if a.resume {
+        std::fs::read_to_string(&log_path).unwrap_or_else(|_| format!("{LOG_HEADER}\n"))
+    } else {
+        format!("{LOG_HEADER}\n")
+    };
+    // Keep only rows up to the checkpoint's step count (rows after it are replayed).
+    let keep = state.env_steps;
+    log = log
+        .lines()
+        .enumerate()
+        .filter(|(i, l)| *i == 0 || l.split(',').next().and_then(|v| v.parse::<u64>().ok()).is_some_and(|s| s <= keep))
+        .map(|(_, l)| format!("{l}\n"))
+        .collect();
+    let mut eps: Vec<(f64, f64)> = log
+        .lines()
+        .skip(1)
+        .filter_map(|l| {
+            let f: Vec<&str> = l.split(',').collect();
+            Some((f.first()?.parse().ok()?, f.get(5)?.parse().ok()?))
+        })
+        .collect();
+    let mut vals: Vec<(f64, f64, f64)> = Vec::new();
+    let mut val_csv = String::from("env_steps,success_rate,spl,score\n");
+    let bar = ProgressBar::new(a.steps);
+    bar.set_style(
+        ProgressStyle::with_template("{spinner} [{elapsed_precise}] {bar:30} {pos}/{len} steps {per_sec} ETA {eta}  {msg}")
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    bar.set_position(state.env_steps);
+    let t0 = Instant::now();
+    let mut recent: VecDeque<bool> = VecDeque::new();
+    let mut io_error: Option<anyhow::Error> = None;
+    let final_state = {
+        let agent_ref: &mut dyn toponav_eval::train::Learner = agent.as_mut();
+        let mut on = |e: TrainEvent| match e {
+            TrainEvent::Episode(r, st, stats) => {
+                recent.push_back(r.success);
+                if recent.len() > 50 {
+                    recent.pop_front();
+                }
+                eps.push((st.env_steps as f64, r.success as u8 as f64));
+                log.push_str(&format!(
+                    "{},{},{},{},{},{},{:.2},{:.3},{:.4},{},{:.1},\"{}\"\n",
+                    st.env_steps,
+                    st.episodes,
+                    r.scenario,
+                    r.world_seed,
+                    r.pair,
+                    r.success as u8,
+                    r.time_s,
+                    r.path_length_m,
+                    r.spl(),
+                    r.collisions,
+                    t0.elapsed().as_secs_f64(),
+                    stats.to_string().replace('"', "\"\"")
+                ));
+                bar.set_position(st.env_steps);
+                bar.set_message(format!(
+                    "success {:.0} % (last {})",
+                    100.0 * recent.iter().filter(|s| **s).count() as f64 / recent.len() as f64,
+                    recent.len()
+                ));
+            }
+            TrainEvent::Validated(v) => {
+                vals.push((v.env_steps as f64, v.success_rate, v.spl));
+                val_csv.push_str(&format!("{},{:.4},{:.4},{:.4}\n", v.env_steps, v.success_rate, v.spl, v.score));
+                bar.println(format!(
+                    "validation at {} steps: success {:.0} %, SPL {:.3}",
+                    v.env_steps,
+                    100.0 * v.success_rate,
+                    v.spl
+                ));
+            }
+            TrainEvent::Checkpoint(_) => {
+                let r = toponav_eval::io::write_atomic(&log_path, log.as_bytes())
+                    .map_err(anyhow::Error::from)
+                    .and_then(|_| toponav_eval::io::write_atomic(&a.out.join("validation.csv"), val_csv.as_bytes()).map_err(anyhow::Error::from))
+                    .and_then(|_| write_curve(&a.out, &eps, &vals));
+                if let Err(e) = r {
+                    io_error.get_or_insert(e);
+                }
+            }
+        };
+        train(agent_ref, &cfg, &plan, &a.out, state, &mut on)?
+    };
+    bar.finish_and_clear();
+    if let Some(e) = io_error {
+        return Err(e);
+    }
+    // The best weights become `weights/`.
+    let best = a.out.join("best");
+    let weights = a.out.join("weights");
+    if best.is_dir() {
+        if weights.exists() {
+            std::fs::remove_dir_all(&weights).with_context(|| format!("{}", weights.display()))?;
+        }
+        copy_dir(&best, &weights)?;
+    }
+    let sidecar = json!({
+        "method": a.method,
+        "command": std::env::args().collect::<Vec<_>>().join(" "),
+        "commit": commit(),
+        "seed": a.seed,
+        "steps": final_state.env_steps,
+        "episodes": final_state.episodes,
+        "wall_time_s_this_sitting": t0.elapsed().as_secs_f64(),
+        "best_validation_score": final_state.best_score,
+        "best_at_steps": final_state.best_at_steps,
+        "validation_rule": "greedy episodes on validation seeds; score = (success rate + SPL) / 2",
+        "stats": agent.stats(),
+    });
+    toponav_eval::io::write_json(&a.out.join("weights.json"), &sidecar)?;
+    eprintln!(
+        "trained {} steps ({} episodes) in {:.0} s; best validation score {:?} at {:?} steps; wrote {}",
+        final_state.env_steps,
+        final_state.episodes,
+        t0.elapsed().as_secs_f64(),
+        final_state.best_score,
+        final_state.best_at_steps,
+        a.out.display()
+    );
+    Ok(())
+}
+
+fn copy_dir(from: &Path, to: &Path) -> Result<()> {
+    std::fs::create_dir_all(to).with_context(|| format!("{}", to.display()))?;
+    for e in std::fs::read_dir(from).with_context(|| format!("{}", from.display()))? {
+        let e = e?;
+        let bytes = std::fs::read(e.path()).with_context(|| format!("{}", e.path().display()))?;
+        toponav_eval::io::write_atomic(&to.join(e.file_name()), &bytes)?;
+    }
+    Ok(())
+}

@@ -1,0 +1,322 @@
+//! The meta-controller's subgoal candidates, in slot order.
+//!
+//! Slot 0 is always the final goal. The others, sorted by Algorithm 1's
+//! score `w_N N(l) + w_GD GD(l)` (highest first; ties keep the order
+//! below) and cut to `max_candidates - 1`, come from:
+//! - Algorithm 2's generated subgoal: toward the goal at the detection
+//!   range (or the goal distance), pulled back to the free space the scan
+//!   shows, when the goal is farther than `d_thresh`;
+//! - with the map: its landmark and subgoal nodes within
+//!   `candidate_radius_m` (frontier nodes are those next to unexplored
+//!   space); without it: the landmarks of the current detection frame;
+//! - free directions (the heuristic agent's escape directions):
+//!   `escape_directions` points at half the detection range, pulled back
+//!   to free space, whose novelty counts the visits around them. They let
+//!   the meta-controller leave a dead end where no landmark is in sight.
+//!
+//! Candidates the robot has already reached (within the reach radius) are
+//! left out, and so is a point within two subgoal radii of one already in
+//! the list.
+
+use super::features::Category;
+use std::collections::HashSet;
+use toponav_core::{normalize_angle, LaserScan, Observation, Pose2, Vec2};
+use toponav_map::{NodeKind, TopoMap};
+use toponav_nav::reward::RewardShaper;
+use toponav_nav::toponav::{goal_directedness, novelty, SelectionConfig};
+use toponav_nav::TopoNavAgentConfig;
+
+/// Traversal statistics of the map edge from the last reached node.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct EdgeInfo {
+    /// Traversals tried.
+    pub attempts: u32,
+    /// Traversals that arrived.
+    pub successes: u32,
+    /// Whether planning may still use the edge.
+    pub traversable: bool,
+}
+
+/// One subgoal candidate.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Candidate {
+    /// What it is.
+    pub category: Category,
+    /// Position, odom frame, metres (a landmark's own position).
+    pub anchor: Vec2,
+    /// The map node, when it is one (a generated point gets one when chosen).
+    pub node: Option<u32>,
+    /// A physical object: the robot drives to a point `landmark_standoff`
+    /// in front of it.
+    pub landmark: bool,
+    /// `visits(l)` (0 without the map).
+    pub visits: u32,
+    /// `N(l) = exp(-lambda visits(l))`.
+    pub novelty: f64,
+    /// `GD(l)`.
+    pub goal_directedness: f64,
+    /// Algorithm 1's score.
+    pub score: f64,
+    /// Frontier node.
+    pub frontier: bool,
+    /// The node's feature `f` (empty when it has none yet).
+    pub feature: Vec<f32>,
+    /// The edge from the last reached node (with the map).
+    pub edge: Option<EdgeInfo>,
+    /// Already a subgoal this episode (with the map).
+    pub tried: bool,
+}
+
+impl Candidate {
+    fn point(category: Category, anchor: Vec2, visits: u32, p: Vec2, goal: Vec2, sel: &SelectionConfig) -> Self {
+        let mut c = Candidate {
+            category,
+            anchor,
+            node: None,
+            landmark: false,
+            visits,
+            novelty: 0.0,
+            goal_directedness: 0.0,
+            score: 0.0,
+            frontier: false,
+            feature: Vec::new(),
+            edge: None,
+            tried: false,
+        };
+        c.rescore(p, goal, sel);
+        c
+    }
+
+    fn rescore(&mut self, p: Vec2, goal: Vec2, sel: &SelectionConfig) {
+        self.novelty = novelty(self.visits, sel.novelty_decay);
+        self.goal_directedness = if self.category == Category::Goal {
+            1.0
+        } else {
+            goal_directedness(p, self.anchor, goal)
+        };
+        self.score = sel.w_novelty * self.novelty + sel.w_goal_directedness * self.goal_directedness;
+    }
+
+    /// Where the robot drives for this subgoal from `p`: the anchor, or for
+    /// a landmark the point `standoff` in front of it on the robot's side.
+    pub fn target_point(&self, p: Vec2, standoff: f64) -> Vec2 {
+        if !self.landmark {
+            return self.anchor;
+        }
+        let away = p - self.anchor;
+        let l = away.norm();
+        if l < 1e-6 || !l.is_finite() {
+            self.anchor
+        } else {
+            self.anchor + away * (standoff / l)
+        }
+    }
+
+    /// Whether a robot at `p` has reached it (the heuristic agent's test:
+    /// within `subgoal_radius` of the point, or of the stand-off circle of
+    /// a landmark; the goal within `goal_radius`).
+    pub fn reached(&self, p: Vec2, nav: &TopoNavAgentConfig, goal_radius: f64) -> bool {
+        let d = p.dist(self.anchor);
+        match (self.category, self.landmark) {
+            (Category::Goal, _) => d <= goal_radius,
+            (_, true) => d <= nav.landmark_standoff + nav.subgoal_radius,
+            _ => d <= nav.subgoal_radius,
+        }
+    }
+}
+
+/// What [`build`] looks at.
+pub struct CandidateContext<'a> {
+    /// The agent's map.
+    pub map: &'a TopoMap,
+    /// The reward shaper (its state visit counts give free directions their novelty).
+    pub shaper: &'a RewardShaper,
+    /// The current observation.
+    pub obs: &'a Observation,
+    /// Robot pose, odom frame.
+    pub pose: Pose2,
+    /// Goal, odom frame.
+    pub goal: Vec2,
+    /// Goal radius, metres.
+    pub goal_radius: f64,
+    /// Agent settings (Algorithm 1 weights, ranges, radii).
+    pub nav: &'a TopoNavAgentConfig,
+    /// Robot radius, metres.
+    pub robot_radius: f64,
+    /// Slots.
+    pub max_candidates: usize,
+    /// Map nodes farther than this are left out, metres.
+    pub candidate_radius_m: f64,
+    /// Use the map (nodes, visits, frontiers, edges).
+    pub use_map: bool,
+    /// The last reached node (edges start there).
+    pub prev_node: Option<u32>,
+    /// Nodes that were subgoals this episode.
+    pub tried: &'a HashSet<u32>,
+    /// Landmarks of the current detection frame: odom position, feature
+    /// (used without the map).
+    pub detections: &'a [(Vec2, Vec<f32>)],
+}
+
+/// The candidates in slot order (see the module documentation); never
+/// empty (slot 0 is the goal).
+pub fn build(ctx: &CandidateContext<'_>) -> Vec<Candidate> {
+    let p = ctx.pose.position();
+    let sel = &ctx.nav.selection;
+    let nav = ctx.nav;
+    let mut out = vec![Candidate::point(Category::Goal, ctx.goal, 0, p, ctx.goal, sel)];
+    let mut pool: Vec<Candidate> = Vec::new();
+    // Algorithm 2's generated subgoal.
+    let dg = p.dist(ctx.goal);
+    if dg > nav.d_thresh {
+        let dir = (ctx.goal - p).angle();
+        if let Some(q) = free_point(&ctx.obs.scan, ctx.pose, dir, nav.detection_range.min(dg), ctx.robot_radius) {
+            let v = if ctx.use_map { area_visits(ctx, q) } else { 0 };
+            pool.push(Candidate::point(Category::Generated, q, v, p, ctx.goal, sel));
+        }
+    }
+    if ctx.use_map {
+        for n in ctx.map.nodes() {
+            if !matches!(n.kind, NodeKind::Landmark | NodeKind::Subgoal) {
+                continue;
+            }
+            if n.position.dist(p) > ctx.candidate_radius_m {
+                continue;
+            }
+            let category = if n.frontier {
+                Category::Frontier
+            } else if n.kind == NodeKind::Landmark {
+                Category::Landmark
+            } else {
+                Category::Generated
+            };
+            let edge = ctx
+                .prev_node
+                .and_then(|a| ctx.map.edge(a, n.id))
+                .map(|e| EdgeInfo {
+                    attempts: e.attempts,
+                    successes: e.successes,
+                    traversable: e.traversable,
+                });
+            let mut c = Candidate {
+                category,
+                anchor: n.position,
+                node: Some(n.id),
+                landmark: n.kind == NodeKind::Landmark,
+                visits: n.visits,
+                novelty: 0.0,
+                goal_directedness: 0.0,
+                score: 0.0,
+                frontier: n.frontier,
+                feature: n.feature.clone(),
+                edge,
+                tried: ctx.tried.contains(&n.id),
+            };
+            c.rescore(p, ctx.goal, sel);
+            pool.push(c);
+        }
+    } else {
+        for (q, f) in ctx.detections {
+            let mut c = Candidate::point(Category::Landmark, *q, 0, p, ctx.goal, sel);
+            c.landmark = true;
+            c.feature = f.clone();
+            pool.push(c);
+        }
+    }
+    let k = nav.escape_directions;
+    for i in 0..k {
+        let a = i as f64 * std::f64::consts::TAU / k as f64;
+        if let Some(q) = free_point(&ctx.obs.scan, ctx.pose, a, nav.detection_range * 0.5, ctx.robot_radius) {
+            let v = if ctx.use_map { area_visits(ctx, q) } else { 0 };
+            pool.push(Candidate::point(Category::Generated, q, v, p, ctx.goal, sel));
+        }
+    }
+    // Highest score first; the sort is stable, so ties keep the order above.
+    pool.sort_by(|a, b| b.score.total_cmp(&a.score));
+    let gap = 2.0 * nav.subgoal_radius;
+    for c in pool {
+        if out.len() >= ctx.max_candidates {
+            break;
+        }
+        if c.reached(p, nav, ctx.goal_radius) || !c.anchor.is_finite() {
+            continue;
+        }
+        if c.node.is_none() && out.iter().any(|o| o.anchor.dist(c.anchor) < gap) {
+            continue;
+        }
+        out.push(c);
+    }
+    out
+}
+
+/// Visits around a point: the shaper's count of its state cell plus the
+/// visits of map nodes within `visit_radius` (the heuristic's escape novelty).
+fn area_visits(ctx: &CandidateContext<'_>, q: Vec2) -> u32 {
+    ctx.shaper.visits_at(q)
+        + ctx
+            .map
+            .within(q, ctx.nav.visit_radius)
+            .iter()
+            .filter_map(|&id| ctx.map.node(id))
+            .map(|n| n.visits)
+            .sum::<u32>()
+}
+
+/// Minimum range (metres) over the 7 beams around `bearing` (robot frame);
+/// invalid readings count as 0, no return as `range_max`. (The heuristic
+/// agent's private helper, copied.)
+pub fn free_distance(scan: &LaserScan, bearing: f64) -> f64 {
+    if scan.ranges.is_empty() || !(scan.angle_increment > 0.0) {
+        return 0.0;
+    }
+    let n = scan.ranges.len() as i64;
+    let c = (normalize_angle(bearing - scan.angle_min) / scan.angle_increment).round();
+    if !c.is_finite() {
+        return 0.0;
+    }
+    let c = c as i64;
+    let mut d = f64::INFINITY;
+    for k in -3..=3 {
+        let i = (c + k).rem_euclid(n) as usize;
+        let r = scan.ranges[i];
+        let v = if r.is_nan() || r == f32::NEG_INFINITY {
+            0.0
+        } else if r.is_infinite() {
+            scan.range_max as f64
+        } else {
+            r as f64
+        };
+        d = d.min(v);
+    }
+    d
+}
+
+/// A point toward `dir_angle` (odom frame) at up to `range`, pulled back to
+/// the free space the scan shows (less the robot radius and 0.4 m); `None`
+/// when it would be under 1 m away. (The heuristic agent's helper, copied.)
+pub fn free_point(scan: &LaserScan, pose: Pose2, dir_angle: f64, range: f64, robot_radius: f64) -> Option<Vec2> {
+    let bearing = normalize_angle(dir_angle - pose.theta);
+    let free = free_distance(scan, bearing) - robot_radius - 0.4;
+    let r = range.min(free);
+    (r >= 1.0 && r.is_finite()).then(|| pose.position() + Vec2::from_angle(dir_angle) * r)
+}
+
+/// Minimum range per angular bin over `range_max`: the descriptor of the
+/// local geometry that generated subgoals get as their feature (the
+/// heuristic agent's helper, copied; same length as `f_ROI`).
+pub fn scan_descriptor(scan: &LaserScan, len: usize) -> Vec<f32> {
+    let mut f = vec![1.0f32; len];
+    if len == 0 {
+        return f;
+    }
+    let n = scan.ranges.len().max(1);
+    let rmax = scan.range_max.max(1e-3);
+    for (i, &r) in scan.ranges.iter().enumerate() {
+        let b = (i * len / n).min(len - 1);
+        let v = if scan.is_return(r) { r / rmax } else { 1.0 };
+        if v.is_finite() && v < f[b] {
+            f[b] = v;
+        }
+    }
+    f
+}

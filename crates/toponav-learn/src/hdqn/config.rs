@@ -1,0 +1,341 @@
+//! Settings of the learned TopoNav agent ([`super::HdqnAgent`]).
+//!
+//! The paper fixes the optimiser (Adam, learning rate 1e-4), the batch size
+//! (128) and "separate replay buffers and target networks for each level"
+//! (Sec. III-B, IV "Implementation Details"); every other value here is ours
+//! and documented as such.
+
+use crate::error::LearnError;
+use crate::rl::{DqnConfig, GoalEpsilon, LinearSchedule};
+use serde::{Deserialize, Serialize};
+
+/// Intrinsic reward of the sub-controller, per decision (h-DQN's critic
+/// reward for reaching the subgoal, plus dense terms we add).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct IntrinsicConfig {
+    /// Reward for reaching the subgoal (the option ends, terminal for the
+    /// sub-controller). Ours: 1.0 (Kulkarni et al. give 1 for reaching).
+    pub reach_bonus: f64,
+    /// Cost of each decision (subtracted), so faster is better. Ours: 0.01.
+    pub step_cost: f64,
+    /// Reward per metre of progress toward the subgoal during the decision
+    /// (negative when moving away). Ours: 0.5, so a 10 m option earns about
+    /// 5 from progress against 1 from the reach bonus.
+    pub progress_weight: f64,
+    /// Multiplies the paper's `R_obstacle` (`toponav.reward.r_obstacle`,
+    /// the `r_ob` term) for each new contact during the decision. Ours: 1.0
+    /// (the penalty is the paper's constant).
+    pub collision_weight: f64,
+}
+
+impl Default for IntrinsicConfig {
+    fn default() -> Self {
+        Self {
+            reach_bonus: 1.0,
+            step_cost: 0.01,
+            progress_weight: 0.5,
+            collision_weight: 1.0,
+        }
+    }
+}
+
+/// h-DQN's per-goal exploration of the sub-controller ([`GoalEpsilon`])
+/// over the subgoal categories (goal, landmark, frontier, generated).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SubEpsilonConfig {
+    /// Attempts per category remembered for the success rate. Ours: 100.
+    pub window: usize,
+    /// Floor of epsilon. Ours: 0.05.
+    pub eps_min: f32,
+    /// Ceiling (the value of an untried category). Ours: 1.0 (Kulkarni et al.).
+    pub eps_max: f32,
+    /// Attempts of a category over which its ramp falls from `eps_max` to
+    /// `eps_min` (0 = success rate only). Ours: 2 000.
+    pub anneal_attempts: u64,
+}
+
+impl Default for SubEpsilonConfig {
+    fn default() -> Self {
+        Self {
+            window: 100,
+            eps_min: 0.05,
+            eps_max: 1.0,
+            anneal_attempts: 2_000,
+        }
+    }
+}
+
+impl SubEpsilonConfig {
+    /// The tracker for `n` categories.
+    pub fn build(&self, n: usize) -> GoalEpsilon {
+        GoalEpsilon::new(
+            n,
+            self.window,
+            self.eps_min,
+            self.eps_max,
+            self.anneal_attempts,
+        )
+    }
+}
+
+/// Settings of the learned TopoNav agent.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct HdqnConfig {
+    /// The meta-controller `Q^mu(s, g)`: one Q-value per candidate slot.
+    /// Its transitions are options (SMDP); its epsilon schedule counts
+    /// options. Defaults: the paper's Adam 1e-4 and batch 128; ours: hidden
+    /// `[256, 256]`, replay 20 000 options, learning from 256 options,
+    /// epsilon 1 -> 0.05 over 10 000 options.
+    pub meta: DqnConfig,
+    /// The sub-controller `Q(s, a; g)`: one Q-value per motion primitive.
+    /// Defaults: [`DqnConfig::default`] (paper's Adam 1e-4, batch 128;
+    /// replay 100 000 decisions, learning from 1 000, an update every 4
+    /// decisions). Its `epsilon` schedule is used only by the flat variant
+    /// (`hierarchy = false`); the hierarchical agent explores by
+    /// `sub_epsilon`.
+    pub sub: DqnConfig,
+    /// Discrete motion primitives `[v m/s, w rad/s]`, the sub-controller's
+    /// actions; each must lie within the DWA config's limits (`v_min..=v_max`,
+    /// `|w| <= w_max`). Ours, for the default 1 m/s, 2 rad/s robot: forward
+    /// fast, forward arcs left / right, slow sharp turns left / right, turns
+    /// in place left / right.
+    pub primitives: Vec<[f64; 2]>,
+    /// The sub-controller picks a primitive every `decision_period_s` and
+    /// holds it (rounded to whole control periods, at least one). Ours: 0.3 s
+    /// (3 periods of the 10 Hz loop, like DQN's action repeat): long enough
+    /// that one decision moves the robot visibly (up to 0.24 m, or 0.36 rad)
+    /// and an option spans tens of decisions rather than hundreds, short
+    /// enough to react to an obstacle well within the shield's 1.5 s rollout.
+    pub decision_period_s: f64,
+    /// The DWA as a safety shield: a primitive whose rollout (from the
+    /// measured velocity under the DWA's acceleration limits, over its
+    /// `sim_time`) fails the DWA's obstacle check on the scan and elevation
+    /// points is masked; when every primitive is masked the one of largest
+    /// clearance is taken.
+    pub shield: bool,
+    /// Candidate slots of the meta-controller (goal, generated subgoal,
+    /// map nodes, free directions; unused slots are masked). Ours: 8.
+    pub max_candidates: usize,
+    /// Sectors of the sub-controller's scan summary (minimum range per
+    /// sector, all around the robot). Ours: 24 (15 degrees each).
+    pub scan_sectors: usize,
+    /// Sectors of the meta-controller's scan summary. Ours: 8.
+    pub meta_scan_sectors: usize,
+    /// Ranges are clipped here before normalising to `[0, 1]`, metres.
+    /// Ours: 5 m (what matters to a 1 m/s robot within a few seconds).
+    pub scan_clip_m: f64,
+    /// Node features `f` (64) are L2-normalised and projected by a fixed
+    /// Gaussian random matrix to this many values per candidate slot (a
+    /// Johnson-Lindenstrauss sketch: distances between features are kept
+    /// approximately, at an eighth of the input width). Ours: 8.
+    pub feature_dims: usize,
+    /// Seed of that projection (part of the model, not of the run).
+    pub projection_seed: u64,
+    /// An option (subgoal) is abandoned after this long, seconds. It is
+    /// also abandoned, earlier, when the distance to the subgoal has not
+    /// shrunk by `toponav.stuck_progress_m` within `toponav.stuck_timeout_s`.
+    /// Ours: 20 s.
+    pub option_timeout_s: f64,
+    /// Map nodes farther than this from the robot are not candidates,
+    /// metres. Ours: 20 m (twice the default detection range).
+    pub candidate_radius_m: f64,
+    /// Sub-controller decisions between meta-controller updates (Kulkarni
+    /// et al. update both levels every step; the meta-controller's own
+    /// transitions are too rare to drive its updates). Ours: 4.
+    pub meta_update_every: u32,
+    /// The sub-controller's intrinsic reward.
+    pub intrinsic: IntrinsicConfig,
+    /// The sub-controller's per-category exploration.
+    pub sub_epsilon: SubEpsilonConfig,
+    /// `false`: the "w/o Hierarchy" ablation, a flat DQN over the
+    /// primitives driving to the goal with the intrinsic reward toward the
+    /// goal (no meta-controller).
+    pub hierarchy: bool,
+    /// `false`: the "w/o Topo Map" ablation: candidates only from the
+    /// current detections, the generated subgoal, free directions and the
+    /// goal, and no visits, frontiers, edges or map summary in the state.
+    /// (The map is still built for the reward terms and the summary.)
+    pub use_map: bool,
+}
+
+/// The default primitives (see [`HdqnConfig::primitives`]).
+pub fn default_primitives() -> Vec<[f64; 2]> {
+    vec![
+        [0.8, 0.0],
+        [0.6, 0.6],
+        [0.6, -0.6],
+        [0.25, 1.2],
+        [0.25, -1.2],
+        [0.0, 1.2],
+        [0.0, -1.2],
+    ]
+}
+
+impl Default for HdqnConfig {
+    fn default() -> Self {
+        Self {
+            meta: DqnConfig {
+                replay_capacity: 20_000,
+                learning_starts: 256,
+                train_every: 1,
+                epsilon: LinearSchedule::new(1.0, 0.05, 10_000),
+                ..DqnConfig::default()
+            },
+            sub: DqnConfig::default(),
+            primitives: default_primitives(),
+            decision_period_s: 0.3,
+            shield: true,
+            max_candidates: 8,
+            scan_sectors: 24,
+            meta_scan_sectors: 8,
+            scan_clip_m: 5.0,
+            feature_dims: 8,
+            projection_seed: 0x70_90_4a_76,
+            option_timeout_s: 20.0,
+            candidate_radius_m: 20.0,
+            meta_update_every: 4,
+            intrinsic: IntrinsicConfig::default(),
+            sub_epsilon: SubEpsilonConfig::default(),
+            hierarchy: true,
+            use_map: true,
+        }
+    }
+}
+
+fn err(field: &str, message: impl Into<String>) -> LearnError {
+    LearnError::Config {
+        field: format!("hdqn.{field}"),
+        message: message.into(),
+    }
+}
+
+impl HdqnConfig {
+    /// Checks ranges; errors name the field as `hdqn.<field>`. The
+    /// primitives are checked against the robot limits by
+    /// [`HdqnConfig::check_primitives`] (the agent does both).
+    pub fn validate(&self) -> Result<(), LearnError> {
+        self.meta.validate("hdqn.meta")?;
+        self.sub.validate("hdqn.sub")?;
+        if self.primitives.is_empty() || self.primitives.len() > 64 {
+            return Err(err("primitives", "must hold 1..=64 primitives"));
+        }
+        if let Some(i) = self
+            .primitives
+            .iter()
+            .position(|p| !(p[0].is_finite() && p[1].is_finite()))
+        {
+            return Err(err("primitives", format!("primitive {i} is not finite")));
+        }
+        let pos = |f: &str, v: f64| {
+            if v.is_finite() && v > 0.0 {
+                Ok(())
+            } else {
+                Err(err(f, format!("must be a finite number > 0, got {v}")))
+            }
+        };
+        pos("decision_period_s", self.decision_period_s)?;
+        if self.decision_period_s > 10.0 {
+            return Err(err("decision_period_s", "must be at most 10 s"));
+        }
+        pos("scan_clip_m", self.scan_clip_m)?;
+        pos("option_timeout_s", self.option_timeout_s)?;
+        pos("candidate_radius_m", self.candidate_radius_m)?;
+        if !(2..=64).contains(&self.max_candidates) {
+            return Err(err("max_candidates", "must be 2..=64 (slot 0 is the goal)"));
+        }
+        if !(1..=360).contains(&self.scan_sectors) {
+            return Err(err("scan_sectors", "must be 1..=360"));
+        }
+        if !(1..=360).contains(&self.meta_scan_sectors) {
+            return Err(err("meta_scan_sectors", "must be 1..=360"));
+        }
+        if !(1..=64).contains(&self.feature_dims) {
+            return Err(err("feature_dims", "must be 1..=64"));
+        }
+        if self.meta_update_every == 0 {
+            return Err(err("meta_update_every", "must be at least 1"));
+        }
+        let i = &self.intrinsic;
+        for (k, v) in [
+            ("intrinsic.reach_bonus", i.reach_bonus),
+            ("intrinsic.step_cost", i.step_cost),
+            ("intrinsic.progress_weight", i.progress_weight),
+            ("intrinsic.collision_weight", i.collision_weight),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(err(k, format!("must be a finite number >= 0, got {v}")));
+            }
+        }
+        let e = &self.sub_epsilon;
+        if e.window == 0 {
+            return Err(err("sub_epsilon.window", "must be at least 1"));
+        }
+        if !((0.0..=1.0).contains(&e.eps_min)
+            && (0.0..=1.0).contains(&e.eps_max)
+            && e.eps_min <= e.eps_max)
+        {
+            return Err(err(
+                "sub_epsilon",
+                "eps_min and eps_max must be in [0, 1], eps_min <= eps_max",
+            ));
+        }
+        Ok(())
+    }
+
+    /// Checks that every primitive lies within the robot's limits
+    /// (`v_min..=v_max`, `|w| <= w_max`, from the DWA config).
+    pub fn check_primitives(&self, v_min: f64, v_max: f64, w_max: f64) -> Result<(), LearnError> {
+        for (i, p) in self.primitives.iter().enumerate() {
+            let tol = 1e-9;
+            if p[0] < v_min - tol || p[0] > v_max + tol || p[1].abs() > w_max + tol {
+                return Err(err(
+                    "primitives",
+                    format!(
+                        "primitive {i} ({}, {}) is outside the robot limits v in [{v_min}, {v_max}], |w| <= {w_max}",
+                        p[0], p[1]
+                    ),
+                ));
+            }
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn defaults_validate_and_errors_name_the_field() {
+        let c = HdqnConfig::default();
+        c.validate().unwrap();
+        c.check_primitives(0.0, 1.0, 2.0).unwrap();
+        assert_eq!(c.primitives.len(), 7);
+        assert_eq!((c.meta.lr, c.meta.batch_size), (1e-4, 128));
+        assert_eq!((c.sub.lr, c.sub.batch_size), (1e-4, 128));
+        let bad = HdqnConfig {
+            max_candidates: 1,
+            ..c.clone()
+        };
+        let e = bad.validate().unwrap_err();
+        assert!(
+            matches!(&e, LearnError::Config { field, .. } if field == "hdqn.max_candidates"),
+            "{e}"
+        );
+        let mut bad = c.clone();
+        bad.meta.gamma = 2.0;
+        let e = bad.validate().unwrap_err();
+        assert!(e.to_string().starts_with("hdqn.meta.gamma"), "{e}");
+        let e = c.check_primitives(0.0, 0.5, 2.0).unwrap_err();
+        assert!(e.to_string().starts_with("hdqn.primitives"), "{e}");
+        let e = serde_json::from_str::<HdqnConfig>(r#"{"bogus": 1}"#).unwrap_err();
+        assert!(e.to_string().contains("bogus"));
+        let p: HdqnConfig = serde_json::from_str(r#"{"scan_sectors": 12}"#).unwrap();
+        assert_eq!((p.scan_sectors, p.max_candidates), (12, 8));
+        let back: HdqnConfig = serde_json::from_str(&serde_json::to_string(&c).unwrap()).unwrap();
+        assert_eq!(back, c);
+    }
+}
