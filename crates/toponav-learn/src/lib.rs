@@ -12,6 +12,7 @@
 
 pub mod detector;
 pub mod error;
+pub mod hdqn;
 pub mod nn;
 pub mod rl;
 

@@ -46,6 +46,7 @@
 pub mod dwa;
 pub mod dwa_agent;
 pub mod error;
+pub mod frontier;
 pub mod reward;
 pub mod toponav;
 
@@ -55,6 +56,7 @@ pub use dwa::{
 };
 pub use dwa_agent::{DwaAgent, DWA_AGENT_NAME};
 pub use error::NavError;
+pub use frontier::{FrontierAgent, FrontierConfig};
 pub use reward::{RewardConfig, RewardShaper, RewardTerms};
 pub use toponav::{TopoNavAgent, TopoNavAgentConfig};
 

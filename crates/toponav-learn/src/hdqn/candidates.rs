@@ -68,6 +68,24 @@ pub struct Candidate {
 }
 
 impl Candidate {
+    /// The final goal as a candidate (`N = 1`, `GD = 1`).
+    pub fn goal(goal: Vec2) -> Self {
+        Candidate {
+            category: Category::Goal,
+            anchor: goal,
+            node: None,
+            landmark: false,
+            visits: 0,
+            novelty: 1.0,
+            goal_directedness: 1.0,
+            score: 0.0,
+            frontier: false,
+            feature: Vec::new(),
+            edge: None,
+            tried: false,
+        }
+    }
+
     fn point(category: Category, anchor: Vec2, visits: u32, p: Vec2, goal: Vec2, sel: &SelectionConfig) -> Self {
         let mut c = Candidate {
             category,

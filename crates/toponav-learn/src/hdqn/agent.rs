@@ -1,0 +1,485 @@
+//! [`HdqnAgent`]: the learned TopoNav agent. Algorithm 2's map building is
+//! the heuristic agent's; the meta-controller replaces Algorithm 1 as the
+//! subgoal selector and the sub-controller replaces the DWA as the driver
+//! (the DWA stays on as a safety shield).
+//!
+//! Per control step (`act`): the map and the reward terms are updated as
+//! in the heuristic agent (explored area, visits, every detection through
+//! `IsNewNode`, the `RewardShaper` terms, contact inferred from the scan);
+//! the step's shaped reward is added to the running option; a subgoal
+//! reached ends the option. Every `decision_period_s` (or at once when the
+//! option ended) the agent decides: it closes the pending sub-controller
+//! transition, ends the option when its subgoal was reached, it timed out
+//! or it made no progress (`toponav.stuck_timeout_s`), lets the
+//! meta-controller pick the next subgoal among the candidates (storing the
+//! finished option as an SMDP transition), and lets the sub-controller pick
+//! a primitive among those the shield allows; the primitive is held until
+//! the next decision. In training mode both learners store transitions and
+//! update (the sub-controller by its `train_every` cadence, the
+//! meta-controller every `meta_update_every` decisions).
+//!
+//! Time is counted in decisions: an option of `k` decisions is one
+//! meta-controller transition with discount exponent `k`, its reward the
+//! per-decision sums of the shaped reward discounted within the option
+//! (`OptionRun` with `gamma_within = meta.gamma`, the exact SMDP return).
+//!
+//! Episode ends: the agent is not told that the episode ended. When its
+//! odometry puts it within `goal_radius` of the goal (what the environment
+//! checks with the ground-truth pose), it closes its option as terminal at
+//! once and stops. Otherwise [`HdqnAgent::end_episode`] (for a training
+//! loop that knows the outcome and has the final observation) or the next
+//! `reset` closes it: terminal when the goal was reached (told, or
+//! predicted from the last odometry pose and command over one control
+//! period), else a bootstrapped time-out whose next state is the last
+//! observation seen.
+
+use super::candidates::Candidate;
+use super::config::HdqnConfig;
+use super::features::{meta_state_dim, sub_state_dim, Category, Projection, N_CATEGORIES};
+use super::shield::Shield;
+use super::stats::{Counters, HdqnStats};
+use crate::error::LearnError;
+use crate::rl::{DqnLearner, GoalEpsilon, OptionRun};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use std::collections::HashSet;
+use toponav_core::{Agent, AgentSummary, EpisodeStart, Observation, Pose2, Twist, Vec2};
+use toponav_map::{NodeKind, TopoMap};
+use toponav_nav::reward::RewardShaper;
+use toponav_nav::{DwaConfig, TopoNavAgentConfig};
+
+/// An option (subgoal) in progress.
+#[derive(Debug, Clone)]
+pub(super) struct ActiveOption {
+    /// The SMDP transition being accumulated (training only).
+    pub run: Option<OptionRun>,
+    /// The subgoal.
+    pub target: Candidate,
+    /// When it started, seconds.
+    pub started_s: f64,
+    /// Closest distance to the subgoal so far (stuck test).
+    pub best_d: f64,
+    /// When `best_d` last improved by `stuck_progress_m`.
+    pub best_since_s: f64,
+    /// Decisions taken under it.
+    pub decisions: u32,
+}
+
+/// A sub-controller decision whose transition is still open.
+#[derive(Debug, Clone)]
+pub(super) struct PendingDecision {
+    pub state: Vec<f32>,
+    pub action: usize,
+    /// Distance to the subgoal's target point when decided, metres.
+    pub d_start: f64,
+}
+
+/// Everything that lives for one episode.
+#[derive(Debug, Clone)]
+pub(super) struct Episode {
+    pub map: TopoMap,
+    pub shaper: RewardShaper,
+    pub goal: Vec2,
+    pub goal_radius: f64,
+    pub dt: f64,
+    pub hold_steps: u32,
+    pub started: bool,
+    pub finished: bool,
+    pub last_det_seq: Option<u64>,
+    pub near: HashSet<u32>,
+    pub last_explored_m2: f64,
+    pub in_contact: bool,
+    pub last_pose: Option<Pose2>,
+    /// Driven since the option started, metres.
+    pub driven_m: f64,
+    /// Landmarks of the latest detection frame (odom position, feature).
+    pub detections: Vec<(Vec2, Vec<f32>)>,
+    pub prev_node: Option<u32>,
+    pub tried: HashSet<u32>,
+    pub pending_selected: Option<Vec<f32>>,
+    pub pending_new_subgoals: u32,
+    pub option: Option<ActiveOption>,
+    /// The active option's subgoal was reached (ends it at the next decision).
+    pub option_reached: bool,
+    pub last_option_failed: bool,
+    pub pending: Option<PendingDecision>,
+    pub since_decision: u32,
+    pub command: Twist,
+    /// Shaped reward since the last decision.
+    pub acc_meta: f64,
+    /// New contacts since the last decision.
+    pub acc_hits: u32,
+    pub subgoals: Vec<Vec2>,
+    /// The latest usable observation (without its image).
+    pub last_obs: Option<Observation>,
+    pub options: u32,
+    pub options_reached: u32,
+    pub decisions: u64,
+    pub generated: u32,
+    pub landmark_subgoals: u32,
+    pub shield_masked: u64,
+}
+
+impl Episode {
+    fn new(map: TopoMap, shaper: RewardShaper) -> Self {
+        Self {
+            map,
+            shaper,
+            goal: Vec2::default(),
+            goal_radius: 0.5,
+            dt: 0.1,
+            hold_steps: 3,
+            started: false,
+            finished: false,
+            last_det_seq: None,
+            near: HashSet::new(),
+            last_explored_m2: 0.0,
+            in_contact: false,
+            last_pose: None,
+            driven_m: 0.0,
+            detections: Vec::new(),
+            prev_node: None,
+            tried: HashSet::new(),
+            pending_selected: None,
+            pending_new_subgoals: 0,
+            option: None,
+            option_reached: false,
+            last_option_failed: false,
+            pending: None,
+            since_decision: 0,
+            command: Twist::ZERO,
+            acc_meta: 0.0,
+            acc_hits: 0,
+            subgoals: Vec::new(),
+            last_obs: None,
+            options: 0,
+            options_reached: 0,
+            decisions: 0,
+            generated: 0,
+            landmark_subgoals: 0,
+            shield_masked: 0,
+        }
+    }
+}
+
+/// Reused buffers.
+#[derive(Debug, Clone, Default)]
+pub(super) struct Scratch {
+    pub obstacles: Vec<Vec2>,
+    pub sectors: Vec<f32>,
+    pub meta_sectors: Vec<f32>,
+    pub sub_state: Vec<f32>,
+    pub sub_next: Vec<f32>,
+    pub meta_state: Vec<f32>,
+}
+
+/// The learned TopoNav agent (h-DQN, Kulkarni et al. 2016); see the
+/// module documentation.
+pub struct HdqnAgent {
+    pub(super) name: String,
+    pub(super) cfg: HdqnConfig,
+    pub(super) nav: TopoNavAgentConfig,
+    pub(super) dwa: DwaConfig,
+    pub(super) seed: u64,
+    pub(super) meta: DqnLearner,
+    pub(super) sub: DqnLearner,
+    pub(super) goal_eps: GoalEpsilon,
+    pub(super) learn_rng: ChaCha8Rng,
+    pub(super) explore_rng: ChaCha8Rng,
+    pub(super) proj: Projection,
+    pub(super) shield: Shield,
+    pub(super) training: bool,
+    pub(super) counters: Counters,
+    pub(super) prior: Option<TopoMap>,
+    pub(super) ep: Episode,
+    pub(super) scratch: Scratch,
+}
+
+/// SplitMix64 finaliser, to derive independent seeds.
+pub(super) fn mix(mut z: u64) -> u64 {
+    z = z.wrapping_add(0x9E37_79B9_7F4A_7C15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^ (z >> 31)
+}
+
+fn cfg_err(field: &str, message: impl Into<String>) -> LearnError {
+    LearnError::Config {
+        field: field.into(),
+        message: message.into(),
+    }
+}
+
+impl HdqnAgent {
+    /// A learned TopoNav agent reporting under `name`, with both networks
+    /// initialised from `seed`. `toponav` gives the map, Algorithm 1/2 and
+    /// reward settings (as for the heuristic agent), `dwa` the robot limits
+    /// and the shield's rollout. Starts in evaluation mode (greedy, no
+    /// learning); see [`HdqnAgent::set_training`].
+    pub fn new(
+        name: &str,
+        cfg: HdqnConfig,
+        toponav: TopoNavAgentConfig,
+        dwa: DwaConfig,
+        seed: u64,
+    ) -> Result<Self, LearnError> {
+        cfg.validate()?;
+        toponav.validate().map_err(|m| cfg_err("toponav", m))?;
+        dwa.validate().map_err(|e| cfg_err("dwa", e.to_string()))?;
+        cfg.check_primitives(dwa.v_min, dwa.v_max, dwa.w_max)?;
+        let map = TopoMap::new(toponav.map.clone()).map_err(|e| cfg_err("toponav.map", e.to_string()))?;
+        let mut learn_rng = ChaCha8Rng::seed_from_u64(seed);
+        let rename = |lvl: &str, e: LearnError| match e {
+            LearnError::Config { field, message } => cfg_err(
+                &format!("hdqn.{lvl}.{}", field.trim_start_matches("dqn.")),
+                message,
+            ),
+            e => e,
+        };
+        let meta = DqnLearner::new(
+            cfg.meta.clone(),
+            meta_state_dim(&cfg),
+            cfg.max_candidates,
+            &mut learn_rng,
+        )
+        .map_err(|e| rename("meta", e))?;
+        let sub = DqnLearner::new(
+            cfg.sub.clone(),
+            sub_state_dim(&cfg),
+            cfg.primitives.len(),
+            &mut learn_rng,
+        )
+        .map_err(|e| rename("sub", e))?;
+        let proj = Projection::new(toponav.map.feature_len, cfg.feature_dims, cfg.projection_seed);
+        Ok(Self {
+            name: name.to_string(),
+            goal_eps: cfg.sub_epsilon.build(N_CATEGORIES),
+            explore_rng: ChaCha8Rng::seed_from_u64(mix(seed)),
+            learn_rng,
+            proj,
+            shield: Shield::new(dwa.clone()),
+            training: false,
+            counters: Counters::default(),
+            prior: None,
+            ep: Episode::new(map, RewardShaper::new(toponav.reward.clone())),
+            scratch: Scratch::default(),
+            meta,
+            sub,
+            cfg,
+            nav: toponav,
+            dwa,
+            seed,
+        })
+    }
+
+    /// Training mode: epsilon-greedy at both levels, transitions stored,
+    /// updates made inside `act`. Off (the default): greedy, no learning,
+    /// no replay growth.
+    pub fn set_training(&mut self, on: bool) {
+        self.training = on;
+    }
+
+    /// Whether training mode is on.
+    pub fn training(&self) -> bool {
+        self.training
+    }
+
+    /// The settings.
+    pub fn config(&self) -> &HdqnConfig {
+        &self.cfg
+    }
+
+    /// The meta-controller's learner (network, replay, counters).
+    pub fn meta_learner(&self) -> &DqnLearner {
+        &self.meta
+    }
+
+    /// The sub-controller's learner.
+    pub fn sub_learner(&self) -> &DqnLearner {
+        &self.sub
+    }
+
+    /// Length of the meta-controller's state vector.
+    pub fn meta_state_dim(&self) -> usize {
+        self.meta.state_dim
+    }
+
+    /// Length of the sub-controller's state vector.
+    pub fn sub_state_dim(&self) -> usize {
+        self.sub.state_dim
+    }
+
+    /// Parameters of the (online) meta- and sub-controller networks.
+    pub fn param_counts(&self) -> (usize, usize) {
+        (
+            self.meta.net.mlp.param_count(),
+            self.sub.net.mlp.param_count(),
+        )
+    }
+
+    /// The topological map of the current episode (odom frame).
+    pub fn map(&self) -> &TopoMap {
+        &self.ep.map
+    }
+
+    /// The meta-controller state computed at the last subgoal choice.
+    pub fn last_meta_state(&self) -> Option<&[f32]> {
+        (!self.scratch.meta_state.is_empty()).then_some(self.scratch.meta_state.as_slice())
+    }
+
+    /// The sub-controller state computed at the last decision.
+    pub fn last_sub_state(&self) -> Option<&[f32]> {
+        (!self.scratch.sub_state.is_empty()).then_some(self.scratch.sub_state.as_slice())
+    }
+
+    /// The current subgoal's category and odom-frame anchor, if an option
+    /// is active.
+    pub fn current_subgoal(&self) -> Option<(Category, Vec2)> {
+        self.ep
+            .option
+            .as_ref()
+            .map(|o| (o.target.category, o.target.anchor))
+    }
+
+    /// Counters and learning state.
+    pub fn stats(&self) -> HdqnStats {
+        let c = &self.counters;
+        let eps = |cat: Category| self.goal_eps.epsilon(cat.index());
+        let sub_epsilon = if self.cfg.hierarchy {
+            Category::ALL.iter().map(|&k| eps(k)).sum::<f32>() / N_CATEGORIES as f32
+        } else {
+            self.sub.epsilon()
+        };
+        HdqnStats {
+            training: self.training,
+            episodes: c.episodes,
+            env_steps: c.env_steps,
+            decisions: c.decisions,
+            options: c.options_started.iter().sum(),
+            meta_transitions: self.meta.env_steps,
+            sub_transitions: self.sub.env_steps,
+            meta_updates: self.meta.updates(),
+            sub_updates: self.sub.updates(),
+            meta_replay: self.meta.replay.len(),
+            sub_replay: self.sub.replay.len(),
+            meta_epsilon: self.meta.epsilon(),
+            sub_epsilon,
+            last_meta_loss: c.meta_loss.last,
+            mean_meta_loss: c.meta_loss.mean,
+            last_sub_loss: c.sub_loss.last,
+            mean_sub_loss: c.sub_loss.mean,
+            categories: c.categories(eps),
+            shield_masked_decisions: c.shield_masked_decisions,
+            shield_all_masked: c.shield_all_masked,
+            collisions: c.collisions,
+        }
+    }
+
+    /// Starts the episode state (used by `reset`, and by `act` when no
+    /// reset came first).
+    pub(super) fn begin_episode(&mut self, start: &EpisodeStart) {
+        let map = match &self.prior {
+            Some(m) => m.clone(),
+            None => TopoMap::new(self.nav.map.clone()).unwrap_or_default(),
+        };
+        let mut ep = Episode::new(map, RewardShaper::new(self.nav.reward.clone()));
+        ep.goal = start.goal;
+        ep.goal_radius = if start.goal_radius.is_finite() && start.goal_radius > 0.0 {
+            start.goal_radius
+        } else {
+            0.5
+        };
+        ep.dt = if start.dt.is_finite() && start.dt > 0.0 {
+            start.dt
+        } else {
+            0.1
+        };
+        ep.hold_steps = ((self.cfg.decision_period_s / ep.dt).round() as u32).max(1);
+        let f = vec![0.0; self.nav.map.feature_len];
+        ep.prev_node = ep
+            .map
+            .add_node(NodeKind::Start, Vec2::default(), f.clone(), 0.0, None)
+            .ok();
+        if start.goal.is_finite() {
+            let _ = ep.map.add_node(NodeKind::Goal, start.goal, f, 0.0, None);
+        }
+        ep.started = true;
+        self.ep = ep;
+        self.explore_rng = ChaCha8Rng::seed_from_u64(mix(
+            self.seed ^ mix(start.seed) ^ mix(self.counters.episodes.wrapping_add(0x5EED)),
+        ));
+        self.counters.episodes += 1;
+    }
+}
+
+impl Agent for HdqnAgent {
+    fn name(&self) -> &str {
+        &self.name
+    }
+
+    fn reset(&mut self, start: &EpisodeStart) {
+        self.end_episode(None, None);
+        self.begin_episode(start);
+    }
+
+    fn act(&mut self, obs: &Observation) -> Twist {
+        self.step(obs)
+    }
+
+    fn set_prior_map(&mut self, topomap_json: &str) -> Result<(), String> {
+        let m = TopoMap::from_json(topomap_json, "prior map").map_err(|e| e.to_string())?;
+        if m.config().feature_len != self.nav.map.feature_len {
+            return Err(format!(
+                "prior map: feature_len {} does not fit this configuration ({})",
+                m.config().feature_len,
+                self.nav.map.feature_len
+            ));
+        }
+        self.prior = Some(m);
+        Ok(())
+    }
+
+    fn summary(&self) -> AgentSummary {
+        let s = self.ep.shaper.sums();
+        let terms = [
+            ("r_ex", s.r_ex),
+            ("r_in", s.r_in),
+            ("r_sg", s.r_sg),
+            ("r_fe", s.r_fe),
+            ("r_ep", s.r_ep),
+            ("r_ue", s.r_ue),
+            ("r_p", s.r_p),
+            ("r_sd", s.r_sd),
+            ("r_te", s.r_te),
+            ("r_ob", s.r_ob),
+            ("total", s.total),
+        ];
+        let map = &self.ep.map;
+        let ep = &self.ep;
+        AgentSummary {
+            reward_terms: terms.iter().map(|(k, v)| (k.to_string(), *v)).collect(),
+            topomap_json: Some(map.to_json()),
+            nodes: map
+                .nodes()
+                .map(|n| (n.position, n.kind.as_str().to_string()))
+                .collect(),
+            edges: map
+                .edges()
+                .filter_map(|e| Some((map.node(e.a)?.position, map.node(e.b)?.position)))
+                .collect(),
+            subgoals: ep.subgoals.clone(),
+            counters: vec![
+                ("map_nodes".into(), map.len() as f64),
+                ("options".into(), ep.options as f64),
+                ("options_reached".into(), ep.options_reached as f64),
+                ("decisions".into(), ep.decisions as f64),
+                ("generated_subgoals".into(), ep.generated as f64),
+                ("landmark_subgoals".into(), ep.landmark_subgoals as f64),
+                ("shield_masked_decisions".into(), ep.shield_masked as f64),
+                ("training".into(), self.training as u8 as f64),
+                ("meta_updates".into(), self.meta.updates() as f64),
+                ("sub_updates".into(), self.sub.updates() as f64),
+            ],
+        }
+    }
+}

@@ -1,0 +1,245 @@
+//! Checkpoints of [`HdqnAgent`]: a folder holding
+//! - `meta.safetensors`, `sub.safetensors`: each level's
+//!   [`crate::rl::DqnLearner`] file (online and target networks, Adam
+//!   moments, counters, the level's config as metadata, optionally its
+//!   replay buffer);
+//! - `state.json`: format `toponav-hdqn` version 1, the agent's
+//!   [`HdqnConfig`], the state dimensions, both RNG states (ChaCha8 seed,
+//!   stream, word position), the sub-controller's per-category epsilon
+//!   tracker and the counters.
+//!
+//! Loading refuses ([`LearnError::BadFile`] naming the field or tensor) a
+//! checkpoint whose dimensions or model-defining settings (primitives,
+//! scan summary, feature projection, candidate slots, variant flags,
+//! hidden layers) differ from the agent's; training settings (learning
+//! rates, schedules) stay the agent's own. A checkpoint holds learning
+//! state only: an episode in progress is not saved (save between episodes).
+
+use super::agent::HdqnAgent;
+use super::config::HdqnConfig;
+use super::stats::Counters;
+use crate::error::LearnError;
+use crate::rl::GoalEpsilon;
+use rand_chacha::ChaCha8Rng;
+use rand::SeedableRng;
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+/// The `format` of `state.json`.
+pub const STATE_FORMAT: &str = "toponav-hdqn";
+/// The meta-controller's file in a checkpoint folder.
+pub const META_FILE: &str = "meta.safetensors";
+/// The sub-controller's file in a checkpoint folder.
+pub const SUB_FILE: &str = "sub.safetensors";
+/// The agent state file in a checkpoint folder.
+pub const STATE_FILE: &str = "state.json";
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RngState {
+    /// The 32-byte key, hex.
+    seed: String,
+    stream: u64,
+    /// Word position (u128, decimal).
+    word_pos: String,
+}
+
+impl RngState {
+    fn of(r: &ChaCha8Rng) -> Self {
+        Self {
+            seed: r.get_seed().iter().map(|b| format!("{b:02x}")).collect(),
+            stream: r.get_stream(),
+            word_pos: r.get_word_pos().to_string(),
+        }
+    }
+
+    fn restore(&self) -> Result<ChaCha8Rng, String> {
+        let s = self.seed.as_bytes();
+        if s.len() != 64 {
+            return Err("seed must be 64 hex digits".into());
+        }
+        let mut key = [0u8; 32];
+        for (i, k) in key.iter_mut().enumerate() {
+            let h = std::str::from_utf8(&s[2 * i..2 * i + 2]).map_err(|e| e.to_string())?;
+            *k = u8::from_str_radix(h, 16).map_err(|e| e.to_string())?;
+        }
+        let pos: u128 = self.word_pos.parse().map_err(|e| format!("word_pos: {e}"))?;
+        let mut r = ChaCha8Rng::from_seed(key);
+        r.set_stream(self.stream);
+        r.set_word_pos(pos);
+        Ok(r)
+    }
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct StateFile {
+    format: String,
+    version: u32,
+    name: String,
+    seed: u64,
+    config: HdqnConfig,
+    feature_len: usize,
+    meta_state_dim: usize,
+    sub_state_dim: usize,
+    n_primitives: usize,
+    max_candidates: usize,
+    with_replay: bool,
+    learn_rng: RngState,
+    explore_rng: RngState,
+    goal_epsilon: GoalEpsilon,
+    counters: Counters,
+}
+
+impl HdqnAgent {
+    /// Writes a checkpoint folder `path` (created if needed; see the
+    /// module documentation), with the replay buffers when `with_replay`.
+    pub fn save(&self, path: &Path, with_replay: bool) -> Result<(), LearnError> {
+        let io = |p: &Path, m: String| LearnError::Io {
+            path: p.display().to_string(),
+            message: m,
+        };
+        std::fs::create_dir_all(path).map_err(|e| io(path, e.to_string()))?;
+        self.meta.save(&path.join(META_FILE), with_replay)?;
+        self.sub.save(&path.join(SUB_FILE), with_replay)?;
+        let state = StateFile {
+            format: STATE_FORMAT.into(),
+            version: 1,
+            name: self.name.clone(),
+            seed: self.seed,
+            config: self.cfg.clone(),
+            feature_len: self.nav.map.feature_len,
+            meta_state_dim: self.meta.state_dim,
+            sub_state_dim: self.sub.state_dim,
+            n_primitives: self.cfg.primitives.len(),
+            max_candidates: self.cfg.max_candidates,
+            with_replay,
+            learn_rng: RngState::of(&self.learn_rng),
+            explore_rng: RngState::of(&self.explore_rng),
+            goal_epsilon: self.goal_eps.clone(),
+            counters: self.counters.clone(),
+        };
+        let sp = path.join(STATE_FILE);
+        let text = serde_json::to_string_pretty(&state).map_err(|e| io(&sp, e.to_string()))?;
+        toponav_core::fsutil::write_atomic(&sp, text.as_bytes()).map_err(|e| io(&sp, e.to_string()))
+    }
+
+    /// Restores a checkpoint folder written by [`HdqnAgent::save`]: both
+    /// levels (networks, targets, Adam, replay if saved, else emptied),
+    /// RNG states, epsilon tracker and counters. On error the agent is
+    /// unchanged. The current episode, if any, is left as it is (call
+    /// `reset` next).
+    pub fn load(&mut self, path: &Path) -> Result<(), LearnError> {
+        let state = self.read_state(path)?;
+        let sp = path.join(STATE_FILE).display().to_string();
+        let bad = |f: &str, m: String| LearnError::BadFile {
+            path: sp.clone(),
+            field: f.into(),
+            message: m,
+        };
+        let learn_rng = state.learn_rng.restore().map_err(|m| bad("learn_rng", m))?;
+        let explore_rng = state
+            .explore_rng
+            .restore()
+            .map_err(|m| bad("explore_rng", m))?;
+        let mut meta = self.meta.clone();
+        meta.load_into(&path.join(META_FILE))?;
+        let mut sub = self.sub.clone();
+        sub.load_into(&path.join(SUB_FILE))?;
+        self.meta = meta;
+        self.sub = sub;
+        self.learn_rng = learn_rng;
+        self.explore_rng = explore_rng;
+        self.goal_eps = state.goal_epsilon;
+        self.counters = state.counters;
+        Ok(())
+    }
+
+    /// Loads only the online and target networks of both levels (for
+    /// evaluation), checking `state.json` like [`HdqnAgent::load`] when the
+    /// folder has one. Optimiser, replay, RNGs and counters stay as they are.
+    pub fn load_weights_only(&mut self, path: &Path) -> Result<(), LearnError> {
+        if path.join(STATE_FILE).exists() {
+            self.read_state(path)?;
+        }
+        let mut meta = self.meta.clone();
+        meta.load_into(&path.join(META_FILE))?;
+        let mut sub = self.sub.clone();
+        sub.load_into(&path.join(SUB_FILE))?;
+        self.meta.net.online = meta.net.online;
+        self.meta.net.target = meta.net.target;
+        self.sub.net.online = sub.net.online;
+        self.sub.net.target = sub.net.target;
+        Ok(())
+    }
+
+    /// Reads and checks `state.json` against this agent.
+    fn read_state(&self, path: &Path) -> Result<StateFile, LearnError> {
+        let p = path.join(STATE_FILE);
+        let sp = p.display().to_string();
+        let text = std::fs::read_to_string(&p).map_err(|e| LearnError::Io {
+            path: sp.clone(),
+            message: e.to_string(),
+        })?;
+        let bad = |f: &str, m: String| LearnError::BadFile {
+            path: sp.clone(),
+            field: f.into(),
+            message: m,
+        };
+        let v: serde_json::Value =
+            serde_json::from_str(&text).map_err(|e| bad("state.json", e.to_string()))?;
+        match v.get("format").and_then(|f| f.as_str()) {
+            Some(STATE_FORMAT) => {}
+            other => {
+                return Err(bad(
+                    "format",
+                    format!("{other:?}, expected {STATE_FORMAT:?}"),
+                ))
+            }
+        }
+        let s: StateFile = serde_json::from_value(v).map_err(|e| bad("state.json", e.to_string()))?;
+        if s.version != 1 {
+            return Err(bad("version", format!("{}, expected 1", s.version)));
+        }
+        let dims = [
+            ("feature_len", s.feature_len, self.nav.map.feature_len),
+            ("meta_state_dim", s.meta_state_dim, self.meta.state_dim),
+            ("sub_state_dim", s.sub_state_dim, self.sub.state_dim),
+            ("n_primitives", s.n_primitives, self.cfg.primitives.len()),
+            ("max_candidates", s.max_candidates, self.cfg.max_candidates),
+        ];
+        for (f, file, model) in dims {
+            if file != model {
+                return Err(bad(f, format!("{file} in the file, {model} in this agent")));
+            }
+        }
+        let (a, b) = (&s.config, &self.cfg);
+        let differs: Option<&str> = if a.primitives != b.primitives {
+            Some("config.primitives")
+        } else if a.scan_sectors != b.scan_sectors {
+            Some("config.scan_sectors")
+        } else if a.meta_scan_sectors != b.meta_scan_sectors {
+            Some("config.meta_scan_sectors")
+        } else if a.scan_clip_m != b.scan_clip_m {
+            Some("config.scan_clip_m")
+        } else if a.feature_dims != b.feature_dims {
+            Some("config.feature_dims")
+        } else if a.projection_seed != b.projection_seed {
+            Some("config.projection_seed")
+        } else if a.hierarchy != b.hierarchy {
+            Some("config.hierarchy")
+        } else if a.use_map != b.use_map {
+            Some("config.use_map")
+        } else if a.meta.hidden != b.meta.hidden {
+            Some("config.meta.hidden")
+        } else if a.sub.hidden != b.sub.hidden {
+            Some("config.sub.hidden")
+        } else {
+            None
+        };
+        if let Some(f) = differs {
+            return Err(bad(f, "differs from this agent's model".into()));
+        }
+        Ok(s)
+    }
+}

@@ -1,0 +1,413 @@
+//! The `frontier` agent: occupancy grid + frontier selection + A* path,
+//! followed with the DWA.
+
+use super::config::FrontierConfig;
+use super::grid::{OccupancyGrid, MAX_COORD_M};
+use super::path::PathFollower;
+use super::planner::GridPlanner;
+use super::regions::FrontierFinder;
+use super::selection::{choose_frontier, Blacklist, SelectionParams};
+use crate::dwa::{add_elevation_obstacles, obstacles_from_scan, DwaConfig, DwaPlanner};
+use crate::error::NavError;
+use toponav_core::{Agent, AgentSummary, EpisodeStart, Observation, Pose2, Twist, Vec2};
+
+/// Contract method name of this agent.
+pub const FRONTIER_AGENT_NAME: &str = "frontier";
+
+/// A robot inside the inflation starts its search from the nearest
+/// traversable cell within this distance, metres.
+const START_SNAP_M: f64 = 1.0;
+/// Most subgoals kept for the summary.
+const MAX_SUBGOALS: usize = 10_000;
+
+/// What the robot is driving to.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Target {
+    Goal,
+    Frontier(Vec2),
+}
+
+#[derive(Debug, Clone, Copy, Default)]
+struct Counters {
+    replans: u64,
+    blocked_replans: u64,
+    goal_plans: u64,
+    frontier_targets: u64,
+    frontiers_visited: u64,
+    frontiers_blacklisted: u64,
+    goal_suspensions: u64,
+    fallback_steps: u64,
+}
+
+/// Yamauchi's frontier-based exploration, adapted to reaching a known goal
+/// in an unknown environment (see the [module docs](super)).
+///
+/// Deterministic: the same observations give the same commands. Never
+/// panics on an observation: malformed scans and patches are ignored, and a
+/// non-finite pose or goal stops the robot.
+#[derive(Debug)]
+pub struct FrontierAgent {
+    cfg: FrontierConfig,
+    dwa: DwaPlanner,
+    grid: OccupancyGrid,
+    planner: GridPlanner,
+    finder: FrontierFinder,
+    path: PathFollower,
+    blacklist: Blacklist,
+    target: Option<Target>,
+    inflation_m: f64,
+    goal: Vec2,
+    goal_radius: f64,
+    dt: f64,
+    steps: u64,
+    last_scan_seq: Option<u64>,
+    last_elevation_seq: Option<u64>,
+    last_replan_s: f64,
+    progress_best_m: f64,
+    progress_since_s: f64,
+    goal_suspended_until_s: f64,
+    obstacles: Vec<Vec2>,
+    subgoals: Vec<Vec2>,
+    n: Counters,
+}
+
+impl FrontierAgent {
+    /// An agent with the frontier settings `cfg` driving with a DWA of
+    /// `dwa` (whose `robot_radius` plus `cfg.inflation_margin_m` inflates
+    /// obstacles for planning).
+    pub fn new(cfg: FrontierConfig, dwa: DwaConfig) -> Result<Self, NavError> {
+        cfg.validate()?;
+        let inflation_m = dwa.robot_radius + cfg.inflation_margin_m;
+        let planner = GridPlanner::new(
+            inflation_m,
+            cfg.soft_clearance_m.max(inflation_m),
+            cfg.obstacle_cost_weight,
+        );
+        Ok(Self {
+            dt: dwa.dt,
+            dwa: DwaPlanner::new(dwa)?,
+            grid: OccupancyGrid::new(&cfg),
+            planner,
+            finder: FrontierFinder::new(),
+            path: PathFollower::new(),
+            blacklist: Blacklist::new(cfg.blacklist_radius_m),
+            target: None,
+            inflation_m,
+            goal: Vec2::default(),
+            goal_radius: 0.5,
+            steps: 0,
+            last_scan_seq: None,
+            last_elevation_seq: None,
+            last_replan_s: f64::NEG_INFINITY,
+            progress_best_m: f64::INFINITY,
+            progress_since_s: 0.0,
+            goal_suspended_until_s: f64::NEG_INFINITY,
+            obstacles: Vec::new(),
+            subgoals: Vec::new(),
+            n: Counters::default(),
+            cfg,
+        })
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &FrontierConfig {
+        &self.cfg
+    }
+
+    /// The occupancy grid built so far (odom frame).
+    pub fn grid(&self) -> &OccupancyGrid {
+        &self.grid
+    }
+
+    /// The path being followed (odom frame; empty without a target).
+    pub fn path(&self) -> &[Vec2] {
+        self.path.points()
+    }
+
+    /// The current frontier target (odom frame), `None` when driving to the
+    /// goal or without a target.
+    pub fn frontier_target(&self) -> Option<Vec2> {
+        match self.target {
+            Some(Target::Frontier(q)) => Some(q),
+            _ => None,
+        }
+    }
+
+    /// Whether the current target is the goal (reachable through known free
+    /// space).
+    pub fn targets_goal(&self) -> bool {
+        self.target == Some(Target::Goal)
+    }
+
+    fn drop_target(&mut self) {
+        self.target = None;
+        self.path.clear();
+    }
+
+    /// Makes `t` the target with `points` as its path; a target that moved
+    /// by `progress_m` or more counts as progress (the frontier receded).
+    fn set_target(&mut self, t: Target, points: Vec<Vec2>, now: f64) {
+        let (moved, new) = match (self.target, t) {
+            (Some(Target::Goal), Target::Goal) => (false, false),
+            (Some(Target::Frontier(a)), Target::Frontier(b)) => (
+                a.dist(b) >= self.cfg.progress_m,
+                a.dist(b) > self.cfg.blacklist_radius_m,
+            ),
+            _ => (true, true),
+        };
+        if moved {
+            self.progress_best_m = f64::INFINITY;
+            self.progress_since_s = now;
+        }
+        if new {
+            let q = match t {
+                Target::Goal => self.goal,
+                Target::Frontier(q) => {
+                    self.n.frontier_targets += 1;
+                    q
+                }
+            };
+            if self.subgoals.len() < MAX_SUBGOALS {
+                self.subgoals.push(q);
+            }
+        }
+        self.target = Some(t);
+        self.path.set(points);
+    }
+
+    /// Plans from `p`: to the goal if known free space reaches it, else to
+    /// the best frontier.
+    fn replan(&mut self, p: Vec2, now: f64) {
+        self.n.replans += 1;
+        self.last_replan_s = now;
+        self.planner.prepare(&self.grid);
+        let Some(robot_cell) = self.planner.geom().index_of(p) else {
+            self.drop_target();
+            return;
+        };
+        let start = if self.planner.is_traversable(robot_cell) {
+            robot_cell
+        } else {
+            self.planner
+                .nearest_traversable(p, START_SNAP_M)
+                .unwrap_or(robot_cell)
+        };
+        if now >= self.goal_suspended_until_s {
+            let snap = (0.8 * self.goal_radius).max(0.5 * self.cfg.resolution_m);
+            if let Some(gc) = self.planner.nearest_traversable(self.goal, snap) {
+                if self.planner.search(start, Some(gc)) {
+                    let mut pts = self.planner.path_to(gc);
+                    pts.push(self.goal);
+                    self.n.goal_plans += 1;
+                    self.set_target(Target::Goal, pts, now);
+                    return;
+                }
+            }
+        }
+        self.planner.search(start, None);
+        let current = self.frontier_target();
+        let regions = self
+            .finder
+            .find(&self.grid, self.cfg.min_frontier_cells());
+        let sel = SelectionParams {
+            goal: self.goal,
+            robot: p,
+            w_goal: self.cfg.w_goal,
+            min_distance_m: self.cfg.reach_radius_m,
+            current,
+            current_radius_m: self.cfg.blacklist_radius_m,
+            hysteresis_m: self.cfg.switch_hysteresis_m,
+        };
+        match choose_frontier(regions, &self.planner, &self.blacklist, &sel) {
+            Some(c) => {
+                let pts = self.planner.path_to(c.cell);
+                self.set_target(Target::Frontier(c.point), pts, now);
+            }
+            None => self.drop_target(),
+        }
+    }
+
+    /// Whether a path point ahead (beyond the robot's own neighbourhood)
+    /// now has an obstacle within the inflation radius.
+    fn path_blocked(&self, p: Vec2) -> bool {
+        let near = self.inflation_m + 2.0 * self.cfg.resolution_m;
+        self.path
+            .ahead(self.cfg.block_check_m)
+            .filter(|q| q.dist(p) > near)
+            .any(|q| self.planner.blocked_now(&self.grid, q))
+    }
+
+    /// Target bookkeeping: visited, or no progress for the timeout.
+    /// Returns whether a replan is needed now.
+    fn check_target(&mut self, p: Vec2, now: f64) -> bool {
+        let Some(t) = self.target else {
+            return false;
+        };
+        if let Target::Frontier(q) = t {
+            if p.dist(q) <= self.cfg.reach_radius_m {
+                self.blacklist.add(q);
+                self.n.frontiers_visited += 1;
+                self.drop_target();
+                return true;
+            }
+        }
+        let rem = self.path.remaining(p);
+        if rem < self.progress_best_m - self.cfg.progress_m {
+            self.progress_best_m = rem;
+            self.progress_since_s = now;
+        } else if now - self.progress_since_s > self.cfg.progress_timeout_s {
+            match t {
+                Target::Goal => {
+                    self.goal_suspended_until_s = now + self.cfg.progress_timeout_s;
+                    self.n.goal_suspensions += 1;
+                }
+                Target::Frontier(q) => {
+                    self.blacklist.add(q);
+                    self.n.frontiers_blacklisted += 1;
+                }
+            }
+            self.drop_target();
+            return true;
+        }
+        false
+    }
+
+    /// One DWA cycle towards `w` (odom frame), after a turn in place when
+    /// `w` is far behind (the DWA's short rollouts rarely choose half turns).
+    fn drive_to(&mut self, obs: &Observation, pose: Pose2, w: Vec2) -> Twist {
+        let target = pose.inverse_transform(w);
+        let bearing = target.angle();
+        if bearing.abs() > self.cfg.rotate_in_place_rad {
+            let w_max = self.dwa.config().w_max * 0.6;
+            return Twist::new(0.0, (2.0 * bearing).clamp(-w_max, w_max));
+        }
+        self.obstacles.clear();
+        obstacles_from_scan(&obs.scan, &mut self.obstacles);
+        add_elevation_obstacles(&obs.elevation, &mut self.obstacles);
+        self.dwa
+            .compute(obs.odom.twist, target, &self.obstacles)
+            .twist
+    }
+}
+
+impl Agent for FrontierAgent {
+    fn name(&self) -> &str {
+        FRONTIER_AGENT_NAME
+    }
+
+    fn reset(&mut self, start: &EpisodeStart) {
+        if self.dwa.set_control_period(start.dt).is_ok() {
+            self.dt = start.dt;
+        }
+        self.goal = start.goal;
+        self.goal_radius = if start.goal_radius.is_finite() {
+            start.goal_radius.max(0.0)
+        } else {
+            0.0
+        };
+        self.grid.clear();
+        self.planner = GridPlanner::new(
+            self.inflation_m,
+            self.cfg.soft_clearance_m.max(self.inflation_m),
+            self.cfg.obstacle_cost_weight,
+        );
+        self.path.clear();
+        self.blacklist.clear();
+        self.target = None;
+        self.steps = 0;
+        self.last_scan_seq = None;
+        self.last_elevation_seq = None;
+        self.last_replan_s = f64::NEG_INFINITY;
+        self.progress_best_m = f64::INFINITY;
+        self.progress_since_s = 0.0;
+        self.goal_suspended_until_s = f64::NEG_INFINITY;
+        self.subgoals.clear();
+        self.n = Counters::default();
+    }
+
+    /// Maps the scan (and, when it is new, the elevation patch), replans
+    /// every `replan_period_s` or when needed, and drives the DWA towards
+    /// the look-ahead point of the path; without a plan (nothing known
+    /// reaches the goal or a frontier) it drives the DWA straight at the
+    /// goal, as the `dwa` method. `Twist::ZERO` inside the goal radius or
+    /// when the pose or goal is not finite.
+    fn act(&mut self, obs: &Observation) -> Twist {
+        let pose = obs.odom.pose;
+        if !pose.is_finite() || !obs.goal.is_finite() {
+            return Twist::ZERO;
+        }
+        let p = pose.position();
+        self.goal = obs.goal;
+        if p.dist(self.goal) <= self.goal_radius {
+            return Twist::ZERO;
+        }
+        let now = if obs.time.is_finite() {
+            obs.time
+        } else {
+            self.steps as f64 * self.dt
+        };
+        self.steps += 1;
+        let mappable = |q: Vec2| q.x.abs() <= MAX_COORD_M && q.y.abs() <= MAX_COORD_M;
+        if !mappable(p) || !mappable(self.goal) {
+            self.n.fallback_steps += 1;
+            return self.drive_to(obs, pose, self.goal);
+        }
+        if self.last_scan_seq != Some(obs.scan.header.seq) {
+            self.last_scan_seq = Some(obs.scan.header.seq);
+            self.grid.integrate_scan(pose, &obs.scan);
+        }
+        if self.last_elevation_seq != Some(obs.elevation.header.seq) {
+            self.last_elevation_seq = Some(obs.elevation.header.seq);
+            self.grid.integrate_elevation(pose, &obs.elevation);
+        }
+        self.path.update(p);
+        let since = now - self.last_replan_s;
+        let mut due = !(since >= 0.0 && since < self.cfg.replan_period_s)
+            || self.planner.generation() != Some(self.grid.generation());
+        if !due && !self.path.is_empty() && self.path_blocked(p) {
+            self.n.blocked_replans += 1;
+            due = true;
+        }
+        due |= self.check_target(p, now);
+        if due {
+            self.replan(p, now);
+            self.path.update(p);
+        }
+        let planner = &self.planner;
+        let w = self
+            .path
+            .waypoint(p, self.cfg.lookahead_m, |a, b| planner.line_of_sight(a, b));
+        match w {
+            Some(w) => self.drive_to(obs, pose, w),
+            None => {
+                self.n.fallback_steps += 1;
+                self.drive_to(obs, pose, self.goal)
+            }
+        }
+    }
+
+    fn summary(&self) -> AgentSummary {
+        let g = self.grid.geom();
+        let c = &self.n;
+        let counters = [
+            ("replans", c.replans as f64),
+            ("blocked_replans", c.blocked_replans as f64),
+            ("goal_plans", c.goal_plans as f64),
+            ("frontier_targets", c.frontier_targets as f64),
+            ("frontiers_visited", c.frontiers_visited as f64),
+            ("frontiers_blacklisted", c.frontiers_blacklisted as f64),
+            ("goal_suspensions", c.goal_suspensions as f64),
+            ("fallback_steps", c.fallback_steps as f64),
+            ("grid_cells", g.len() as f64),
+            ("known_cells", self.grid.known_cells() as f64),
+        ];
+        AgentSummary {
+            subgoals: self.subgoals.clone(),
+            counters: counters
+                .iter()
+                .map(|(k, v)| (k.to_string(), *v))
+                .collect(),
+            ..AgentSummary::default()
+        }
+    }
+}
