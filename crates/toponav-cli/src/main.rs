@@ -34,6 +34,8 @@ enum Command {
     Bench(cmd::bench::BenchArgs),
     /// Render camera images with landmark boxes; write images/, labels.json, dataset.json.
     Dataset(cmd::dataset::DatasetArgs),
+    /// Train a learned method (the h-DQN) on training seeds; write weights/, train_log.csv, curve.png, checkpoint/.
+    Train(cmd::train::TrainArgs),
     /// Train the CNN + CBAM landmark detector (or fine-tune it on COCO-labelled images).
     TrainDetector(cmd::train_detector::TrainDetectorArgs),
     /// Score trained detectors on labelled images: AP@0.5, re-identification; write detector_eval.json, pr.png.
@@ -48,6 +50,7 @@ fn main() {
         Command::Map { command } => cmd::map::run(command),
         Command::Bench(a) => cmd::bench::run(a),
         Command::Dataset(a) => cmd::dataset::run(a),
+        Command::Train(a) => cmd::train::run(a),
         Command::TrainDetector(a) => cmd::train_detector::run(a),
         Command::EvalDetector(a) => cmd::eval_detector::run(a),
     };

@@ -19,6 +19,8 @@ pub struct TopoNavConfig {
     pub toponav: TopoNavAgentConfig,
     /// Landmark detection: the learned detector's weights and camera.
     pub perception: crate::perception::PerceptionConfig,
+    /// The learned h-DQN (meta-controller, sub-controller, shield).
+    pub hdqn: toponav_learn::hdqn::HdqnConfig,
 }
 
 impl TopoNavConfig {
@@ -48,6 +50,9 @@ impl TopoNavConfig {
             .validate()
             .map_err(|e| EvalError::Invalid(format!("dwa: {e}")))?;
         self.perception.validate()?;
+        self.hdqn
+            .validate()
+            .map_err(|e| EvalError::Invalid(e.to_string()))?;
         Ok(())
     }
 

@@ -8,6 +8,7 @@ pub mod detection_picture;
 pub mod error;
 pub mod evaluate;
 pub mod io;
+pub mod learners;
 pub mod methods;
 pub mod metrics;
 pub mod perception;

@@ -33,6 +33,8 @@ pub trait Learner: Agent {
 /// What to train on.
 #[derive(Debug, Clone, PartialEq)]
 pub struct TrainPlan {
+    /// Method name (decides the detector plugged into the env).
+    pub method: String,
     /// Scenarios, cycled per world.
     pub scenarios: Vec<Scenario>,
     /// First training world seed, offset into the training range.
@@ -121,6 +123,7 @@ pub fn validate(
             let world = Arc::new(sc.generate(seed, &cfg.sim)?);
             let mut env = Env::new(world, cfg.sim.clone())?;
             env.set_coverage_enabled(false);
+            cfg.perception.plug(&mut env, &plan.method)?;
             let id = EpisodeId {
                 scenario: sc.name().to_string(),
                 world_seed: seed,
@@ -237,6 +240,7 @@ pub fn train(
         }
         let mut env = Env::new(world, cfg.sim.clone())?;
         env.set_coverage_enabled(false);
+        cfg.perception.plug(&mut env, &plan.method)?;
         let id = EpisodeId {
             scenario: sc.name().to_string(),
             world_seed: seed,

@@ -71,6 +71,7 @@ fn agent(cfg: &TopoNavConfig) -> Counting {
 fn resumed_training_ends_where_an_uninterrupted_run_ends() {
     let cfg = TopoNavConfig::default();
     let plan = |steps| TrainPlan {
+        method: "counting".into(),
         scenarios: vec![Scenario::Open, Scenario::Terrain],
         seed: 0,
         steps,

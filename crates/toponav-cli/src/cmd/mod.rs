@@ -7,4 +7,5 @@ pub mod eval;
 pub mod eval_detector;
 pub mod map;
 pub mod run;
+pub mod train;
 pub mod train_detector;

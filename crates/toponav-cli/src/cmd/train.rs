@@ -104,6 +104,7 @@ pub fn run(a: TrainArgs) -> Result<()> {
         .collect::<Result<Vec<_>>>()?;
     let cfg = load_config(a.config.as_deref(), None)?;
     let plan = TrainPlan {
+        method: a.method.clone(),
         scenarios,
         seed: a.seed,
         steps: a.steps,
@@ -152,8 +153,20 @@ pub fn run(a: TrainArgs) -> Result<()> {
             Some((f.first()?.parse().ok()?, f.get(5)?.parse().ok()?))
         })
         .collect();
+    // Validation rows up to the checkpoint survive a resume too.
     let mut vals: Vec<(f64, f64, f64)> = Vec::new();
     let mut val_csv = String::from("env_steps,success_rate,spl,score\n");
+    if a.resume {
+        let old = std::fs::read_to_string(a.out.join("validation.csv")).unwrap_or_default();
+        for l in old.lines().skip(1) {
+            let f: Vec<f64> = l.split(',').filter_map(|v| v.parse().ok()).collect();
+            if f.len() == 4 && f[0] <= keep as f64 {
+                vals.push((f[0], f[1], f[2]));
+                val_csv.push_str(l);
+                val_csv.push('\n');
+            }
+        }
+    }
     let bar = ProgressBar::new(a.steps);
     bar.set_style(
         ProgressStyle::with_template("{spinner} [{elapsed_precise}] {bar:30} {pos}/{len} steps {per_sec} ETA {eta}  {msg}")

@@ -175,6 +175,7 @@ pub(super) struct Scratch {
 
 /// The learned TopoNav agent (h-DQN, Kulkarni et al. 2016); see the
 /// module documentation.
+#[derive(Clone)]
 pub struct HdqnAgent {
     pub(super) name: String,
     pub(super) cfg: HdqnConfig,
@@ -274,8 +275,14 @@ impl HdqnAgent {
 
     /// Training mode: epsilon-greedy at both levels, transitions stored,
     /// updates made inside `act`. Off (the default): greedy, no learning,
-    /// no replay growth.
+    /// no replay growth. Switching modes ends the current episode for the
+    /// learner ([`HdqnAgent::end_episode`] with the outcome predicted), so
+    /// its pending option is stored under the mode it was collected in:
+    /// switch between episodes.
     pub fn set_training(&mut self, on: bool) {
+        if on != self.training {
+            self.end_episode(None, None);
+        }
         self.training = on;
     }
 

@@ -94,7 +94,25 @@ struct StateFile {
 impl HdqnAgent {
     /// Writes a checkpoint folder `path` (created if needed; see the
     /// module documentation), with the replay buffers when `with_replay`.
+    ///
+    /// When an episode is still open (the agent is only told at the next
+    /// `reset`), what is saved is the state after closing it as `reset`
+    /// would ([`HdqnAgent::end_episode`] with the outcome predicted), on a
+    /// copy: this agent keeps its open episode and closes it identically
+    /// later, so training resumed from the file continues exactly.
     pub fn save(&self, path: &Path, with_replay: bool) -> Result<(), LearnError> {
+        if self.ep.started
+            && !self.ep.finished
+            && (self.ep.pending.is_some() || self.ep.option.is_some())
+        {
+            let mut closed = self.clone();
+            closed.end_episode(None, None);
+            return closed.save_now(path, with_replay);
+        }
+        self.save_now(path, with_replay)
+    }
+
+    fn save_now(&self, path: &Path, with_replay: bool) -> Result<(), LearnError> {
         let io = |p: &Path, m: String| LearnError::Io {
             path: p.display().to_string(),
             message: m,
@@ -127,8 +145,8 @@ impl HdqnAgent {
     /// Restores a checkpoint folder written by [`HdqnAgent::save`]: both
     /// levels (networks, targets, Adam, replay if saved, else emptied),
     /// RNG states, epsilon tracker and counters. On error the agent is
-    /// unchanged. The current episode, if any, is left as it is (call
-    /// `reset` next).
+    /// unchanged. The current episode, if any, ends without storing its
+    /// pending transitions (call `reset` next). The seed is the file's.
     pub fn load(&mut self, path: &Path) -> Result<(), LearnError> {
         let state = self.read_state(path)?;
         let sp = path.join(STATE_FILE).display().to_string();
@@ -152,6 +170,10 @@ impl HdqnAgent {
         self.explore_rng = explore_rng;
         self.goal_eps = state.goal_epsilon;
         self.counters = state.counters;
+        self.seed = state.seed;
+        self.ep.pending = None;
+        self.ep.option = None;
+        self.ep.finished = self.ep.started;
         Ok(())
     }
 

@@ -111,21 +111,36 @@ impl Shield {
             let far = Vec2::new(lo.x.abs().max(hi.x.abs()), lo.y.abs().max(hi.y.abs())).norm();
             self.grid
                 .rebuild(obstacles, Vec2::default(), far + FALLBACK_REACH, 0.25);
-            let clearance = |r: &[Pose2]| {
-                r.iter()
-                    .map(|q| {
-                        self.grid
-                            .nearest_within(q.position(), FALLBACK_REACH)
-                            .unwrap_or(FALLBACK_REACH)
-                    })
-                    .fold(FALLBACK_REACH, f64::min)
+            // Safest: the rollout that stays clear of the reject distance
+            // longest, then the one that touches latest, then the one of
+            // largest clearance.
+            let (reject, touch) = (self.cfg.reject_distance(), self.cfg.robot_radius);
+            let rank = |r: &[Pose2]| {
+                let (mut first_bad, mut first_touch) = (r.len(), r.len());
+                let mut min_c = FALLBACK_REACH;
+                for (k, q) in r.iter().enumerate() {
+                    let c = self
+                        .grid
+                        .nearest_within(q.position(), FALLBACK_REACH)
+                        .unwrap_or(FALLBACK_REACH);
+                    if c < reject && first_bad == r.len() {
+                        first_bad = k;
+                    }
+                    if c < touch && first_touch == r.len() {
+                        first_touch = k;
+                    }
+                    min_c = min_c.min(c);
+                }
+                (first_bad, first_touch, min_c)
             };
             let mut best = 0;
-            let mut best_c = f64::NEG_INFINITY;
+            let mut best_rank = (0usize, 0usize, f64::NEG_INFINITY);
             for (i, r) in rollouts.iter().enumerate() {
-                let c = clearance(r);
-                if c > best_c {
-                    best_c = c;
+                let k = rank(r);
+                let better = (k.0, k.1) > (best_rank.0, best_rank.1)
+                    || ((k.0, k.1) == (best_rank.0, best_rank.1) && k.2 > best_rank.2);
+                if better {
+                    best_rank = k;
                     best = i;
                 }
             }
@@ -193,12 +208,14 @@ mod tests {
     fn boxed_in_the_safest_primitive_is_allowed() {
         let mut s = Shield::new(DwaConfig::default());
         let prims = default_primitives();
-        // Fast toward a wall right ahead: every rollout hits it; the
-        // fallback keeps one allowed.
-        let wall: Vec<Vec2> = (-100..=100).map(|i| Vec2::new(0.45, i as f64 * 0.02)).collect();
-        let v = s.check(Twist::new(1.0, 0.0), &prims, &wall);
+        // Fast toward a wall right ahead: even braking at once (while
+        // turning) ends inside the margin, so every rollout is masked; the
+        // fallback keeps one allowed: a turn in place, the only ones that
+        // never touch the wall.
+        let wall: Vec<Vec2> = (-100..=100).map(|i| Vec2::new(0.6, i as f64 * 0.02)).collect();
+        let v = s.check(Twist::new(0.8, 0.0), &prims, &wall);
         assert!(v.all_masked);
         assert_eq!(v.allowed.iter().filter(|&&a| a).count(), 1);
-        assert!(!v.allowed[0]);
+        assert!(v.allowed[5] || v.allowed[6], "{:?}", v.allowed);
     }
 }

@@ -11,6 +11,11 @@ use toponav_map::NodeKind;
 use toponav_nav::dwa::{add_elevation_obstacles, arc_pose, obstacles_from_scan};
 use toponav_nav::reward::StepEvents;
 
+/// Slack on the goal radius when the end of an episode is judged from
+/// the odometry alone (the environment checks the ground-truth pose),
+/// metres.
+pub const REACH_TOLERANCE_M: f64 = 0.1;
+
 fn clean_twist(t: Twist) -> Twist {
     let f = |x: f64| if x.is_finite() { x } else { 0.0 };
     Twist::new(f(t.v), f(t.w))
@@ -530,7 +535,8 @@ impl HdqnAgent {
     }
 
     /// Whether the last pose, driven one control period with the last
-    /// command under the acceleration limits, is within the goal radius.
+    /// command under the acceleration limits, is within the goal radius
+    /// (plus [`REACH_TOLERANCE_M`] for odometry drift).
     fn predicted_reach(&self) -> bool {
         let Some(o) = &self.ep.last_obs else {
             return false;
@@ -542,7 +548,7 @@ impl HdqnAgent {
         let v = cmd.v.clamp(cur.v - dv, cur.v + dv);
         let w = cmd.w.clamp(cur.w - dw, cur.w + dw);
         let next = o.odom.pose.compose(&arc_pose(v, w, dt));
-        let r = self.ep.goal_radius;
+        let r = self.ep.goal_radius + REACH_TOLERANCE_M;
         o.odom.pose.position().dist(self.ep.goal) <= r || next.position().dist(self.ep.goal) <= r
     }
 

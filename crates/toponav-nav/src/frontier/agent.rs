@@ -2,7 +2,8 @@
 //! followed with the DWA.
 
 use super::config::FrontierConfig;
-use super::grid::{OccupancyGrid, MAX_COORD_M};
+use super::geom::MAX_COORD_M;
+use super::grid::OccupancyGrid;
 use super::path::PathFollower;
 use super::planner::GridPlanner;
 use super::regions::FrontierFinder;
@@ -17,6 +18,8 @@ pub const FRONTIER_AGENT_NAME: &str = "frontier";
 /// A robot inside the inflation starts its search from the nearest
 /// traversable cell within this distance, metres.
 const START_SNAP_M: f64 = 1.0;
+/// The turn in place is used only below this speed, m/s.
+const ROTATE_MAX_V: f64 = 0.2;
 /// Most subgoals kept for the summary.
 const MAX_SUBGOALS: usize = 10_000;
 
@@ -206,9 +209,13 @@ impl FrontierAgent {
         }
         self.planner.search(start, None);
         let current = self.frontier_target();
-        let regions = self
-            .finder
-            .find(&self.grid, self.cfg.min_frontier_cells());
+        let goal_cell = self.grid.geom().index_of(self.goal);
+        let regions = self.finder.find(
+            &self.grid,
+            self.cfg.min_frontier_cells(),
+            self.cfg.max_pocket_cells(),
+            goal_cell,
+        );
         let sel = SelectionParams {
             goal: self.goal,
             robot: p,
@@ -272,12 +279,15 @@ impl FrontierAgent {
         false
     }
 
-    /// One DWA cycle towards `w` (odom frame), after a turn in place when
-    /// `w` is far behind (the DWA's short rollouts rarely choose half turns).
+    /// One DWA cycle towards `w` (odom frame), or a turn in place when `w`
+    /// is far behind and the robot is slow enough to stop at once (the
+    /// DWA's short rollouts rarely choose half turns; a fast robot is left
+    /// to the DWA, which brakes without hitting anything).
     fn drive_to(&mut self, obs: &Observation, pose: Pose2, w: Vec2) -> Twist {
         let target = pose.inverse_transform(w);
         let bearing = target.angle();
-        if bearing.abs() > self.cfg.rotate_in_place_rad {
+        let slow = obs.odom.twist.v.abs() <= ROTATE_MAX_V;
+        if bearing.abs() > self.cfg.rotate_in_place_rad && slow {
             let w_max = self.dwa.config().w_max * 0.6;
             return Twist::new(0.0, (2.0 * bearing).clamp(-w_max, w_max));
         }
@@ -374,9 +384,14 @@ impl Agent for FrontierAgent {
             self.path.update(p);
         }
         let planner = &self.planner;
-        let w = self
-            .path
-            .waypoint(p, self.cfg.lookahead_m, |a, b| planner.line_of_sight(a, b));
+        let w = if self.targets_goal() && self.path.remaining(p) <= self.cfg.lookahead_m {
+            // Final approach: the goal itself, even where its cell is in the
+            // inflation (the DWA keeps the robot off the obstacle).
+            Some(self.goal)
+        } else {
+            self.path
+                .waypoint(p, self.cfg.lookahead_m, |a, b| planner.line_of_sight(a, b))
+        };
         match w {
             Some(w) => self.drive_to(obs, pose, w),
             None => {
@@ -403,10 +418,7 @@ impl Agent for FrontierAgent {
         ];
         AgentSummary {
             subgoals: self.subgoals.clone(),
-            counters: counters
-                .iter()
-                .map(|(k, v)| (k.to_string(), *v))
-                .collect(),
+            counters: counters.iter().map(|(k, v)| (k.to_string(), *v)).collect(),
             ..AgentSummary::default()
         }
     }

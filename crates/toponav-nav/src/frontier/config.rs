@@ -18,7 +18,8 @@ pub struct FrontierConfig {
     /// chunks (`grow_margin_m`) to cover what the robot has sensed; it never
     /// exceeds `max_extent_m` per side (past that it slides with the robot,
     /// forgetting the far end), so memory stays below about
-    /// `30 bytes * (max_extent_m / resolution_m)^2` (36 MB at the defaults).
+    /// `40 bytes * (max_extent_m / resolution_m)^2` (48 MB at the defaults;
+    /// grid, planner and frontier buffers together).
     pub max_extent_m: f64,
     /// When the grid grows it reaches this far beyond what is needed, metres
     /// (fewer reallocations).
@@ -53,6 +54,10 @@ pub struct FrontierConfig {
     /// Frontier regions shorter than this (cells times resolution) are
     /// ignored, metres. Yamauchi uses "roughly the size of the robot".
     pub min_frontier_size_m: f64,
+    /// Enclosed unknown pockets up to this area (obstacle interiors the
+    /// LiDAR outlines with gaps) make no frontiers, m^2 (0: off). A pocket
+    /// holding the goal always does.
+    pub max_pocket_m2: f64,
     /// Weight of the straight-line distance from a frontier to the goal in
     /// the frontier score `path_cost + w_goal * |frontier - goal|`
     /// (dimensionless). 0: Yamauchi's nearest frontier; 1: the frontier on
@@ -104,6 +109,7 @@ impl Default for FrontierConfig {
             soft_clearance_m: 0.8,
             obstacle_cost_weight: 2.0,
             min_frontier_size_m: 0.6,
+            max_pocket_m2: 5.0,
             w_goal: 1.0,
             replan_period_s: 0.5,
             lookahead_m: 2.0,
@@ -185,6 +191,7 @@ impl FrontierConfig {
         non_negative("soft_clearance_m", self.soft_clearance_m)?;
         non_negative("obstacle_cost_weight", self.obstacle_cost_weight)?;
         non_negative("min_frontier_size_m", self.min_frontier_size_m)?;
+        non_negative("max_pocket_m2", self.max_pocket_m2)?;
         non_negative("w_goal", self.w_goal)?;
         positive("replan_period_s", self.replan_period_s)?;
         positive("lookahead_m", self.lookahead_m)?;
@@ -196,6 +203,11 @@ impl FrontierConfig {
         non_negative("switch_hysteresis_m", self.switch_hysteresis_m)?;
         positive("rotate_in_place_rad", self.rotate_in_place_rad)?;
         Ok(())
+    }
+
+    /// Largest ignored unknown pocket, cells.
+    pub fn max_pocket_cells(&self) -> usize {
+        (self.max_pocket_m2 / (self.resolution_m * self.resolution_m)).floor() as usize
     }
 
     /// Minimum frontier region size in cells (at least 1).

@@ -2,11 +2,8 @@
 //! the elevation patch.
 
 use super::config::FrontierConfig;
+use super::geom::{line_cells, GridGeom, MAX_COORD_M};
 use toponav_core::{ElevationPatch, LaserScan, Pose2, Vec2};
-
-/// Positions farther than this from the odom origin are not mapped, metres
-/// (keeps cell indices far from integer overflow whatever the odometry says).
-pub const MAX_COORD_M: f64 = 1.0e6;
 
 /// What a cell is known to be.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -17,108 +14,6 @@ pub enum CellState {
     Free,
     /// Holds a LiDAR return, or the elevation patch marks it not traversable.
     Occupied,
-}
-
-/// Placement of a grid in the odom frame: cell `(ix, iy)` (local) covers
-/// `[(x0 + ix) res, (x0 + ix + 1) res) x [(y0 + iy) res, ...)`; cells are
-/// stored row-major, `k = iy * nx + ix`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub struct GridGeom {
-    /// Cell edge, metres, stored as `f64::to_bits` so the type is `Eq`.
-    res_bits: u64,
-    /// Global cell index of local column 0.
-    pub x0: i64,
-    /// Global cell index of local row 0.
-    pub y0: i64,
-    /// Columns.
-    pub nx: usize,
-    /// Rows.
-    pub ny: usize,
-}
-
-impl GridGeom {
-    /// Cell edge, metres.
-    #[inline]
-    pub fn res(&self) -> f64 {
-        f64::from_bits(self.res_bits)
-    }
-
-    /// Number of cells.
-    #[inline]
-    pub fn len(&self) -> usize {
-        self.nx * self.ny
-    }
-
-    /// Whether the grid has no cells.
-    #[inline]
-    pub fn is_empty(&self) -> bool {
-        self.len() == 0
-    }
-
-    /// Global cell of a point (the caller keeps `|p|` within [`MAX_COORD_M`]).
-    #[inline]
-    pub fn global(&self, p: Vec2) -> (i64, i64) {
-        let r = self.res();
-        ((p.x / r).floor() as i64, (p.y / r).floor() as i64)
-    }
-
-    /// Local index of a global cell, if inside.
-    #[inline]
-    pub fn index_global(&self, gx: i64, gy: i64) -> Option<usize> {
-        let (ix, iy) = (gx - self.x0, gy - self.y0);
-        (ix >= 0 && iy >= 0 && (ix as usize) < self.nx && (iy as usize) < self.ny)
-            .then(|| iy as usize * self.nx + ix as usize)
-    }
-
-    /// Local index of the cell holding `p`, if inside (and `p` is finite and
-    /// within [`MAX_COORD_M`]).
-    #[inline]
-    pub fn index_of(&self, p: Vec2) -> Option<usize> {
-        if !(p.x.abs() <= MAX_COORD_M && p.y.abs() <= MAX_COORD_M) {
-            return None;
-        }
-        let (gx, gy) = self.global(p);
-        self.index_global(gx, gy)
-    }
-
-    /// Local column and row of index `k`.
-    #[inline]
-    pub fn xy(&self, k: usize) -> (usize, usize) {
-        (k % self.nx, k / self.nx)
-    }
-
-    /// Centre of cell `k`, odom frame, metres.
-    #[inline]
-    pub fn center(&self, k: usize) -> Vec2 {
-        let (ix, iy) = self.xy(k);
-        let r = self.res();
-        Vec2::new(
-            (self.x0 + ix as i64) as f64 * r + 0.5 * r,
-            (self.y0 + iy as i64) as f64 * r + 0.5 * r,
-        )
-    }
-}
-
-/// Visits the cells of the integer (Bresenham) line from `a` to `b`, both
-/// included, until `f` returns `false`.
-pub(crate) fn line_cells(a: (i64, i64), b: (i64, i64), mut f: impl FnMut(i64, i64) -> bool) {
-    let (dx, dy) = ((b.0 - a.0).abs(), -(b.1 - a.1).abs());
-    let (sx, sy) = ((b.0 - a.0).signum(), (b.1 - a.1).signum());
-    let (mut x, mut y, mut err) = (a.0, a.1, dx + dy);
-    loop {
-        if !f(x, y) || (x == b.0 && y == b.1) {
-            return;
-        }
-        let e2 = 2 * err;
-        if e2 >= dy {
-            err += dy;
-            x += sx;
-        }
-        if e2 <= dx {
-            err += dx;
-            y += sy;
-        }
-    }
 }
 
 /// A log-odds occupancy grid that grows on demand up to a maximum side.
@@ -149,10 +44,7 @@ impl OccupancyGrid {
     pub fn new(cfg: &FrontierConfig) -> Self {
         let res = cfg.resolution_m;
         Self {
-            geom: GridGeom {
-                res_bits: res.to_bits(),
-                ..GridGeom::default()
-            },
+            geom: GridGeom::empty(res),
             max_side: (cfg.max_extent_m / res).floor() as i64,
             grow: (cfg.grow_margin_m / res).ceil() as i64,
             range: cfg.max_range_m,
@@ -241,7 +133,11 @@ impl OccupancyGrid {
             let grow_lo = empty || need_lo < start;
             let grow_hi = empty || need_hi >= end;
             let mut lo = if grow_lo { need_lo - self.grow } else { start };
-            let mut hi = if grow_hi { need_hi + 1 + self.grow } else { end };
+            let mut hi = if grow_hi {
+                need_hi + 1 + self.grow
+            } else {
+                end
+            };
             if hi - lo > self.max_side {
                 if grow_lo && !grow_hi {
                     hi = lo + self.max_side;
@@ -378,11 +274,7 @@ impl OccupancyGrid {
             && res.is_finite()
             && res > 0.0
             && n.checked_mul(n) == Some(patch.traversable.len());
-        if !well_formed
-            || !pose.is_finite()
-            || o.x.abs() > MAX_COORD_M
-            || o.y.abs() > MAX_COORD_M
-        {
+        if !well_formed || !pose.is_finite() || o.x.abs() > MAX_COORD_M || o.y.abs() > MAX_COORD_M {
             return 0;
         }
         let reach = (n as f64 * res * std::f64::consts::FRAC_1_SQRT_2).min(self.range);

@@ -66,6 +66,7 @@
 
 mod agent;
 mod config;
+mod geom;
 mod grid;
 mod path;
 mod planner;
@@ -74,7 +75,8 @@ mod selection;
 
 pub use agent::{FrontierAgent, FRONTIER_AGENT_NAME};
 pub use config::FrontierConfig;
-pub use grid::{CellState, GridGeom, OccupancyGrid, MAX_COORD_M};
+pub use geom::{GridGeom, MAX_COORD_M};
+pub use grid::{CellState, OccupancyGrid};
 pub use path::PathFollower;
 pub use planner::GridPlanner;
 pub use regions::{FrontierFinder, FrontierRegion};

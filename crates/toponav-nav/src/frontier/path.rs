@@ -95,7 +95,12 @@ impl PathFollower {
     /// `lookahead` metres along the path past the current point that `los`
     /// says is in line of sight from `p`; the next point if none is (or the
     /// last point when the path ends sooner). `None` without a path.
-    pub fn waypoint(&self, p: Vec2, lookahead: f64, los: impl Fn(Vec2, Vec2) -> bool) -> Option<Vec2> {
+    pub fn waypoint(
+        &self,
+        p: Vec2,
+        lookahead: f64,
+        los: impl Fn(Vec2, Vec2) -> bool,
+    ) -> Option<Vec2> {
         let last = self.points.len().checked_sub(1)?;
         let base = self.cum[self.index];
         let mut far = self.index;

@@ -1,7 +1,8 @@
 //! Path planning on the occupancy grid: obstacle inflation, A* (Dijkstra
 //! when there is no single goal) with octile moves, and line of sight.
 
-use super::grid::{line_cells, CellState, GridGeom, OccupancyGrid, MAX_COORD_M};
+use super::geom::{line_cells, GridGeom, MAX_COORD_M};
+use super::grid::{CellState, OccupancyGrid};
 use std::cmp::Ordering;
 use std::collections::BinaryHeap;
 use std::f64::consts::SQRT_2;

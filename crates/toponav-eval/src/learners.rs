@@ -1,0 +1,68 @@
+//! Learned methods and how to build them for training (`toponav train`):
+//! each is a [`Learner`] — an agent that learns inside `act` while in
+//! training mode and can save and load its state.
+
+use crate::config::TopoNavConfig;
+use crate::error::EvalError;
+use crate::train::Learner;
+use std::path::Path;
+use toponav_core::{Agent, AgentSummary, EpisodeStart, Observation, Twist};
+use toponav_learn::hdqn::HdqnAgent;
+
+/// Methods `toponav train` can train.
+pub fn learnable_methods() -> Vec<&'static str> {
+    vec!["toponav"]
+}
+
+/// The h-DQN agent behind the [`Learner`] seam.
+pub struct HdqnLearner(pub HdqnAgent);
+
+impl Agent for HdqnLearner {
+    fn name(&self) -> &str {
+        self.0.name()
+    }
+    fn reset(&mut self, start: &EpisodeStart) {
+        self.0.reset(start)
+    }
+    fn act(&mut self, obs: &Observation) -> Twist {
+        self.0.act(obs)
+    }
+    fn set_prior_map(&mut self, topomap_json: &str) -> Result<(), String> {
+        self.0.set_prior_map(topomap_json)
+    }
+    fn summary(&self) -> AgentSummary {
+        self.0.summary()
+    }
+}
+
+impl Learner for HdqnLearner {
+    fn set_training(&mut self, on: bool) {
+        self.0.set_training(on)
+    }
+    fn stats(&self) -> serde_json::Value {
+        serde_json::to_value(self.0.stats()).unwrap_or_default()
+    }
+    fn save(&self, dir: &Path, with_replay: bool) -> Result<(), String> {
+        self.0.save(dir, with_replay).map_err(|e| e.to_string())
+    }
+    fn load(&mut self, dir: &Path) -> Result<(), String> {
+        self.0.load(dir).map_err(|e| e.to_string())
+    }
+}
+
+/// Builds the learner for `method` with fresh networks from `seed`.
+pub fn make_learner(method: &str, cfg: &TopoNavConfig, seed: u64) -> Result<Box<dyn Learner>, EvalError> {
+    match method {
+        "toponav" => {
+            let mut t = cfg.toponav_for_sim();
+            t.map.feature_threshold = cfg.perception.feature_threshold;
+            let a = HdqnAgent::new(method, cfg.hdqn.clone(), t, cfg.dwa_for_robot(), seed)
+                .map_err(|e| EvalError::Invalid(e.to_string()))?;
+            Ok(Box::new(HdqnLearner(a)))
+        }
+        m => Err(EvalError::Invalid(format!(
+            "`{m}` is not a learned method; learned methods: {}",
+            learnable_methods().join(", ")
+        ))),
+    }
+}
