@@ -51,7 +51,11 @@ impl Learner for HdqnLearner {
 }
 
 /// Builds the learner for `method` with fresh networks from `seed`.
-pub fn make_learner(method: &str, cfg: &TopoNavConfig, seed: u64) -> Result<Box<dyn Learner>, EvalError> {
+pub fn make_learner(
+    method: &str,
+    cfg: &TopoNavConfig,
+    seed: u64,
+) -> Result<Box<dyn Learner>, EvalError> {
     match method {
         "toponav" => {
             let mut t = cfg.toponav_for_sim();

@@ -31,7 +31,9 @@ fn main() {
     let meta: BTreeMap<String, String> = l
         .metadata
         .into_iter()
-        .filter(|(k, _)| !k.starts_with("adam.") && k != "config" && k != "format" && k != "version")
+        .filter(|(k, _)| {
+            !k.starts_with("adam.") && k != "config" && k != "format" && k != "version"
+        })
         .collect();
     save_detector(std::path::Path::new(&a[2]), &l.model, None, &meta).unwrap_or_else(|e| {
         eprintln!("{e}");

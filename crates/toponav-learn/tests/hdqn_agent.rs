@@ -79,7 +79,12 @@ impl World {
             }
         }
         let [x0, x1, y0, y1] = self.arena;
-        for (p, v, bound) in [(o.x, d.x, x0), (o.x, d.x, x1), (o.y, d.y, y0), (o.y, d.y, y1)] {
+        for (p, v, bound) in [
+            (o.x, d.x, x0),
+            (o.x, d.x, x1),
+            (o.y, d.y, y0),
+            (o.y, d.y, y1),
+        ] {
             if v.abs() > 1e-12 {
                 let t = (bound - p) / v;
                 if t > 0.0 {
@@ -230,7 +235,12 @@ fn agent(cfg: HdqnConfig, seed: u64) -> HdqnAgent {
 }
 
 /// Runs one episode of at most `max_steps`; returns (reached, commands).
-fn episode(a: &mut HdqnAgent, world_seed: u64, max_steps: usize, tell_end: bool) -> (bool, Vec<Twist>) {
+fn episode(
+    a: &mut HdqnAgent,
+    world_seed: u64,
+    max_steps: usize,
+    tell_end: bool,
+) -> (bool, Vec<Twist>) {
     let mut sim = Sim::new(World::new(world_seed));
     a.reset(&EpisodeStart {
         goal: sim.world.goal,
@@ -283,11 +293,14 @@ fn state_vectors_have_documented_lengths_and_stay_finite_for_odd_observations() 
     let mut rng = ChaCha8Rng::seed_from_u64(3);
     let base = Sim::new(World::new(0)).obs;
     let mut odd: Vec<(String, Observation)> = Vec::new();
-    odd.push(("empty scan".into(), Observation {
-        scan: LaserScan::default(),
-        detections: Detections::default(),
-        ..base.clone()
-    }));
+    odd.push((
+        "empty scan".into(),
+        Observation {
+            scan: LaserScan::default(),
+            detections: Detections::default(),
+            ..base.clone()
+        },
+    ));
     let mut o = base.clone();
     o.scan.ranges.iter_mut().for_each(|r| *r = f32::NAN);
     odd.push(("NaN ranges".into(), o));
@@ -298,11 +311,18 @@ fn state_vectors_have_documented_lengths_and_stay_finite_for_odd_observations() 
     odd.push(("REP-117 specials".into(), o));
     let mut o = base.clone();
     o.detections = Detections {
-        header: Header { stamp: 0.0, seq: 99 },
+        header: Header {
+            stamp: 0.0,
+            seq: 99,
+        },
         items: (0..200)
             .map(|i| Detection {
                 bearing: rng.random_range(-3.0..3.0),
-                range: if i % 17 == 0 { f64::NAN } else { rng.random_range(0.5..20.0) },
+                range: if i % 17 == 0 {
+                    f64::NAN
+                } else {
+                    rng.random_range(0.5..20.0)
+                },
                 score: rng.random_range(0.0..1.0),
                 feature: match i % 5 {
                     0 => vec![f32::NAN; 64],
@@ -372,7 +392,12 @@ fn the_shield_keeps_the_agent_from_driving_into_a_wall_ahead() {
             goal: Vec2::new(3.0, 0.0),
         };
         let ranges = (0..n)
-            .map(|i| w.ray(Vec2::default(), Vec2::from_angle(-std::f64::consts::PI + i as f64 * inc)) as f32)
+            .map(|i| {
+                w.ray(
+                    Vec2::default(),
+                    Vec2::from_angle(-std::f64::consts::PI + i as f64 * inc),
+                ) as f32
+            })
             .collect();
         Observation {
             scan: LaserScan {
@@ -408,14 +433,20 @@ fn the_shield_keeps_the_agent_from_driving_into_a_wall_ahead() {
             });
             let c = a.act(&o);
             if shield {
-                assert!(c.v < 0.7, "seed {seed}: shielded command {c:?} drives into the wall");
+                assert!(
+                    c.v < 0.7,
+                    "seed {seed}: shielded command {c:?} drives into the wall"
+                );
                 assert_eq!(a.stats().shield_masked_decisions, 1);
             } else if c.v > 0.7 {
                 forward_unshielded += 1;
             }
         }
     }
-    assert!(forward_unshielded > 0, "the test needs an agent that would drive on");
+    assert!(
+        forward_unshielded > 0,
+        "the test needs an agent that would drive on"
+    );
 }
 
 #[test]
@@ -435,11 +466,28 @@ fn options_become_smdp_transitions() {
     let mut first_r = 0.0;
     for w in 0..3 {
         episode(&mut a, w, 400, true);
-        total += a.summary().reward_terms.iter().find(|(k, _)| k == "total").unwrap().1;
+        total += a
+            .summary()
+            .reward_terms
+            .iter()
+            .find(|(k, _)| k == "total")
+            .unwrap()
+            .1;
         let mut sim = Sim::new(World::new(w));
-        first.reset(&EpisodeStart { goal: sim.world.goal, goal_radius: 0.5, dt: DT, seed: 0 });
+        first.reset(&EpisodeStart {
+            goal: sim.world.goal,
+            goal_radius: 0.5,
+            dt: DT,
+            seed: 0,
+        });
         first.act(&sim.obs);
-        first_r += first.summary().reward_terms.iter().find(|(k, _)| k == "total").unwrap().1;
+        first_r += first
+            .summary()
+            .reward_terms
+            .iter()
+            .find(|(k, _)| k == "total")
+            .unwrap()
+            .1;
         sim.step(Twist::ZERO);
     }
     let s = a.stats();
@@ -450,7 +498,9 @@ fn options_become_smdp_transitions() {
     let ts: Vec<_> = (0..meta.len()).map(|i| meta.get(i)).collect();
     let steps: u64 = ts.iter().map(|t| t.steps as u64).sum();
     assert_eq!(steps, s.decisions, "discount exponents count the decisions");
-    assert!(ts.iter().all(|t| t.steps >= 1 && t.action < cfg.max_candidates));
+    assert!(ts
+        .iter()
+        .all(|t| t.steps >= 1 && t.action < cfg.max_candidates));
     assert!(ts.iter().filter(|t| t.steps > 1).count() > 0);
     let sum: f64 = ts.iter().map(|t| t.reward as f64).sum();
     assert!(
@@ -464,10 +514,18 @@ fn options_become_smdp_transitions() {
     let subs: Vec<_> = (0..sub.len()).map(|i| sub.get(i)).collect();
     let reached: u64 = s.categories.iter().map(|c| c.succeeded).sum();
     let dones = subs.iter().filter(|t| t.done).count() as u64;
-    assert!(dones >= reached && dones <= reached + 3, "{dones} vs {reached}");
+    assert!(
+        dones >= reached && dones <= reached + 3,
+        "{dones} vs {reached}"
+    );
     // (`None` = every primitive allowed.)
-    assert!(subs.iter().all(|t| t.next_mask.as_ref().is_none_or(|m| m.iter().any(|&x| x))));
-    assert!(subs.iter().any(|t| t.next_mask.is_some()), "the shield masked some");
+    assert!(subs
+        .iter()
+        .all(|t| t.next_mask.as_ref().is_none_or(|m| m.iter().any(|&x| x))));
+    assert!(
+        subs.iter().any(|t| t.next_mask.is_some()),
+        "the shield masked some"
+    );
     // With discounting, an option's reward is the discounted sum: smaller
     // in magnitude than the plain one for positive rewards is not
     // guaranteed, but the exponent is the same.
@@ -476,7 +534,9 @@ fn options_become_smdp_transitions() {
     let mut b = agent(cfg2, 5);
     b.set_training(true);
     episode(&mut b, 0, 400, true);
-    let bt: Vec<_> = (0..b.meta_learner().replay.len()).map(|i| b.meta_learner().replay.get(i)).collect();
+    let bt: Vec<_> = (0..b.meta_learner().replay.len())
+        .map(|i| b.meta_learner().replay.get(i))
+        .collect();
     let at: Vec<_> = ts.iter().take(bt.len()).collect();
     for (x, y) in bt.iter().zip(&at) {
         assert_eq!(x.steps, y.steps, "same episode, same options");
@@ -503,6 +563,7 @@ fn save_load_round_trip_resumes_exactly_and_other_models_are_refused() {
     a.save(&dir, true).unwrap();
     let mut b = agent(cfg.clone(), 999);
     b.load(&dir).unwrap();
+    b.set_training(true);
     // What was saved is `a` with its open episode closed.
     let mut closed = a.clone();
     closed.end_episode(None, None);
@@ -516,7 +577,10 @@ fn save_load_round_trip_resumes_exactly_and_other_models_are_refused() {
         assert_eq!(l1.net.target, l2.net.target);
         assert_eq!(l1.net.adam.m, l2.net.adam.m);
         assert_eq!(l1.replay.len(), l2.replay.len());
-        assert_eq!(l1.replay.get(l1.replay.len() - 1), l2.replay.get(l2.replay.len() - 1));
+        assert_eq!(
+            l1.replay.get(l1.replay.len() - 1),
+            l2.replay.get(l2.replay.len() - 1)
+        );
     }
     assert_eq!(closed.stats(), b.stats());
     // Training continues identically (the open episode is closed by a's
@@ -540,12 +604,19 @@ fn save_load_round_trip_resumes_exactly_and_other_models_are_refused() {
         },
         1,
     );
-    let before = other.sub_learner().q_values(&vec![0.1; other.sub_state_dim()]);
+    let before = other
+        .sub_learner()
+        .q_values(&vec![0.1; other.sub_state_dim()]);
     match other.load(&dir) {
         Err(LearnError::BadFile { field, .. }) => assert_eq!(field, "sub_state_dim"),
         r => panic!("expected BadFile, got {r:?}"),
     }
-    assert_eq!(other.sub_learner().q_values(&vec![0.1; other.sub_state_dim()]), before);
+    assert_eq!(
+        other
+            .sub_learner()
+            .q_values(&vec![0.1; other.sub_state_dim()]),
+        before
+    );
     let mut prims = cfg.clone();
     prims.primitives[0] = [0.7, 0.0];
     match agent(prims, 1).load(&dir) {
@@ -581,7 +652,10 @@ fn greedy_mode_changes_nothing_and_training_makes_updates() {
         reached += episode(&mut a, w, 300, w % 2 == 0).0 as u32;
     }
     let st = a.stats();
-    println!("after 6 training episodes: {}", serde_json::to_string(&st).unwrap());
+    println!(
+        "after 6 training episodes: {}",
+        serde_json::to_string(&st).unwrap()
+    );
     assert!(st.sub_updates > 100 && st.meta_updates > 10, "{st:?}");
     assert!(st.last_sub_loss.unwrap().is_finite() && st.mean_meta_loss.unwrap().is_finite());
     assert!(st.categories.iter().map(|c| c.started).sum::<u64>() == st.options);
@@ -646,7 +720,10 @@ fn flat_and_mapless_variants_run_and_learn() {
         if hierarchy {
             assert!(st.meta_updates > 0 && st.options > 4, "{st:?}");
         } else {
-            assert_eq!((st.options, st.meta_updates, st.meta_transitions), (0, 0, 0));
+            assert_eq!(
+                (st.options, st.meta_updates, st.meta_transitions),
+                (0, 0, 0)
+            );
         }
         a.set_training(false);
         let (_, cmds) = episode(&mut a, 9, 100, true);
@@ -654,4 +731,49 @@ fn flat_and_mapless_variants_run_and_learn() {
         let s = a.summary();
         assert!(s.topomap_json.is_some() && !s.reward_terms.is_empty());
     }
+}
+
+#[test]
+fn greedy_act_time_and_network_sizes() {
+    // The default configuration (the paper's sizes), greedy, on the test
+    // world's observations (360 beams, 3 landmarks, a growing map).
+    let mut a = agent(HdqnConfig::default(), 2);
+    let (pm, ps) = a.param_counts();
+    assert_eq!(pm, 210 * 256 + 256 + 256 * 256 + 256 + 256 * 8 + 8);
+    assert_eq!(ps, 30 * 256 + 256 + 256 * 256 + 256 + 256 * 7 + 7);
+    let mut all = Vec::new();
+    let mut decisions = Vec::new();
+    for w in 0..3 {
+        let mut sim = Sim::new(World::new(w));
+        a.reset(&EpisodeStart {
+            goal: sim.world.goal,
+            goal_radius: 0.5,
+            dt: DT,
+            seed: w,
+        });
+        for _ in 0..300 {
+            let d0 = a.stats().decisions;
+            let t0 = std::time::Instant::now();
+            let c = a.act(&sim.obs);
+            let us = t0.elapsed().as_secs_f64() * 1e6;
+            all.push(us);
+            if a.stats().decisions > d0 {
+                decisions.push(us);
+            }
+            if sim.step(c) {
+                break;
+            }
+        }
+    }
+    let median = |v: &mut Vec<f64>| {
+        v.sort_by(f64::total_cmp);
+        v[v.len() / 2]
+    };
+    let (n, nd) = (all.len(), decisions.len());
+    let (m, md) = (median(&mut all), median(&mut decisions));
+    let p99 = all[(all.len() * 99) / 100];
+    println!(
+        "greedy act: median {m:.1} us over {n} calls (p99 {p99:.1} us); decision calls median {md:.1} us over {nd}; params meta {pm}, sub {ps}"
+    );
+    assert!(m < 20_000.0, "{m} us per act");
 }

@@ -74,7 +74,10 @@ fn write_curve(out: &Path, eps: &[(f64, f64)], vals: &[(f64, f64, f64)]) -> Resu
         y_label: "success rate / SPL".into(),
         series: vec![
             Series::new("training success (last 50 episodes)", ma),
-            Series::new("validation success", vals.iter().map(|v| (v.0, v.1)).collect()),
+            Series::new(
+                "validation success",
+                vals.iter().map(|v| (v.0, v.1)).collect(),
+            ),
             Series::new("validation SPL", vals.iter().map(|v| (v.0, v.2)).collect()),
         ],
         log_x: false,
@@ -100,7 +103,10 @@ pub fn run(a: TrainArgs) -> Result<()> {
     let scenarios = a
         .scenarios
         .split(',')
-        .map(|s| Scenario::parse(s.trim()).ok_or_else(|| bad(format!("--scenarios: unknown scenario {s:?}"))))
+        .map(|s| {
+            Scenario::parse(s.trim())
+                .ok_or_else(|| bad(format!("--scenarios: unknown scenario {s:?}")))
+        })
         .collect::<Result<Vec<_>>>()?;
     let cfg = load_config(a.config.as_deref(), None)?;
     let plan = TrainPlan {
@@ -142,7 +148,13 @@ pub fn run(a: TrainArgs) -> Result<()> {
     log = log
         .lines()
         .enumerate()
-        .filter(|(i, l)| *i == 0 || l.split(',').next().and_then(|v| v.parse::<u64>().ok()).is_some_and(|s| s <= keep))
+        .filter(|(i, l)| {
+            *i == 0
+                || l.split(',')
+                    .next()
+                    .and_then(|v| v.parse::<u64>().ok())
+                    .is_some_and(|s| s <= keep)
+        })
         .map(|(_, l)| format!("{l}\n"))
         .collect();
     let mut eps: Vec<(f64, f64)> = log
@@ -169,8 +181,10 @@ pub fn run(a: TrainArgs) -> Result<()> {
     }
     let bar = ProgressBar::new(a.steps);
     bar.set_style(
-        ProgressStyle::with_template("{spinner} [{elapsed_precise}] {bar:30} {pos}/{len} steps {per_sec} ETA {eta}  {msg}")
-            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+        ProgressStyle::with_template(
+            "{spinner} [{elapsed_precise}] {bar:30} {pos}/{len} steps {per_sec} ETA {eta}  {msg}",
+        )
+        .unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
     bar.set_position(state.env_steps);
     let t0 = Instant::now();
@@ -209,7 +223,10 @@ pub fn run(a: TrainArgs) -> Result<()> {
             }
             TrainEvent::Validated(v) => {
                 vals.push((v.env_steps as f64, v.success_rate, v.spl));
-                val_csv.push_str(&format!("{},{:.4},{:.4},{:.4}\n", v.env_steps, v.success_rate, v.spl, v.score));
+                val_csv.push_str(&format!(
+                    "{},{:.4},{:.4},{:.4}\n",
+                    v.env_steps, v.success_rate, v.spl, v.score
+                ));
                 bar.println(format!(
                     "validation at {} steps: success {:.0} %, SPL {:.3}",
                     v.env_steps,
@@ -220,7 +237,13 @@ pub fn run(a: TrainArgs) -> Result<()> {
             TrainEvent::Checkpoint(_) => {
                 let r = toponav_eval::io::write_atomic(&log_path, log.as_bytes())
                     .map_err(anyhow::Error::from)
-                    .and_then(|_| toponav_eval::io::write_atomic(&a.out.join("validation.csv"), val_csv.as_bytes()).map_err(anyhow::Error::from))
+                    .and_then(|_| {
+                        toponav_eval::io::write_atomic(
+                            &a.out.join("validation.csv"),
+                            val_csv.as_bytes(),
+                        )
+                        .map_err(anyhow::Error::from)
+                    })
                     .and_then(|_| write_curve(&a.out, &eps, &vals));
                 if let Err(e) = r {
                     io_error.get_or_insert(e);

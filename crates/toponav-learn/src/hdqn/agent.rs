@@ -228,7 +228,8 @@ impl HdqnAgent {
         toponav.validate().map_err(|m| cfg_err("toponav", m))?;
         dwa.validate().map_err(|e| cfg_err("dwa", e.to_string()))?;
         cfg.check_primitives(dwa.v_min, dwa.v_max, dwa.w_max)?;
-        let map = TopoMap::new(toponav.map.clone()).map_err(|e| cfg_err("toponav.map", e.to_string()))?;
+        let map =
+            TopoMap::new(toponav.map.clone()).map_err(|e| cfg_err("toponav.map", e.to_string()))?;
         let mut learn_rng = ChaCha8Rng::seed_from_u64(seed);
         let rename = |lvl: &str, e: LearnError| match e {
             LearnError::Config { field, message } => cfg_err(
@@ -251,7 +252,11 @@ impl HdqnAgent {
             &mut learn_rng,
         )
         .map_err(|e| rename("sub", e))?;
-        let proj = Projection::new(toponav.map.feature_len, cfg.feature_dims, cfg.projection_seed);
+        let proj = Projection::new(
+            toponav.map.feature_len,
+            cfg.feature_dims,
+            cfg.projection_seed,
+        );
         Ok(Self {
             name: name.to_string(),
             goal_eps: cfg.sub_epsilon.build(N_CATEGORIES),
@@ -412,9 +417,9 @@ impl HdqnAgent {
         }
         ep.started = true;
         self.ep = ep;
-        self.explore_rng = ChaCha8Rng::seed_from_u64(mix(
-            self.seed ^ mix(start.seed) ^ mix(self.counters.episodes.wrapping_add(0x5EED)),
-        ));
+        self.explore_rng = ChaCha8Rng::seed_from_u64(mix(self.seed
+            ^ mix(start.seed)
+            ^ mix(self.counters.episodes.wrapping_add(0x5EED))));
         self.counters.episodes += 1;
     }
 }

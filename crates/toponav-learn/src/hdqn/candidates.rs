@@ -86,7 +86,14 @@ impl Candidate {
         }
     }
 
-    fn point(category: Category, anchor: Vec2, visits: u32, p: Vec2, goal: Vec2, sel: &SelectionConfig) -> Self {
+    fn point(
+        category: Category,
+        anchor: Vec2,
+        visits: u32,
+        p: Vec2,
+        goal: Vec2,
+        sel: &SelectionConfig,
+    ) -> Self {
         let mut c = Candidate {
             category,
             anchor,
@@ -112,7 +119,8 @@ impl Candidate {
         } else {
             goal_directedness(p, self.anchor, goal)
         };
-        self.score = sel.w_novelty * self.novelty + sel.w_goal_directedness * self.goal_directedness;
+        self.score =
+            sel.w_novelty * self.novelty + sel.w_goal_directedness * self.goal_directedness;
     }
 
     /// Where the robot drives for this subgoal from `p`: the anchor, or for
@@ -182,15 +190,35 @@ pub fn build(ctx: &CandidateContext<'_>) -> Vec<Candidate> {
     let p = ctx.pose.position();
     let sel = &ctx.nav.selection;
     let nav = ctx.nav;
-    let mut out = vec![Candidate::point(Category::Goal, ctx.goal, 0, p, ctx.goal, sel)];
+    let mut out = vec![Candidate::point(
+        Category::Goal,
+        ctx.goal,
+        0,
+        p,
+        ctx.goal,
+        sel,
+    )];
     let mut pool: Vec<Candidate> = Vec::new();
     // Algorithm 2's generated subgoal.
     let dg = p.dist(ctx.goal);
     if dg > nav.d_thresh {
         let dir = (ctx.goal - p).angle();
-        if let Some(q) = free_point(&ctx.obs.scan, ctx.pose, dir, nav.detection_range.min(dg), ctx.robot_radius) {
+        if let Some(q) = free_point(
+            &ctx.obs.scan,
+            ctx.pose,
+            dir,
+            nav.detection_range.min(dg),
+            ctx.robot_radius,
+        ) {
             let v = if ctx.use_map { area_visits(ctx, q) } else { 0 };
-            pool.push(Candidate::point(Category::Generated, q, v, p, ctx.goal, sel));
+            pool.push(Candidate::point(
+                Category::Generated,
+                q,
+                v,
+                p,
+                ctx.goal,
+                sel,
+            ));
         }
     }
     if ctx.use_map {
@@ -244,9 +272,22 @@ pub fn build(ctx: &CandidateContext<'_>) -> Vec<Candidate> {
     let k = nav.escape_directions;
     for i in 0..k {
         let a = i as f64 * std::f64::consts::TAU / k as f64;
-        if let Some(q) = free_point(&ctx.obs.scan, ctx.pose, a, nav.detection_range * 0.5, ctx.robot_radius) {
+        if let Some(q) = free_point(
+            &ctx.obs.scan,
+            ctx.pose,
+            a,
+            nav.detection_range * 0.5,
+            ctx.robot_radius,
+        ) {
             let v = if ctx.use_map { area_visits(ctx, q) } else { 0 };
-            pool.push(Candidate::point(Category::Generated, q, v, p, ctx.goal, sel));
+            pool.push(Candidate::point(
+                Category::Generated,
+                q,
+                v,
+                p,
+                ctx.goal,
+                sel,
+            ));
         }
     }
     // Highest score first; the sort is stable, so ties keep the order above.
@@ -312,7 +353,13 @@ pub fn free_distance(scan: &LaserScan, bearing: f64) -> f64 {
 /// A point toward `dir_angle` (odom frame) at up to `range`, pulled back to
 /// the free space the scan shows (less the robot radius and 0.4 m); `None`
 /// when it would be under 1 m away. (The heuristic agent's helper, copied.)
-pub fn free_point(scan: &LaserScan, pose: Pose2, dir_angle: f64, range: f64, robot_radius: f64) -> Option<Vec2> {
+pub fn free_point(
+    scan: &LaserScan,
+    pose: Pose2,
+    dir_angle: f64,
+    range: f64,
+    robot_radius: f64,
+) -> Option<Vec2> {
     let bearing = normalize_angle(dir_angle - pose.theta);
     let free = free_distance(scan, bearing) - robot_radius - 0.4;
     let r = range.min(free);

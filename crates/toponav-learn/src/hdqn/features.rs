@@ -161,12 +161,7 @@ pub fn target_block(t: Vec2, scale: f64) -> [f32; SUB_TARGET_LEN] {
     } else {
         (1.0, 0.0)
     };
-    [
-        squash(d, scale),
-        (d.min(2.0) / 2.0) as f32,
-        fin(c),
-        fin(s),
-    ]
+    [squash(d, scale), (d.min(2.0) / 2.0) as f32, fin(c), fin(s)]
 }
 
 /// `v / v_max`, `w / w_max`, clamped to `[-2, 2]`, 0 when not finite.
@@ -364,7 +359,10 @@ mod tests {
         // Sectors: [-pi, -pi/2), [-pi/2, 0), [0, pi/2), [pi/2, pi).
         assert_eq!(s.len(), 4);
         assert!((s[2] - 0.2).abs() < 1e-6, "{s:?}");
-        assert!((s[3] - 0.5).abs() < 1e-6 || (s[0] - 0.5).abs() < 1e-6, "{s:?}");
+        assert!(
+            (s[3] - 0.5).abs() < 1e-6 || (s[0] - 0.5).abs() < 1e-6,
+            "{s:?}"
+        );
         assert_eq!(s[1], 1.0);
         sector_ranges(&[], 3, 5.0, &mut s);
         assert_eq!(s, vec![1.0; 3]);

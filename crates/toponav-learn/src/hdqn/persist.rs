@@ -20,8 +20,8 @@ use super::config::HdqnConfig;
 use super::stats::Counters;
 use crate::error::LearnError;
 use crate::rl::GoalEpsilon;
-use rand_chacha::ChaCha8Rng;
 use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
@@ -63,7 +63,10 @@ impl RngState {
             let h = std::str::from_utf8(&s[2 * i..2 * i + 2]).map_err(|e| e.to_string())?;
             *k = u8::from_str_radix(h, 16).map_err(|e| e.to_string())?;
         }
-        let pos: u128 = self.word_pos.parse().map_err(|e| format!("word_pos: {e}"))?;
+        let pos: u128 = self
+            .word_pos
+            .parse()
+            .map_err(|e| format!("word_pos: {e}"))?;
         let mut r = ChaCha8Rng::from_seed(key);
         r.set_stream(self.stream);
         r.set_word_pos(pos);
@@ -219,7 +222,8 @@ impl HdqnAgent {
                 ))
             }
         }
-        let s: StateFile = serde_json::from_value(v).map_err(|e| bad("state.json", e.to_string()))?;
+        let s: StateFile =
+            serde_json::from_value(v).map_err(|e| bad("state.json", e.to_string()))?;
         if s.version != 1 {
             return Err(bad("version", format!("{}, expected 1", s.version)));
         }

@@ -78,7 +78,12 @@ impl Shield {
     }
 
     /// Checks every primitive against `obstacles` (robot frame).
-    pub fn check(&mut self, current: Twist, primitives: &[[f64; 2]], obstacles: &[Vec2]) -> ShieldVerdict {
+    pub fn check(
+        &mut self,
+        current: Twist,
+        primitives: &[[f64; 2]],
+        obstacles: &[Vec2],
+    ) -> ShieldVerdict {
         let mut rollouts = std::mem::take(&mut self.rollouts);
         rollouts.resize_with(primitives.len(), Vec::new);
         let (mut lo, mut hi) = (Vec2::default(), Vec2::default());
@@ -173,7 +178,10 @@ mod tests {
         // 1 m/s^2 from rest: 0.1, 0.2, ... 0.8 then constant; x = sum v h.
         let x: f64 = (1..=15).map(|k| (0.1 * k as f64).min(0.8) * 0.1).sum();
         let end = poses.last().unwrap();
-        assert!((end.x - x).abs() < 1e-9 && end.y.abs() < 1e-12, "{end:?} vs {x}");
+        assert!(
+            (end.x - x).abs() < 1e-9 && end.y.abs() < 1e-12,
+            "{end:?} vs {x}"
+        );
         // Turning in place from 0.5 m/s forward still drifts forward while braking.
         s.rollout(Twist::new(0.5, 0.0), Twist::new(0.0, 1.2), &mut poses);
         assert!(poses.last().unwrap().position().norm() > 0.05);
@@ -184,7 +192,9 @@ mod tests {
         let mut s = Shield::new(DwaConfig::default());
         let prims = default_primitives();
         // Wall 0.8 m ahead, 3 m wide; robot moving forward at 0.6 m/s.
-        let wall: Vec<Vec2> = (-75..=75).map(|i| Vec2::new(0.8, i as f64 * 0.02)).collect();
+        let wall: Vec<Vec2> = (-75..=75)
+            .map(|i| Vec2::new(0.8, i as f64 * 0.02))
+            .collect();
         let v = s.check(Twist::new(0.6, 0.0), &prims, &wall);
         assert!(!v.allowed[0], "forward fast into the wall must be masked");
         assert!(!v.all_masked);
@@ -212,7 +222,9 @@ mod tests {
         // turning) ends inside the margin, so every rollout is masked; the
         // fallback keeps one allowed: a turn in place, the only ones that
         // never touch the wall.
-        let wall: Vec<Vec2> = (-100..=100).map(|i| Vec2::new(0.6, i as f64 * 0.02)).collect();
+        let wall: Vec<Vec2> = (-100..=100)
+            .map(|i| Vec2::new(0.6, i as f64 * 0.02))
+            .collect();
         let v = s.check(Twist::new(0.8, 0.0), &prims, &wall);
         assert!(v.all_masked);
         assert_eq!(v.allowed.iter().filter(|&&a| a).count(), 1);

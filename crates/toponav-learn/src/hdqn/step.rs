@@ -103,7 +103,8 @@ impl HdqnAgent {
         let explored = ep.map.explored_area_m2();
         let gain = explored - ep.last_explored_m2;
         ep.last_explored_m2 = explored;
-        let now: std::collections::HashSet<u32> = ep.map.within(p, nav.visit_radius).into_iter().collect();
+        let now: std::collections::HashSet<u32> =
+            ep.map.within(p, nav.visit_radius).into_iter().collect();
         for &id in now.difference(&ep.near) {
             let _ = ep.map.record_visit(id);
         }
@@ -114,7 +115,10 @@ impl HdqnAgent {
             ep.last_det_seq = Some(obs.detections.header.seq);
             ep.detections.clear();
             for d in &obs.detections.items {
-                if !(d.score >= nav.min_detection_score as f32 && d.range.is_finite() && d.bearing.is_finite()) {
+                if !(d.score >= nav.min_detection_score as f32
+                    && d.range.is_finite()
+                    && d.bearing.is_finite())
+                {
                     continue;
                 }
                 let pos = toponav_map::landmark_position(pose, d.bearing, d.range);
@@ -173,7 +177,12 @@ impl HdqnAgent {
         o.clear();
         obstacles_from_scan(&obs.scan, o);
         add_elevation_obstacles(&obs.elevation, o);
-        sector_ranges(o, self.cfg.scan_sectors, self.cfg.scan_clip_m, &mut self.scratch.sectors);
+        sector_ranges(
+            o,
+            self.cfg.scan_sectors,
+            self.cfg.scan_clip_m,
+            &mut self.scratch.sectors,
+        );
         sector_ranges(
             o,
             self.cfg.meta_scan_sectors,
@@ -283,7 +292,13 @@ impl HdqnAgent {
     /// `pose` (its scan summary already in the scratch): intrinsic reward,
     /// the transition (training), the option's reward for the decision.
     /// `goal_reached` ends the episode (terminal).
-    fn close_decision(&mut self, pose: Pose2, twist: Twist, next_mask: &[bool], goal_reached: bool) {
+    fn close_decision(
+        &mut self,
+        pose: Pose2,
+        twist: Twist,
+        next_mask: &[bool],
+        goal_reached: bool,
+    ) {
         let hits = std::mem::take(&mut self.ep.acc_hits);
         let acc = std::mem::take(&mut self.ep.acc_meta);
         let Some(pend) = self.ep.pending.take() else {
@@ -295,8 +310,13 @@ impl HdqnAgent {
         let p = pose.position();
         let target = opt.target.target_point(p, self.nav.landmark_standoff);
         let d_now = p.dist(target);
-        let d_now = if d_now.is_finite() { d_now } else { pend.d_start };
-        let reached = self.ep.option_reached || (opt.target.category == Category::Goal && goal_reached);
+        let d_now = if d_now.is_finite() {
+            d_now
+        } else {
+            pend.d_start
+        };
+        let reached =
+            self.ep.option_reached || (opt.target.category == Category::Goal && goal_reached);
         let ic = &self.cfg.intrinsic;
         let mut r = -ic.step_cost + ic.progress_weight * (pend.d_start - d_now);
         if reached {
@@ -401,7 +421,9 @@ impl HdqnAgent {
             &self.proj,
             &mut self.scratch.meta_state,
         );
-        (0..self.cfg.max_candidates).map(|k| k < cands.len()).collect()
+        (0..self.cfg.max_candidates)
+            .map(|k| k < cands.len())
+            .collect()
     }
 
     /// Ends the active option (if any) with `success`, stores its SMDP
@@ -434,7 +456,10 @@ impl HdqnAgent {
         let run = self
             .training
             .then(|| OptionRun::start(state.clone(), slot, self.meta.cfg.gamma));
-        let mut c = cands.into_iter().nth(slot).expect("slot within the candidates");
+        let mut c = cands
+            .into_iter()
+            .nth(slot)
+            .expect("slot within the candidates");
         if c.node.is_none() && c.category == Category::Generated {
             let f = scan_descriptor(&obs.scan, self.nav.map.feature_len);
             if let Ok(id) = self
@@ -579,8 +604,8 @@ impl HdqnAgent {
         let verdict = self.shield_mask(twist);
         self.close_decision(pose, twist, &verdict.allowed, reached_goal);
         if let Some(opt) = self.ep.option.take() {
-            let own = self.ep.option_reached
-                || (opt.target.category == Category::Goal && reached_goal);
+            let own =
+                self.ep.option_reached || (opt.target.category == Category::Goal && reached_goal);
             // A cut option (time limit, or the goal reached on the way to
             // another subgoal) is neither a success nor a failure of its own.
             self.end_option(&opt, own, own);
@@ -588,7 +613,8 @@ impl HdqnAgent {
                 let cands = self.candidates(obs, pose);
                 let mask = self.meta_state(obs, twist, &cands);
                 let next = self.scratch.meta_state.clone();
-                self.meta.observe(&run.finish(next, reached_goal, Some(mask)));
+                self.meta
+                    .observe(&run.finish(next, reached_goal, Some(mask)));
             }
         }
     }

@@ -8,6 +8,7 @@ use super::path::PathFollower;
 use super::planner::GridPlanner;
 use super::regions::FrontierFinder;
 use super::selection::{choose_frontier, Blacklist, SelectionParams};
+use super::target::{Target, TargetTracker};
 use crate::dwa::{add_elevation_obstacles, obstacles_from_scan, DwaConfig, DwaPlanner};
 use crate::error::NavError;
 use toponav_core::{Agent, AgentSummary, EpisodeStart, Observation, Pose2, Twist, Vec2};
@@ -20,22 +21,12 @@ pub const FRONTIER_AGENT_NAME: &str = "frontier";
 const START_SNAP_M: f64 = 1.0;
 /// The turn in place is used only below this speed, m/s.
 const ROTATE_MAX_V: f64 = 0.2;
-/// Most subgoals kept for the summary.
-const MAX_SUBGOALS: usize = 10_000;
-
-/// What the robot is driving to.
-#[derive(Debug, Clone, Copy, PartialEq)]
-enum Target {
-    Goal,
-    Frontier(Vec2),
-}
 
 #[derive(Debug, Clone, Copy, Default)]
 struct Counters {
     replans: u64,
     blocked_replans: u64,
     goal_plans: u64,
-    frontier_targets: u64,
     frontiers_visited: u64,
     frontiers_blacklisted: u64,
     goal_suspensions: u64,
@@ -57,7 +48,7 @@ pub struct FrontierAgent {
     finder: FrontierFinder,
     path: PathFollower,
     blacklist: Blacklist,
-    target: Option<Target>,
+    target: TargetTracker,
     inflation_m: f64,
     goal: Vec2,
     goal_radius: f64,
@@ -66,11 +57,8 @@ pub struct FrontierAgent {
     last_scan_seq: Option<u64>,
     last_elevation_seq: Option<u64>,
     last_replan_s: f64,
-    progress_best_m: f64,
-    progress_since_s: f64,
     goal_suspended_until_s: f64,
     obstacles: Vec<Vec2>,
-    subgoals: Vec<Vec2>,
     n: Counters,
 }
 
@@ -94,7 +82,11 @@ impl FrontierAgent {
             finder: FrontierFinder::new(),
             path: PathFollower::new(),
             blacklist: Blacklist::new(cfg.blacklist_radius_m),
-            target: None,
+            target: TargetTracker::new(
+                cfg.progress_m,
+                cfg.progress_timeout_s,
+                cfg.blacklist_radius_m,
+            ),
             inflation_m,
             goal: Vec2::default(),
             goal_radius: 0.5,
@@ -102,11 +94,8 @@ impl FrontierAgent {
             last_scan_seq: None,
             last_elevation_seq: None,
             last_replan_s: f64::NEG_INFINITY,
-            progress_best_m: f64::INFINITY,
-            progress_since_s: 0.0,
             goal_suspended_until_s: f64::NEG_INFINITY,
             obstacles: Vec::new(),
-            subgoals: Vec::new(),
             n: Counters::default(),
             cfg,
         })
@@ -130,7 +119,7 @@ impl FrontierAgent {
     /// The current frontier target (odom frame), `None` when driving to the
     /// goal or without a target.
     pub fn frontier_target(&self) -> Option<Vec2> {
-        match self.target {
+        match self.target.get() {
             Some(Target::Frontier(q)) => Some(q),
             _ => None,
         }
@@ -139,42 +128,17 @@ impl FrontierAgent {
     /// Whether the current target is the goal (reachable through known free
     /// space).
     pub fn targets_goal(&self) -> bool {
-        self.target == Some(Target::Goal)
+        self.target.get() == Some(Target::Goal)
     }
 
     fn drop_target(&mut self) {
-        self.target = None;
+        self.target.clear();
         self.path.clear();
     }
 
-    /// Makes `t` the target with `points` as its path; a target that moved
-    /// by `progress_m` or more counts as progress (the frontier receded).
+    /// Makes `t` the target with `points` as its path.
     fn set_target(&mut self, t: Target, points: Vec<Vec2>, now: f64) {
-        let (moved, new) = match (self.target, t) {
-            (Some(Target::Goal), Target::Goal) => (false, false),
-            (Some(Target::Frontier(a)), Target::Frontier(b)) => (
-                a.dist(b) >= self.cfg.progress_m,
-                a.dist(b) > self.cfg.blacklist_radius_m,
-            ),
-            _ => (true, true),
-        };
-        if moved {
-            self.progress_best_m = f64::INFINITY;
-            self.progress_since_s = now;
-        }
-        if new {
-            let q = match t {
-                Target::Goal => self.goal,
-                Target::Frontier(q) => {
-                    self.n.frontier_targets += 1;
-                    q
-                }
-            };
-            if self.subgoals.len() < MAX_SUBGOALS {
-                self.subgoals.push(q);
-            }
-        }
-        self.target = Some(t);
+        self.target.set(t, self.goal, now);
         self.path.set(points);
     }
 
@@ -247,7 +211,7 @@ impl FrontierAgent {
     /// Target bookkeeping: visited, or no progress for the timeout.
     /// Returns whether a replan is needed now.
     fn check_target(&mut self, p: Vec2, now: f64) -> bool {
-        let Some(t) = self.target else {
+        let Some(t) = self.target.get() else {
             return false;
         };
         if let Target::Frontier(q) = t {
@@ -258,11 +222,7 @@ impl FrontierAgent {
                 return true;
             }
         }
-        let rem = self.path.remaining(p);
-        if rem < self.progress_best_m - self.cfg.progress_m {
-            self.progress_best_m = rem;
-            self.progress_since_s = now;
-        } else if now - self.progress_since_s > self.cfg.progress_timeout_s {
+        if self.target.stalled(self.path.remaining(p), now) {
             match t {
                 Target::Goal => {
                     self.goal_suspended_until_s = now + self.cfg.progress_timeout_s;
@@ -323,15 +283,12 @@ impl Agent for FrontierAgent {
         );
         self.path.clear();
         self.blacklist.clear();
-        self.target = None;
+        self.target.reset();
         self.steps = 0;
         self.last_scan_seq = None;
         self.last_elevation_seq = None;
         self.last_replan_s = f64::NEG_INFINITY;
-        self.progress_best_m = f64::INFINITY;
-        self.progress_since_s = 0.0;
         self.goal_suspended_until_s = f64::NEG_INFINITY;
-        self.subgoals.clear();
         self.n = Counters::default();
     }
 
@@ -408,7 +365,7 @@ impl Agent for FrontierAgent {
             ("replans", c.replans as f64),
             ("blocked_replans", c.blocked_replans as f64),
             ("goal_plans", c.goal_plans as f64),
-            ("frontier_targets", c.frontier_targets as f64),
+            ("frontier_targets", self.target.frontier_targets() as f64),
             ("frontiers_visited", c.frontiers_visited as f64),
             ("frontiers_blacklisted", c.frontiers_blacklisted as f64),
             ("goal_suspensions", c.goal_suspensions as f64),
@@ -417,7 +374,7 @@ impl Agent for FrontierAgent {
             ("known_cells", self.grid.known_cells() as f64),
         ];
         AgentSummary {
-            subgoals: self.subgoals.clone(),
+            subgoals: self.target.subgoals().to_vec(),
             counters: counters.iter().map(|(k, v)| (k.to_string(), *v)).collect(),
             ..AgentSummary::default()
         }

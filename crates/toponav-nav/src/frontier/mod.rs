@@ -72,6 +72,7 @@ mod path;
 mod planner;
 mod regions;
 mod selection;
+mod target;
 
 pub use agent::{FrontierAgent, FRONTIER_AGENT_NAME};
 pub use config::FrontierConfig;
@@ -81,3 +82,4 @@ pub use path::PathFollower;
 pub use planner::GridPlanner;
 pub use regions::{FrontierFinder, FrontierRegion};
 pub use selection::{choose_frontier, Blacklist, FrontierChoice, SelectionParams};
+pub use target::{Target, TargetTracker};
