@@ -21,6 +21,8 @@ pub struct TopoNavConfig {
     pub perception: crate::perception::PerceptionConfig,
     /// The learned h-DQN (meta-controller, sub-controller, shield).
     pub hdqn: toponav_learn::hdqn::HdqnConfig,
+    /// The `frontier` baseline (Yamauchi's frontier exploration with DWA).
+    pub frontier: toponav_nav::FrontierConfig,
 }
 
 impl TopoNavConfig {
@@ -50,6 +52,9 @@ impl TopoNavConfig {
             .validate()
             .map_err(|e| EvalError::Invalid(format!("dwa: {e}")))?;
         self.perception.validate()?;
+        self.frontier
+            .validate()
+            .map_err(|e| EvalError::Invalid(format!("frontier: {e}")))?;
         self.hdqn
             .validate()
             .map_err(|e| EvalError::Invalid(e.to_string()))?;

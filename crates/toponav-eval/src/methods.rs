@@ -3,7 +3,7 @@
 use crate::config::TopoNavConfig;
 use crate::error::EvalError;
 use toponav_core::Agent;
-use toponav_nav::{DwaAgent, TopoNavAgent};
+use toponav_nav::{DwaAgent, FrontierAgent, TopoNavAgent};
 
 /// Every method name of the contract (DESIGN.md), implemented or not.
 pub const CONTRACT_METHODS: [&str; 12] = [
@@ -28,6 +28,7 @@ pub fn available_methods() -> Vec<&'static str> {
         "toponav-no-attention",
         "toponav-heuristic",
         "dwa",
+        "frontier",
     ]
 }
 
@@ -38,6 +39,10 @@ pub fn make_agent(name: &str, cfg: &TopoNavConfig) -> Result<Box<dyn Agent>, Eva
         "dwa" => Ok(Box::new(
             DwaAgent::new(cfg.dwa_for_robot())
                 .map_err(|e| EvalError::Invalid(format!("dwa: {e}")))?,
+        )),
+        "frontier" => Ok(Box::new(
+            FrontierAgent::new(cfg.frontier.clone(), cfg.dwa_for_robot())
+                .map_err(|e| EvalError::Invalid(format!("frontier: {e}")))?,
         )),
         "toponav-heuristic" => Ok(Box::new(
             TopoNavAgent::new(name, cfg.toponav_for_sim(), cfg.dwa_for_robot())

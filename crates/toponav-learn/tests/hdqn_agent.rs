@@ -777,3 +777,80 @@ fn greedy_act_time_and_network_sizes() {
     );
     assert!(m < 20_000.0, "{m} us per act");
 }
+
+/// Not a check: a learning probe on the test world for tuning, e.g.
+/// `HDQN_PROBE_EPISODES=300 cargo test --release -p toponav-learn --test
+/// hdqn_agent learning_probe -- --ignored --nocapture`. Prints, per block
+/// of episodes, the success rate while training and the greedy one.
+#[test]
+#[ignore]
+fn learning_probe() {
+    let env = |k: &str, d: f64| {
+        std::env::var(k)
+            .ok()
+            .and_then(|v| v.parse().ok())
+            .unwrap_or(d)
+    };
+    let episodes = env("HDQN_PROBE_EPISODES", 200.0) as u64;
+    let mut cfg = HdqnConfig::default();
+    let h = env("HDQN_PROBE_HIDDEN", 128.0) as usize;
+    cfg.meta.hidden = vec![h, h];
+    cfg.sub.hidden = vec![h, h];
+    cfg.sub.lr = env("HDQN_PROBE_LR", 1e-4) as f32;
+    cfg.meta.lr = cfg.sub.lr;
+    cfg.sub_epsilon.anneal_attempts = env("HDQN_PROBE_ANNEAL", 2000.0) as u64;
+    cfg.meta.epsilon.steps = env("HDQN_PROBE_META_EPS", 10_000.0) as u64;
+    cfg.hierarchy = env("HDQN_PROBE_HIERARCHY", 1.0) > 0.5;
+    let mut a = agent(cfg, 1);
+    let t0 = std::time::Instant::now();
+    let mut block = (0, 0);
+    for e in 0..episodes {
+        a.set_training(true);
+        let (ok, _) = episode(&mut a, e % 50, 400, true);
+        block.0 += ok as u32;
+        block.1 += 1;
+        if (e + 1) % 25 == 0 {
+            a.set_training(false);
+            let before = a.stats();
+            let greedy: u32 = (0..10)
+                .map(|w| episode(&mut a, 100 + w, 400, true).0 as u32)
+                .sum();
+            let s = a.stats();
+            let g: Vec<String> = s
+                .categories
+                .iter()
+                .zip(&before.categories)
+                .map(|(c, b)| format!("{}/{}", c.succeeded - b.succeeded, c.started - b.started))
+                .collect();
+            println!(
+                "  greedy options (goal, landmark, frontier, generated): {}; collisions {}",
+                g.join(" "),
+                s.collisions - before.collisions
+            );
+            let cats: Vec<String> = s
+                .categories
+                .iter()
+                .map(|c| {
+                    format!(
+                        "{} {}/{} eps {:.2}",
+                        c.name, c.succeeded, c.started, c.epsilon
+                    )
+                })
+                .collect();
+            println!(
+                "ep {:4} steps {:6} train success {}/{} greedy {}/10 | sub loss {:.4} meta loss {:.4} meta eps {:.2} | {} | {:.0} s",
+                e + 1,
+                s.env_steps,
+                block.0,
+                block.1,
+                greedy,
+                s.mean_sub_loss.unwrap_or(f32::NAN),
+                s.mean_meta_loss.unwrap_or(f32::NAN),
+                s.meta_epsilon,
+                cats.join(", "),
+                t0.elapsed().as_secs_f64()
+            );
+            block = (0, 0);
+        }
+    }
+}

@@ -190,6 +190,14 @@ fn measure_success_on_builtin_scenarios() {
     for sc in Scenario::ALL {
         let (mut ok_f, mut ok_d, mut n) = (0, 0, 0);
         let (mut coll_f, mut coll_d) = (0, 0);
+        let (mut spl_f, mut spl_d) = (0.0, 0.0);
+        let spl = |s: &EpisodeStats| {
+            if s.success {
+                s.shortest_path_m / s.path_length_m.max(s.shortest_path_m)
+            } else {
+                0.0
+            }
+        };
         for world_seed in 0..2u64 {
             let world = Arc::new(sc.generate(world_seed, &cfg).unwrap());
             for pair in 0..world.pairs.len() {
@@ -209,12 +217,17 @@ fn measure_success_on_builtin_scenarios() {
                 ok_d += sd.success as usize;
                 coll_f += s.collisions;
                 coll_d += sd.collisions;
+                spl_f += spl(&s);
+                spl_d += spl(&sd);
                 n += 1;
             }
         }
         eprintln!(
-            "{}: frontier {ok_f}/{n} (collisions {coll_f}), dwa {ok_d}/{n} (collisions {coll_d})",
-            sc.name()
+            "{}: frontier {ok_f}/{n} (SPL {:.3}, collisions {coll_f}), \
+             dwa {ok_d}/{n} (SPL {:.3}, collisions {coll_d})",
+            sc.name(),
+            spl_f / n as f64,
+            spl_d / n as f64
         );
     }
 }

@@ -393,3 +393,74 @@ fn agent_is_robust_and_deterministic() {
     assert!(a.path().len() > 1, "a path around the wall");
     assert!(!a.targets_goal(), "the goal behind the wall is unknown");
 }
+
+/// Deterministic uniform numbers in `[0, 1)` (LCG), no RNG dependency.
+struct Lcg(u64);
+
+impl Lcg {
+    fn next(&mut self) -> f64 {
+        self.0 = self
+            .0
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (self.0 >> 11) as f64 / (1u64 << 53) as f64
+    }
+}
+
+#[test]
+fn agent_survives_random_garbage() {
+    let mut rng = Lcg(42);
+    // A small grid: the pose jumps around, and every jump rebuilds it.
+    let cfg = FrontierConfig {
+        max_extent_m: 60.0,
+        ..FrontierConfig::default()
+    };
+    let mut a = FrontierAgent::new(cfg, DwaConfig::default()).unwrap();
+    let specials = [
+        f32::NAN,
+        f32::INFINITY,
+        f32::NEG_INFINITY,
+        0.0,
+        -1.0,
+        1e30,
+        f32::MAX,
+    ];
+    for i in 0..300u64 {
+        let mut pick = |scale: f64| (rng.next() - 0.5) * scale;
+        let scale = [1.0, 40.0, 2e6, 1e300][i as usize % 4];
+        let pose = Pose2::new(pick(scale), pick(scale), pick(100.0));
+        let goal = Vec2::new(pick(scale), pick(scale));
+        let n = (rng.next() * 400.0) as usize;
+        let ranges = (0..n)
+            .map(|_| {
+                if rng.next() < 0.3 {
+                    specials[(rng.next() * specials.len() as f64) as usize]
+                } else {
+                    (rng.next() * 40.0) as f32
+                }
+            })
+            .collect();
+        let s = LaserScan {
+            angle_min: (rng.next() - 0.5) * 10.0,
+            angle_increment: (rng.next() - 0.5) * 0.1,
+            range_min: (rng.next() * 0.5) as f32,
+            range_max: specials[i as usize % specials.len()]
+                .abs()
+                .max(30.0 * rng.next() as f32),
+            ranges,
+            ..LaserScan::default()
+        };
+        let mut o = obs(pose, goal, s, i as f64 * 0.1, i);
+        let cells = (rng.next() * 40.0) as usize;
+        o.elevation = ElevationPatch {
+            header: Header { stamp: 0.0, seq: i },
+            resolution: (rng.next() - 0.2) * 2.0,
+            cells,
+            heights: vec![0.0; cells * cells],
+            traversable: (0..cells * cells).map(|_| rng.next() < 0.8).collect(),
+        };
+        let t = a.act(&o);
+        assert!(t.v.is_finite() && t.w.is_finite(), "step {i}: {t:?}");
+    }
+    a.summary();
+}

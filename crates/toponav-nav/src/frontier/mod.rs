@@ -15,7 +15,9 @@
 //!    cell ([`FrontierFinder`]) and the robot heads for the frontier cell
 //!    minimising `path_cost + w_goal * |cell - goal|` ([`choose_frontier`]);
 //! 3. the DWA drives towards the farthest path point within `lookahead_m`
-//!    that is in line of sight ([`PathFollower`]).
+//!    that is in line of sight ([`PathFollower`]); a target whose remaining
+//!    path does not shrink for `progress_timeout_s` is given up
+//!    ([`TargetTracker`]).
 //!
 //! # Faithful to Yamauchi (1997)
 //! - An evidence grid whose cells are classified open, unknown or occupied
@@ -48,7 +50,13 @@
 //!   (10 m), where the beam fan is still denser than the cells. The
 //!   elevation patch's non-traversable cells are occupied (our addition for
 //!   the 2.5D worlds). Edge cells need an unknown side neighbour (4-adjacency);
-//!   regions are 8-connected.
+//!   regions are 8-connected. Enclosed unknown pockets up to `max_pocket_m2`
+//!   (obstacle interiors whose outline the LiDAR leaves with gaps) make no
+//!   frontiers ([`FrontierFinder`]): without this the robot circles boxes
+//!   trying to see inside them.
+//! - **Target point:** the best reachable cell of a frontier region rather
+//!   than the region's centroid (which can lie inside an obstacle or in
+//!   unknown space); a region's score is that of its best cell.
 //! - **Planner:** A* / Dijkstra with octile moves and a Nav2-like inflation
 //!   cost instead of Yamauchi's depth-first grid search: the frontier score
 //!   needs true path costs, and paths that keep off walls suit the DWA.
@@ -62,7 +70,10 @@
 //!   side (it then slides with the robot and forgets the far end).
 //! - When nothing known reaches the goal or any frontier, the agent falls
 //!   back to the `dwa` method (the DWA straight at the goal) until a replan
-//!   finds a target.
+//!   finds a target. A waypoint far behind is faced by turning in place
+//!   (below 0.2 m/s; faster, the DWA brakes and turns).
+//! - The robot stops when odometry says it is within the goal radius, like
+//!   every agent here (odometry drift can leave it just outside).
 
 mod agent;
 mod config;

@@ -57,7 +57,7 @@ impl PathFollower {
         self.index
     }
 
-    /// Moves the current point to the nearest of the next [`WINDOW`] points
+    /// Moves the current point to the nearest of the next 64 points
     /// to `p` (the first of equals).
     pub fn update(&mut self, p: Vec2) {
         let end = self.points.len().min(self.index + WINDOW);
