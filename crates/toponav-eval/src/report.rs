@@ -56,6 +56,16 @@ pub fn render_report(
         "Columns marked *paper* are the figures printed in the TopoNav paper (Table I), from its own \
          Unity and real-robot experiments: compare trends, not absolute seconds.\n"
     );
+    if methods.iter().any(|m| m == "toponav") {
+        let _ = writeln!(
+            s,
+            "**Read the `toponav` row with care:** in this build it is TopoNav's map and subgoal \
+             machinery driven by the learned CNN + CBAM detector, with Algorithm 1 as its \
+             meta-policy. The learned h-DQN meta- and sub-controllers of the paper are trained \
+             by `toponav train`, but no trained weights ship yet, so this row is not yet the \
+             paper's learned agent.\n"
+        );
+    }
     let metrics: [(&str, &str, f64, usize, &str); 7] = [
         (
             "Success rate (%)",
