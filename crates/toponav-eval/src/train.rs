@@ -28,6 +28,11 @@ pub trait Learner: Agent {
     fn save(&self, dir: &Path, with_replay: bool) -> Result<(), String>;
     /// Reads what [`Learner::save`] wrote.
     fn load(&mut self, dir: &Path) -> Result<(), String>;
+    /// The episode just ended: its final observation and whether the goal
+    /// was reached (ground truth), so the last transition is exact.
+    fn end_episode(&mut self, final_obs: Option<&toponav_core::Observation>, reached_goal: bool) {
+        let _ = (final_obs, reached_goal);
+    }
 }
 
 /// What to train on.
@@ -131,6 +136,7 @@ pub fn validate(
                 episode_seed: episode_seed(seed, 0),
             };
             let r = run_episode(&mut env, agent, &id)?;
+            agent.end_episode(env.observation(), r.success);
             ok += r.success as usize;
             spl += r.spl();
             n += 1;
@@ -248,6 +254,7 @@ pub fn train(
             episode_seed: episode_seed(seed, pair as usize),
         };
         let rec = run_episode(&mut env, agent, &id)?;
+        agent.end_episode(env.observation(), rec.success);
         state.env_steps += env.stats().steps;
         state.episodes += 1;
         state.cursor += 1;

@@ -160,7 +160,7 @@ impl Sim {
             twist: self.twist,
         };
         self.obs.goal = self.world.goal;
-        if self.steps % 5 == 0 {
+        if self.steps.is_multiple_of(5) {
             let items = self
                 .world
                 .posts
@@ -454,6 +454,8 @@ fn options_become_smdp_transitions() {
     let mut cfg = small_cfg();
     // Plain sum within the option: rewards then add up to the episode's.
     cfg.meta.gamma = 1.0;
+    cfg.meta_goal_bonus = 0.0;
+    cfg.meta_shaped_weight = 1.0;
     // No learning (the behaviour then only depends on the seed).
     cfg.meta.learning_starts = cfg.meta.replay_capacity;
     cfg.sub.learning_starts = cfg.sub.replay_capacity;
@@ -491,7 +493,7 @@ fn options_become_smdp_transitions() {
         sim.step(Twist::ZERO);
     }
     let s = a.stats();
-    let meta = &a.meta_learner().replay;
+    let meta = &a.meta_learner().learner.replay;
     let sub = &a.sub_learner().replay;
     assert_eq!(s.meta_transitions, s.options, "one transition per option");
     assert_eq!(sub.len() as u64, s.decisions, "one transition per decision");
@@ -534,8 +536,8 @@ fn options_become_smdp_transitions() {
     let mut b = agent(cfg2, 5);
     b.set_training(true);
     episode(&mut b, 0, 400, true);
-    let bt: Vec<_> = (0..b.meta_learner().replay.len())
-        .map(|i| b.meta_learner().replay.get(i))
+    let bt: Vec<_> = (0..b.meta_learner().learner.replay.len())
+        .map(|i| b.meta_learner().learner.replay.get(i))
         .collect();
     let at: Vec<_> = ts.iter().take(bt.len()).collect();
     for (x, y) in bt.iter().zip(&at) {
@@ -567,13 +569,22 @@ fn save_load_round_trip_resumes_exactly_and_other_models_are_refused() {
     // What was saved is `a` with its open episode closed.
     let mut closed = a.clone();
     closed.end_episode(None, None);
+    let (m1, m2) = (closed.meta_learner(), b.meta_learner());
+    for p in probes(m1.state_dim(), 5, 1) {
+        assert_eq!(m1.q_values(&p), m2.q_values(&p));
+        assert_eq!(m1.target_q_values(&p), m2.target_q_values(&p));
+    }
     for (l1, l2) in [
-        (closed.meta_learner(), b.meta_learner()),
+        (&m1.learner, &m2.learner),
         (closed.sub_learner(), b.sub_learner()),
     ] {
-        for p in probes(l1.state_dim, 5, 2) {
+        for p in probes(l1.state_dim, 5, 2)
+            .into_iter()
+            .filter(|_| l1.net.mlp.inputs() == l1.state_dim)
+        {
             assert_eq!(l1.q_values(&p), l2.q_values(&p));
         }
+        assert_eq!(l1.net.online.data, l2.net.online.data);
         assert_eq!(l1.net.target, l2.net.target);
         assert_eq!(l1.net.adam.m, l2.net.adam.m);
         assert_eq!(l1.replay.len(), l2.replay.len());
@@ -665,11 +676,11 @@ fn greedy_mode_changes_nothing_and_training_makes_updates() {
     let st = a.stats();
     let snap = |a: &HdqnAgent| {
         (
-            a.meta_learner().net.online.data.clone(),
-            a.meta_learner().net.target.clone(),
+            a.meta_learner().learner.net.online.data.clone(),
+            a.meta_learner().learner.net.target.clone(),
             a.sub_learner().net.online.data.clone(),
             a.sub_learner().net.adam.m.clone(),
-            a.meta_learner().replay.len(),
+            a.meta_learner().learner.replay.len(),
             a.sub_learner().replay.len(),
             a.sub_learner().env_steps,
         )
@@ -739,10 +750,12 @@ fn greedy_act_time_and_network_sizes() {
     // world's observations (360 beams, 3 landmarks, a growing map).
     let mut a = agent(HdqnConfig::default(), 2);
     let (pm, ps) = a.param_counts();
-    assert_eq!(pm, 210 * 256 + 256 + 256 * 256 + 256 + 256 * 8 + 8);
+    // The meta scorer sees [global 18, slot 24] per candidate.
+    assert_eq!(pm, 42 * 256 + 256 + 256 * 256 + 256 + 256 + 1);
     assert_eq!(ps, 30 * 256 + 256 + 256 * 256 + 256 + 256 * 7 + 7);
     let mut all = Vec::new();
     let mut decisions = Vec::new();
+    let mut switches = Vec::new();
     for w in 0..3 {
         let mut sim = Sim::new(World::new(w));
         a.reset(&EpisodeStart {
@@ -752,12 +765,14 @@ fn greedy_act_time_and_network_sizes() {
             seed: w,
         });
         for _ in 0..300 {
-            let d0 = a.stats().decisions;
+            let (d0, o0) = (a.stats().decisions, a.summary().counters[1].1);
             let t0 = std::time::Instant::now();
             let c = a.act(&sim.obs);
             let us = t0.elapsed().as_secs_f64() * 1e6;
             all.push(us);
-            if a.stats().decisions > d0 {
+            if a.summary().counters[1].1 > o0 {
+                switches.push(us);
+            } else if a.stats().decisions > d0 {
                 decisions.push(us);
             }
             if sim.step(c) {
@@ -769,11 +784,15 @@ fn greedy_act_time_and_network_sizes() {
         v.sort_by(f64::total_cmp);
         v[v.len() / 2]
     };
-    let (n, nd) = (all.len(), decisions.len());
-    let (m, md) = (median(&mut all), median(&mut decisions));
+    let (n, nd, ns) = (all.len(), decisions.len(), switches.len());
+    let (m, md, ms) = (
+        median(&mut all),
+        median(&mut decisions),
+        median(&mut switches),
+    );
     let p99 = all[(all.len() * 99) / 100];
     println!(
-        "greedy act: median {m:.1} us over {n} calls (p99 {p99:.1} us); decision calls median {md:.1} us over {nd}; params meta {pm}, sub {ps}"
+        "greedy act: median {m:.1} us over {n} calls (p99 {p99:.1} us); primitive decisions median {md:.1} us ({nd}); decisions with a new subgoal median {ms:.1} us ({ns}); params meta {pm}, sub {ps}"
     );
     assert!(m < 20_000.0, "{m} us per act");
 }
@@ -793,20 +812,36 @@ fn learning_probe() {
     };
     let episodes = env("HDQN_PROBE_EPISODES", 200.0) as u64;
     let mut cfg = HdqnConfig::default();
-    let h = env("HDQN_PROBE_HIDDEN", 128.0) as usize;
+    let h = env("HDQN_PROBE_HIDDEN", 256.0) as usize;
     cfg.meta.hidden = vec![h, h];
     cfg.sub.hidden = vec![h, h];
     cfg.sub.lr = env("HDQN_PROBE_LR", 1e-4) as f32;
     cfg.meta.lr = cfg.sub.lr;
-    cfg.sub_epsilon.anneal_attempts = env("HDQN_PROBE_ANNEAL", 2000.0) as u64;
-    cfg.meta.epsilon.steps = env("HDQN_PROBE_META_EPS", 10_000.0) as u64;
+    cfg.sub_epsilon.anneal_attempts = env("HDQN_PROBE_ANNEAL", 300.0) as u64;
+    cfg.meta.epsilon.steps = env("HDQN_PROBE_META_EPS", 2_000.0) as u64;
     cfg.hierarchy = env("HDQN_PROBE_HIERARCHY", 1.0) > 0.5;
-    let mut a = agent(cfg, 1);
+    cfg.meta_goal_bonus = env("HDQN_PROBE_BONUS", cfg.meta_goal_bonus);
+    cfg.meta_shaped_weight = env("HDQN_PROBE_SHAPED", cfg.meta_shaped_weight);
+    cfg.meta.gamma = env("HDQN_PROBE_META_GAMMA", cfg.meta.gamma as f64) as f32;
+    let mut a = agent(cfg, env("HDQN_PROBE_SEED", 1.0) as u64);
     let t0 = std::time::Instant::now();
     let mut block = (0, 0);
     for e in 0..episodes {
         a.set_training(true);
         let (ok, _) = episode(&mut a, e % 50, 400, true);
+        if (e + 1) % 25 == 0 {
+            let t: Vec<String> = a
+                .summary()
+                .reward_terms
+                .iter()
+                .map(|(k, v)| format!("{k} {v:.2}"))
+                .collect();
+            println!(
+                "  last training episode ({}): {}",
+                if ok { "reached" } else { "not reached" },
+                t.join(", ")
+            );
+        }
         block.0 += ok as u32;
         block.1 += 1;
         if (e + 1) % 25 == 0 {
@@ -851,6 +886,42 @@ fn learning_probe() {
                 t0.elapsed().as_secs_f64()
             );
             block = (0, 0);
+        }
+    }
+}
+
+#[test]
+fn an_untold_episode_end_is_judged_from_the_odometry_at_reset() {
+    // The runner never shows the agent the final observation: the next
+    // reset closes the open option, terminal when the last pose driven one
+    // period with the last command reaches the goal.
+    for (goal_x, terminal) in [(0.62, true), (5.0, false)] {
+        let mut a = agent(small_cfg(), 3);
+        a.set_training(true);
+        let mut obs = Sim::new(World::new(0)).obs;
+        obs.goal = Vec2::new(goal_x, 0.0);
+        obs.odom.twist = Twist::new(0.5, 0.0);
+        obs.detections = Detections::default();
+        let start = EpisodeStart {
+            goal: obs.goal,
+            goal_radius: 0.5,
+            dt: DT,
+            seed: 0,
+        };
+        a.reset(&start);
+        a.act(&obs);
+        a.reset(&start);
+        let m = &a.meta_learner().learner.replay;
+        let s = &a.sub_learner().replay;
+        assert_eq!((m.len(), s.len()), (1, 1));
+        let (t, u) = (m.get(0), s.get(0));
+        assert_eq!((t.done, u.done), (terminal, terminal), "goal at {goal_x}");
+        assert_eq!(t.steps, 1);
+        if terminal {
+            // 0.1 * R_goal (shaped weight) + the goal bonus, and a bit of shaping.
+            assert!(t.reward > 10.9, "{}", t.reward);
+        } else {
+            assert!(t.reward.abs() < 1.0, "{}", t.reward);
         }
     }
 }

@@ -20,8 +20,10 @@
 //!
 //! Time is counted in decisions: an option of `k` decisions is one
 //! meta-controller transition with discount exponent `k`, its reward the
-//! per-decision sums of the shaped reward discounted within the option
-//! (`OptionRun` with `gamma_within = meta.gamma`, the exact SMDP return).
+//! per-decision sums of the meta reward (`meta_shaped_weight` times the
+//! shaped total, plus `meta_goal_bonus` at the goal) discounted within the
+//! option (`OptionRun` with `gamma_within = meta.gamma`, the exact SMDP
+//! return).
 //!
 //! Episode ends: the agent is not told that the episode ended. When its
 //! odometry puts it within `goal_radius` of the goal (what the environment
@@ -35,8 +37,11 @@
 
 use super::candidates::Candidate;
 use super::config::HdqnConfig;
-use super::features::{meta_state_dim, sub_state_dim, Category, Projection, N_CATEGORIES};
+use super::features::{
+    meta_global_dim, meta_slot_dim, sub_state_dim, Category, Projection, N_CATEGORIES,
+};
 use super::shield::Shield;
+use super::slotq::SlotQ;
 use super::stats::{Counters, HdqnStats};
 use crate::error::LearnError;
 use crate::rl::{DqnLearner, GoalEpsilon, OptionRun};
@@ -102,6 +107,8 @@ pub(super) struct Episode {
     /// The active option's subgoal was reached (ends it at the next decision).
     pub option_reached: bool,
     pub last_option_failed: bool,
+    /// Options toward the goal that failed this episode.
+    pub goal_failures: u32,
     pub pending: Option<PendingDecision>,
     pub since_decision: u32,
     pub command: Twist,
@@ -145,6 +152,7 @@ impl Episode {
             option: None,
             option_reached: false,
             last_option_failed: false,
+            goal_failures: 0,
             pending: None,
             since_decision: 0,
             command: Twist::ZERO,
@@ -182,7 +190,7 @@ pub struct HdqnAgent {
     pub(super) nav: TopoNavAgentConfig,
     pub(super) dwa: DwaConfig,
     pub(super) seed: u64,
-    pub(super) meta: DqnLearner,
+    pub(super) meta: SlotQ,
     pub(super) sub: DqnLearner,
     pub(super) goal_eps: GoalEpsilon,
     pub(super) learn_rng: ChaCha8Rng,
@@ -238,9 +246,10 @@ impl HdqnAgent {
             ),
             e => e,
         };
-        let meta = DqnLearner::new(
+        let meta = SlotQ::new(
             cfg.meta.clone(),
-            meta_state_dim(&cfg),
+            meta_global_dim(&cfg),
+            meta_slot_dim(&cfg),
             cfg.max_candidates,
             &mut learn_rng,
         )
@@ -301,8 +310,9 @@ impl HdqnAgent {
         &self.cfg
     }
 
-    /// The meta-controller's learner (network, replay, counters).
-    pub fn meta_learner(&self) -> &DqnLearner {
+    /// The meta-controller (shared-scorer network; replay and counters
+    /// in its `learner`).
+    pub fn meta_learner(&self) -> &SlotQ {
         &self.meta
     }
 
@@ -313,7 +323,7 @@ impl HdqnAgent {
 
     /// Length of the meta-controller's state vector.
     pub fn meta_state_dim(&self) -> usize {
-        self.meta.state_dim
+        self.meta.state_dim()
     }
 
     /// Length of the sub-controller's state vector.
@@ -323,10 +333,7 @@ impl HdqnAgent {
 
     /// Parameters of the (online) meta- and sub-controller networks.
     pub fn param_counts(&self) -> (usize, usize) {
-        (
-            self.meta.net.mlp.param_count(),
-            self.sub.net.mlp.param_count(),
-        )
+        (self.meta.param_count(), self.sub.net.mlp.param_count())
     }
 
     /// The topological map of the current episode (odom frame).
@@ -368,11 +375,11 @@ impl HdqnAgent {
             env_steps: c.env_steps,
             decisions: c.decisions,
             options: c.options_started.iter().sum(),
-            meta_transitions: self.meta.env_steps,
+            meta_transitions: self.meta.learner.env_steps,
             sub_transitions: self.sub.env_steps,
             meta_updates: self.meta.updates(),
             sub_updates: self.sub.updates(),
-            meta_replay: self.meta.replay.len(),
+            meta_replay: self.meta.learner.replay.len(),
             sub_replay: self.sub.replay.len(),
             meta_epsilon: self.meta.epsilon(),
             sub_epsilon,

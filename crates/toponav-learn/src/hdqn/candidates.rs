@@ -182,6 +182,9 @@ pub struct CandidateContext<'a> {
     /// Landmarks of the current detection frame: odom position, feature
     /// (used without the map).
     pub detections: &'a [(Vec2, Vec<f32>)],
+    /// Options toward the goal that failed this episode: the goal's
+    /// `visits` (so `N(goal)` falls with each failure) and `tried` flag.
+    pub goal_failures: u32,
 }
 
 /// The candidates in slot order (see the module documentation); never
@@ -190,14 +193,16 @@ pub fn build(ctx: &CandidateContext<'_>) -> Vec<Candidate> {
     let p = ctx.pose.position();
     let sel = &ctx.nav.selection;
     let nav = ctx.nav;
-    let mut out = vec![Candidate::point(
+    let mut goal = Candidate::point(
         Category::Goal,
         ctx.goal,
-        0,
+        ctx.goal_failures,
         p,
         ctx.goal,
         sel,
-    )];
+    );
+    goal.tried = ctx.goal_failures > 0;
+    let mut out = vec![goal];
     let mut pool: Vec<Candidate> = Vec::new();
     // Algorithm 2's generated subgoal.
     let dg = p.dist(ctx.goal);
@@ -254,7 +259,8 @@ pub fn build(ctx: &CandidateContext<'_>) -> Vec<Candidate> {
                 goal_directedness: 0.0,
                 score: 0.0,
                 frontier: n.frontier,
-                feature: n.feature.clone(),
+                // Filled in for the chosen few below.
+                feature: Vec::new(),
                 edge,
                 tried: ctx.tried.contains(&n.id),
             };
@@ -305,6 +311,11 @@ pub fn build(ctx: &CandidateContext<'_>) -> Vec<Candidate> {
         }
         out.push(c);
     }
+    for c in &mut out {
+        if let Some(n) = c.node.and_then(|id| ctx.map.node(id)) {
+            c.feature.clone_from(&n.feature);
+        }
+    }
     out
 }
 
@@ -325,7 +336,7 @@ fn area_visits(ctx: &CandidateContext<'_>, q: Vec2) -> u32 {
 /// invalid readings count as 0, no return as `range_max`. (The heuristic
 /// agent's private helper, copied.)
 pub fn free_distance(scan: &LaserScan, bearing: f64) -> f64 {
-    if scan.ranges.is_empty() || !(scan.angle_increment > 0.0) {
+    if scan.ranges.is_empty() || scan.angle_increment.is_nan() || scan.angle_increment <= 0.0 {
         return 0.0;
     }
     let n = scan.ranges.len() as i64;
@@ -384,4 +395,103 @@ pub fn scan_descriptor(scan: &LaserScan, len: usize) -> Vec<f32> {
         }
     }
     f
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use toponav_map::TopoMapConfig;
+
+    fn open_scan() -> LaserScan {
+        LaserScan {
+            angle_min: -std::f64::consts::PI,
+            angle_increment: std::f64::consts::TAU / 360.0,
+            range_min: 0.1,
+            range_max: 30.0,
+            ranges: vec![f32::INFINITY; 360],
+            ..Default::default()
+        }
+    }
+
+    #[test]
+    fn goal_first_then_by_score_reached_ones_left_out() {
+        let nav = TopoNavAgentConfig::default();
+        let mut map = TopoMap::new(TopoMapConfig::default()).unwrap();
+        let f = |i: usize| {
+            let mut v = vec![0.0f32; 64];
+            v[i] = 1.0;
+            v
+        };
+        let ahead = map
+            .observe_landmark(Vec2::new(5.0, 0.5), &f(0), 0.0, None)
+            .unwrap()
+            .id();
+        let behind = map
+            .observe_landmark(Vec2::new(-5.0, 0.0), &f(1), 0.0, None)
+            .unwrap()
+            .id();
+        let here = map
+            .observe_landmark(Vec2::new(0.5, 0.0), &f(2), 0.0, None)
+            .unwrap()
+            .id();
+        let far = map
+            .observe_landmark(Vec2::new(50.0, 0.0), &f(3), 0.0, None)
+            .unwrap()
+            .id();
+        let obs = Observation {
+            scan: open_scan(),
+            ..Default::default()
+        };
+        let shaper = RewardShaper::new(nav.reward.clone());
+        let tried = HashSet::from([behind]);
+        let ctx = CandidateContext {
+            map: &map,
+            shaper: &shaper,
+            obs: &obs,
+            pose: Pose2::default(),
+            goal: Vec2::new(12.0, 0.0),
+            goal_radius: 0.5,
+            nav: &nav,
+            robot_radius: 0.3,
+            max_candidates: 8,
+            candidate_radius_m: 20.0,
+            use_map: true,
+            prev_node: None,
+            tried: &tried,
+            detections: &[],
+            goal_failures: 2,
+        };
+        let c = build(&ctx);
+        assert_eq!(c.len(), 8);
+        assert_eq!(c[0].category, Category::Goal);
+        assert!(c[0].tried && c[0].novelty < 1.0, "two failed goal options");
+        for w in c[1..].windows(2) {
+            assert!(w[0].score >= w[1].score);
+        }
+        // Algorithm 2's subgoal toward the goal, 10 m ahead, scores highest.
+        assert_eq!(c[1].category, Category::Generated);
+        assert!(c[1].anchor.dist(Vec2::new(10.0, 0.0)) < 1e-9);
+        let ids: Vec<Option<u32>> = c.iter().map(|x| x.node).collect();
+        assert!(ids.contains(&Some(ahead)));
+        assert!(!ids.contains(&Some(here)), "within the stand-off: reached");
+        assert!(!ids.contains(&Some(far)), "beyond candidate_radius_m");
+        let a = c.iter().find(|x| x.node == Some(ahead)).unwrap();
+        assert!(a.landmark && a.frontier && a.feature == f(0));
+        assert_eq!(a.category, Category::Frontier);
+        if let Some(b) = c.iter().find(|x| x.node == Some(behind)) {
+            assert!(b.tried);
+        }
+        // Without the map: the detections, no node, no visits.
+        let dets = vec![(Vec2::new(3.0, 3.0), f(5))];
+        let c = build(&CandidateContext {
+            use_map: false,
+            detections: &dets,
+            ..ctx
+        });
+        assert!(c
+            .iter()
+            .all(|x| x.node.is_none() && !x.frontier && x.edge.is_none()));
+        let d = c.iter().find(|x| x.category == Category::Landmark).unwrap();
+        assert!(d.landmark && d.feature == f(5) && d.novelty == 1.0);
+    }
 }

@@ -52,7 +52,9 @@ pub struct SubEpsilonConfig {
     /// Ceiling (the value of an untried category). Ours: 1.0 (Kulkarni et al.).
     pub eps_max: f32,
     /// Attempts of a category over which its ramp falls from `eps_max` to
-    /// `eps_min` (0 = success rate only). Ours: 2 000.
+    /// `eps_min` (0 = success rate only). Ours: 300 (on the test world,
+    /// 2 000 left the sub-controller exploring at random for most of 600
+    /// training episodes; 300 reached 60-75 % option success by then).
     pub anneal_attempts: u64,
 }
 
@@ -62,7 +64,7 @@ impl Default for SubEpsilonConfig {
             window: 100,
             eps_min: 0.05,
             eps_max: 1.0,
-            anneal_attempts: 2_000,
+            anneal_attempts: 300,
         }
     }
 }
@@ -87,8 +89,11 @@ pub struct HdqnConfig {
     /// The meta-controller `Q^mu(s, g)`: one Q-value per candidate slot.
     /// Its transitions are options (SMDP); its epsilon schedule counts
     /// options. Defaults: the paper's Adam 1e-4 and batch 128; ours: hidden
-    /// `[256, 256]`, replay 20 000 options, learning from 256 options,
-    /// epsilon 1 -> 0.05 over 10 000 options.
+    /// `[256, 256]` (of the scorer shared by the slots, see
+    /// [`super::slotq`]), replay 20 000 options, learning from 256 options,
+    /// epsilon 1 -> 0.05 over 10 000 options (about two thirds of the
+    /// paper's 1 M steps at ~60 steps per option; the test-world probe, a
+    /// few hundred thousand steps, used 2 000).
     pub meta: DqnConfig,
     /// The sub-controller `Q(s, a; g)`: one Q-value per motion primitive.
     /// Defaults: [`DqnConfig::default`] (paper's Adam 1e-4, batch 128;
@@ -146,6 +151,22 @@ pub struct HdqnConfig {
     /// et al. update both levels every step; the meta-controller's own
     /// transitions are too rare to drive its updates). Ours: 4.
     pub meta_update_every: u32,
+    /// Extra meta-controller reward when the goal is reached, on top of
+    /// the shaped total (which already holds `alpha * R_goal`): the brief's
+    /// "total shaped reward plus the extrinsic goal reward". Ours: 10 (the
+    /// default `R_goal`).
+    pub meta_goal_bonus: f64,
+    /// Weight of the shaped total (all of the paper's terms, `R_goal` and
+    /// `R_milestone` included) in the meta-controller's reward; 1 with
+    /// `meta_goal_bonus = 0` is the paper's reward as is. Ours: 0.1. Why:
+    /// with the default reward weights, new ground pays about 0.7 per metre
+    /// (`beta * r_in` over the visit cells), so wandering until the time
+    /// limit earns about what reaching the goal does, and reaching it ends
+    /// the income. On the test world (tests/hdqn_agent.rs, `learning_probe`,
+    /// 500 training episodes) the greedy agent reached the goal in 1-5 of 10
+    /// validation episodes with weight 1 and bonus 10 (or bonus 50), and in
+    /// 10 of 10 from episode 375 on with weight 0.1 and bonus 10.
+    pub meta_shaped_weight: f64,
     /// The sub-controller's intrinsic reward.
     pub intrinsic: IntrinsicConfig,
     /// The sub-controller's per-category exploration.
@@ -197,6 +218,8 @@ impl Default for HdqnConfig {
             option_timeout_s: 20.0,
             candidate_radius_m: 20.0,
             meta_update_every: 4,
+            meta_goal_bonus: 10.0,
+            meta_shaped_weight: 0.1,
             intrinsic: IntrinsicConfig::default(),
             sub_epsilon: SubEpsilonConfig::default(),
             hierarchy: true,
@@ -257,6 +280,12 @@ impl HdqnConfig {
         }
         if self.meta_update_every == 0 {
             return Err(err("meta_update_every", "must be at least 1"));
+        }
+        if !(self.meta_goal_bonus.is_finite() && self.meta_goal_bonus >= 0.0) {
+            return Err(err("meta_goal_bonus", "must be a finite number >= 0"));
+        }
+        if !(self.meta_shaped_weight.is_finite() && self.meta_shaped_weight >= 0.0) {
+            return Err(err("meta_shaped_weight", "must be a finite number >= 0"));
         }
         let i = &self.intrinsic;
         for (k, v) in [

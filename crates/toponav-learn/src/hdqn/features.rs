@@ -128,7 +128,7 @@ pub fn squash(d: f64, scale: f64) -> f32 {
 pub fn sector_ranges(points: &[Vec2], n: usize, clip: f64, out: &mut Vec<f32>) {
     out.clear();
     out.resize(n, 1.0);
-    if n == 0 || !(clip > 0.0) {
+    if n == 0 || clip.is_nan() || clip <= 0.0 {
         return;
     }
     let width = std::f64::consts::TAU / n as f64;
@@ -275,7 +275,8 @@ pub struct MetaGlobal {
 /// `N(l)`; `GD(l)`; the candidate's distance to the goal `/ (+ 10 m)`;
 /// category one-hot (goal, landmark, frontier, generated); frontier flag;
 /// edge from the last reached node: exists, `(successes + 1) / (attempts
-/// + 2)`, blocked; tried this episode; the projected feature.
+/// + 2)`, blocked; tried this episode (for the goal: an option toward it
+/// failed; its `N` counts those failures as visits); the projected feature.
 #[allow(clippy::too_many_arguments)]
 pub fn meta_features(
     g: &MetaGlobal,

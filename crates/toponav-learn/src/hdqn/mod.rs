@@ -3,14 +3,16 @@
 //! Q-Networks", III "Problem Formulation", IV-C "Hierarchical Policy
 //! Learning", IV-B "Reward Structure").
 //!
-//! - The meta-controller `Q^mu(s, g)` ([`HdqnAgent`]'s meta
-//!   [`crate::rl::DqnLearner`]) picks a subgoal among up to
-//!   `max_candidates` candidates ([`candidates`]: the goal, Algorithm 2's
-//!   generated subgoal, the map's landmark and frontier nodes, free
-//!   directions) whenever the previous option ends; it learns from SMDP
-//!   transitions whose reward is the paper's total shaped reward
+//! - The meta-controller `Q^mu(s, g)` ([`slotq::SlotQ`]: one network
+//!   scoring each candidate from the state and the candidate) picks a
+//!   subgoal among up to `max_candidates` candidates ([`candidates`]: the
+//!   goal, Algorithm 2's generated subgoal, the map's landmark and frontier
+//!   nodes, free directions) whenever the previous option ends; it learns
+//!   from SMDP transitions whose reward is the paper's total shaped reward
 //!   (`RewardShaper`: `alpha r_ex + beta (...) + gamma (...)`, with the
-//!   extrinsic `R_goal` and `R_milestone`) summed over the option.
+//!   extrinsic `R_goal` and `R_milestone`), weighted by
+//!   `meta_shaped_weight`, plus `meta_goal_bonus` at the goal, summed over
+//!   the option with discounting.
 //! - The sub-controller `Q(s, a; g)` picks one of the discrete motion
 //!   primitives every `decision_period_s` from a scan summary, the subgoal
 //!   in the robot frame and the velocity, learning from an intrinsic reward
@@ -28,9 +30,9 @@
 //!   (`{Q^g | g in G}`): the subgoals are places that appear during an
 //!   episode, so a network per subgoal could never be trained; h-DQN's own
 //!   implementation shares one controller network across goals too.
-//! - The meta-controller scores a fixed number of candidate slots in a
-//!   canonical order (goal first, then Algorithm 1's score), masking empty
-//!   ones, instead of a Q-value for an arbitrary set of subgoals.
+//! - The candidates are at most `max_candidates` (goal first, then by
+//!   Algorithm 1's score), not the whole map: the state holds a bounded
+//!   number of subgoal descriptions.
 //! - The "attention-based feature vector `f_t`" enters as each node's
 //!   feature `f`, compressed by a fixed random projection to
 //!   `feature_dims` values per slot (64 per slot would make the meta state
@@ -39,6 +41,15 @@
 //!   patch's non-traversable cells, as for the DWA.
 //! - Training is off-policy DQN with the shield in the loop: the stored
 //!   action is the executed one and the next-state mask is the shield's.
+//! - The meta-controller's reward scales the shaped total down (0.1) and
+//!   adds a goal bonus (see [`HdqnConfig::meta_shaped_weight`]): with the
+//!   default reward weights the exploration terms pay about as much for
+//!   wandering as `R_goal` does for arriving, and the learned
+//!   meta-controller then explores instead of arriving. `1` and `0` give
+//!   the paper's reward as is.
+//! - Options also end when they stall (no progress for
+//!   `toponav.stuck_timeout_s`, the heuristic agent's rule), not only at
+//!   the subgoal or the time-out; the paper gives no termination rule.
 
 pub mod agent;
 pub mod candidates;
@@ -46,6 +57,7 @@ pub mod config;
 pub mod features;
 pub mod persist;
 pub mod shield;
+pub mod slotq;
 pub mod stats;
 mod step;
 

@@ -130,7 +130,7 @@ impl HdqnAgent {
             seed: self.seed,
             config: self.cfg.clone(),
             feature_len: self.nav.map.feature_len,
-            meta_state_dim: self.meta.state_dim,
+            meta_state_dim: self.meta.state_dim(),
             sub_state_dim: self.sub.state_dim,
             n_primitives: self.cfg.primitives.len(),
             max_candidates: self.cfg.max_candidates,
@@ -191,8 +191,8 @@ impl HdqnAgent {
         meta.load_into(&path.join(META_FILE))?;
         let mut sub = self.sub.clone();
         sub.load_into(&path.join(SUB_FILE))?;
-        self.meta.net.online = meta.net.online;
-        self.meta.net.target = meta.net.target;
+        self.meta.learner.net.online = meta.learner.net.online;
+        self.meta.learner.net.target = meta.learner.net.target;
         self.sub.net.online = sub.net.online;
         self.sub.net.target = sub.net.target;
         Ok(())
@@ -229,7 +229,7 @@ impl HdqnAgent {
         }
         let dims = [
             ("feature_len", s.feature_len, self.nav.map.feature_len),
-            ("meta_state_dim", s.meta_state_dim, self.meta.state_dim),
+            ("meta_state_dim", s.meta_state_dim, self.meta.state_dim()),
             ("sub_state_dim", s.sub_state_dim, self.sub.state_dim),
             ("n_primitives", s.n_primitives, self.cfg.primitives.len()),
             ("max_candidates", s.max_candidates, self.cfg.max_candidates),

@@ -162,7 +162,10 @@ impl HdqnAgent {
             hit_obstacle: new_hit,
         });
         if terms.total.is_finite() {
-            ep.acc_meta += terms.total;
+            ep.acc_meta += self.cfg.meta_shaped_weight * terms.total;
+        }
+        if reached_goal {
+            ep.acc_meta += self.cfg.meta_goal_bonus;
         }
         if new_hit {
             ep.acc_hits += 1;
@@ -280,7 +283,10 @@ impl HdqnAgent {
         self.ep.decisions += 1;
         if self.training
             && self.cfg.hierarchy
-            && self.counters.decisions % self.cfg.meta_update_every as u64 == 0
+            && self
+                .counters
+                .decisions
+                .is_multiple_of(self.cfg.meta_update_every as u64)
         {
             if let Some(s) = self.meta.update(&mut self.learn_rng) {
                 self.counters.meta_loss.push(s.loss);
@@ -387,6 +393,7 @@ impl HdqnAgent {
             prev_node: self.ep.prev_node,
             tried: &self.ep.tried,
             detections: &self.ep.detections,
+            goal_failures: self.ep.goal_failures,
         })
     }
 
@@ -455,7 +462,7 @@ impl HdqnAgent {
         .unwrap_or(0);
         let run = self
             .training
-            .then(|| OptionRun::start(state.clone(), slot, self.meta.cfg.gamma));
+            .then(|| OptionRun::start(state.clone(), slot, self.meta.learner.cfg.gamma));
         let mut c = cands
             .into_iter()
             .nth(slot)
@@ -522,6 +529,9 @@ impl HdqnAgent {
                 self.goal_eps.record(cat.index(), success);
             }
             self.ep.last_option_failed = !success;
+            if !success && cat == Category::Goal {
+                self.ep.goal_failures += 1;
+            }
         }
         if success {
             self.counters.options_succeeded[cat.index()] += 1;
@@ -551,7 +561,9 @@ impl HdqnAgent {
                 let reached = reached_goal.unwrap_or_else(|| self.predicted_reach());
                 if reached {
                     let rc = &self.nav.reward;
-                    self.ep.acc_meta += rc.weight_extrinsic * rc.r_goal;
+                    self.ep.acc_meta +=
+                        self.cfg.meta_shaped_weight * rc.weight_extrinsic * rc.r_goal
+                            + self.cfg.meta_goal_bonus;
                 }
                 self.close_episode(None, reached);
             }
