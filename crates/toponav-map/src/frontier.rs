@@ -91,6 +91,23 @@ impl TopoMap {
         p.is_finite() && self.explored.is_explored(p)
     }
 
+    /// The paper's uncertainty `U(s)` for `r_ue`: the fraction of a 5x5
+    /// grid of sample points (spacing `radius / 2.5`) within `radius` metres
+    /// of `p` (map frame) that is not explored yet, in [0, 1].
+    pub fn unexplored_fraction(&self, p: Vec2, radius: f64) -> f64 {
+        let (mut unexplored, mut samples) = (0u32, 0u32);
+        for i in -2..=2 {
+            for j in -2..=2 {
+                let q = p + Vec2::new(i as f64, j as f64) * (radius / 2.5);
+                if q.dist(p) <= radius {
+                    samples += 1;
+                    unexplored += (!self.is_explored(q)) as u32;
+                }
+            }
+        }
+        unexplored as f64 / samples.max(1) as f64
+    }
+
     /// Number of explored cells.
     pub fn explored_cell_count(&self) -> usize {
         self.explored.len()

@@ -460,23 +460,10 @@ impl Agent for HdqnAgent {
 
     fn summary(&self) -> AgentSummary {
         let s = self.ep.shaper.sums();
-        let terms = [
-            ("r_ex", s.r_ex),
-            ("r_in", s.r_in),
-            ("r_sg", s.r_sg),
-            ("r_fe", s.r_fe),
-            ("r_ep", s.r_ep),
-            ("r_ue", s.r_ue),
-            ("r_p", s.r_p),
-            ("r_sd", s.r_sd),
-            ("r_te", s.r_te),
-            ("r_ob", s.r_ob),
-            ("total", s.total),
-        ];
         let map = &self.ep.map;
         let ep = &self.ep;
         AgentSummary {
-            reward_terms: terms.iter().map(|(k, v)| (k.to_string(), *v)).collect(),
+            reward_terms: s.named(),
             topomap_json: Some(map.to_json()),
             nodes: map
                 .nodes()

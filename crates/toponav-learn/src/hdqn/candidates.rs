@@ -20,9 +20,10 @@
 
 use super::features::Category;
 use std::collections::HashSet;
-use toponav_core::{normalize_angle, LaserScan, Observation, Pose2, Vec2};
+use toponav_core::{Observation, Pose2, Vec2};
 use toponav_map::{NodeKind, TopoMap};
 use toponav_nav::reward::RewardShaper;
+use toponav_nav::toponav::scan_space::free_point;
 use toponav_nav::toponav::{goal_directedness, novelty, SelectionConfig};
 use toponav_nav::TopoNavAgentConfig;
 
@@ -332,74 +333,10 @@ fn area_visits(ctx: &CandidateContext<'_>, q: Vec2) -> u32 {
             .sum::<u32>()
 }
 
-/// Minimum range (metres) over the 7 beams around `bearing` (robot frame);
-/// invalid readings count as 0, no return as `range_max`. (The heuristic
-/// agent's private helper, copied.)
-pub fn free_distance(scan: &LaserScan, bearing: f64) -> f64 {
-    if scan.ranges.is_empty() || scan.angle_increment.is_nan() || scan.angle_increment <= 0.0 {
-        return 0.0;
-    }
-    let n = scan.ranges.len() as i64;
-    let c = (normalize_angle(bearing - scan.angle_min) / scan.angle_increment).round();
-    if !c.is_finite() {
-        return 0.0;
-    }
-    let c = c as i64;
-    let mut d = f64::INFINITY;
-    for k in -3..=3 {
-        let i = (c + k).rem_euclid(n) as usize;
-        let r = scan.ranges[i];
-        let v = if r.is_nan() || r == f32::NEG_INFINITY {
-            0.0
-        } else if r.is_infinite() {
-            scan.range_max as f64
-        } else {
-            r as f64
-        };
-        d = d.min(v);
-    }
-    d
-}
-
-/// A point toward `dir_angle` (odom frame) at up to `range`, pulled back to
-/// the free space the scan shows (less the robot radius and 0.4 m); `None`
-/// when it would be under 1 m away. (The heuristic agent's helper, copied.)
-pub fn free_point(
-    scan: &LaserScan,
-    pose: Pose2,
-    dir_angle: f64,
-    range: f64,
-    robot_radius: f64,
-) -> Option<Vec2> {
-    let bearing = normalize_angle(dir_angle - pose.theta);
-    let free = free_distance(scan, bearing) - robot_radius - 0.4;
-    let r = range.min(free);
-    (r >= 1.0 && r.is_finite()).then(|| pose.position() + Vec2::from_angle(dir_angle) * r)
-}
-
-/// Minimum range per angular bin over `range_max`: the descriptor of the
-/// local geometry that generated subgoals get as their feature (the
-/// heuristic agent's helper, copied; same length as `f_ROI`).
-pub fn scan_descriptor(scan: &LaserScan, len: usize) -> Vec<f32> {
-    let mut f = vec![1.0f32; len];
-    if len == 0 {
-        return f;
-    }
-    let n = scan.ranges.len().max(1);
-    let rmax = scan.range_max.max(1e-3);
-    for (i, &r) in scan.ranges.iter().enumerate() {
-        let b = (i * len / n).min(len - 1);
-        let v = if scan.is_return(r) { r / rmax } else { 1.0 };
-        if v.is_finite() && v < f[b] {
-            f[b] = v;
-        }
-    }
-    f
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use toponav_core::LaserScan;
     use toponav_map::TopoMapConfig;
 
     fn open_scan() -> LaserScan {

@@ -2,7 +2,7 @@
 //! decisions of both levels, and the closing of transitions.
 
 use super::agent::{ActiveOption, HdqnAgent, PendingDecision};
-use super::candidates::{self, scan_descriptor, Candidate, CandidateContext};
+use super::candidates::{self, Candidate, CandidateContext};
 use super::features::{meta_features, sector_ranges, sub_features, Category, MetaGlobal};
 use super::shield::ShieldVerdict;
 use crate::rl::{OptionRun, Transition};
@@ -10,6 +10,7 @@ use toponav_core::{EpisodeStart, Observation, Pose2, Twist, Vec2};
 use toponav_map::NodeKind;
 use toponav_nav::dwa::{add_elevation_obstacles, arc_pose, obstacles_from_scan};
 use toponav_nav::reward::StepEvents;
+use toponav_nav::toponav::scan_space::scan_descriptor;
 
 /// Slack on the goal radius when the end of an episode is judged from
 /// the odometry alone (the environment checks the ground-truth pose),
@@ -84,17 +85,7 @@ impl HdqnAgent {
         ep.last_pose = Some(pose);
         // U(s) before marking, then the frontiers reached.
         let r = nav.sensing_radius;
-        let (mut unexplored, mut samples) = (0u32, 0u32);
-        for i in -2..=2 {
-            for j in -2..=2 {
-                let q = p + Vec2::new(i as f64, j as f64) * (r / 2.5);
-                if q.dist(p) <= r {
-                    samples += 1;
-                    unexplored += (!ep.map.is_explored(q)) as u32;
-                }
-            }
-        }
-        let uncertainty = unexplored as f64 / samples.max(1) as f64;
+        let uncertainty = ep.map.unexplored_fraction(p, r);
         let frontiers_reached = ep
             .map
             .mark_explored(p, r)

@@ -68,6 +68,27 @@ pub struct RewardTerms {
 }
 
 impl RewardTerms {
+    /// Every term by its paper name, then the weighted `total`, as
+    /// `(name, value)` (what an agent's summary reports).
+    pub fn named(&self) -> Vec<(String, f64)> {
+        [
+            ("r_ex", self.r_ex),
+            ("r_in", self.r_in),
+            ("r_sg", self.r_sg),
+            ("r_fe", self.r_fe),
+            ("r_ep", self.r_ep),
+            ("r_ue", self.r_ue),
+            ("r_p", self.r_p),
+            ("r_sd", self.r_sd),
+            ("r_te", self.r_te),
+            ("r_ob", self.r_ob),
+            ("total", self.total),
+        ]
+        .iter()
+        .map(|(k, v)| (k.to_string(), *v))
+        .collect()
+    }
+
     fn add(&mut self, o: &RewardTerms) {
         self.r_ex += o.r_ex;
         self.r_in += o.r_in;

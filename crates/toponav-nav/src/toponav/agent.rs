@@ -25,11 +25,11 @@
 mod escape;
 
 use super::config::TopoNavAgentConfig;
+use super::scan_space::scan_descriptor;
 use super::selection::{select_landmark, Candidate};
 use crate::dwa::{add_elevation_obstacles, obstacles_from_scan, DwaConfig, DwaPlanner};
 use crate::error::NavError;
 use crate::reward::{RewardShaper, StepEvents};
-use escape::scan_descriptor;
 use std::collections::HashSet;
 use toponav_core::{Agent, AgentSummary, EpisodeStart, Observation, Pose2, Twist, Vec2};
 use toponav_map::{NodeKind, TopoMap};
@@ -217,18 +217,7 @@ impl Agent for TopoNavAgent {
         self.last_pose = Some(pose);
         // Exploration bookkeeping: U(s) before marking, then frontiers reached.
         let r = self.cfg.sensing_radius;
-        let mut unexplored = 0;
-        let mut samples = 0;
-        for i in -2..=2 {
-            for j in -2..=2 {
-                let q = p + Vec2::new(i as f64, j as f64) * (r / 2.5);
-                if q.dist(p) <= r {
-                    samples += 1;
-                    unexplored += (!self.map.is_explored(q)) as u32;
-                }
-            }
-        }
-        let uncertainty = unexplored as f64 / samples.max(1) as f64;
+        let uncertainty = self.map.unexplored_fraction(p, r);
         let frontiers_reached = self
             .map
             .mark_explored(p, r)
@@ -406,21 +395,8 @@ impl Agent for TopoNavAgent {
 
     fn summary(&self) -> AgentSummary {
         let s = self.shaper.sums();
-        let terms = [
-            ("r_ex", s.r_ex),
-            ("r_in", s.r_in),
-            ("r_sg", s.r_sg),
-            ("r_fe", s.r_fe),
-            ("r_ep", s.r_ep),
-            ("r_ue", s.r_ue),
-            ("r_p", s.r_p),
-            ("r_sd", s.r_sd),
-            ("r_te", s.r_te),
-            ("r_ob", s.r_ob),
-            ("total", s.total),
-        ];
         AgentSummary {
-            reward_terms: terms.iter().map(|(k, v)| (k.to_string(), *v)).collect(),
+            reward_terms: s.named(),
             topomap_json: Some(self.map.to_json()),
             nodes: self
                 .map

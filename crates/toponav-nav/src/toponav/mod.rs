@@ -3,6 +3,7 @@
 
 mod agent;
 mod config;
+pub mod scan_space;
 pub mod selection;
 
 pub use agent::TopoNavAgent;

@@ -2,48 +2,10 @@
 //! from the scan, and Algorithm 1 over frontier nodes and free directions.
 
 use super::TopoNavAgent;
+use crate::toponav::scan_space::{free_point, scan_descriptor};
 use crate::toponav::selection::{select_landmark, Candidate};
-use toponav_core::{LaserScan, Observation, Pose2, Vec2};
+use toponav_core::{Observation, Pose2, Vec2};
 use toponav_map::NodeKind;
-
-pub(super) fn scan_descriptor(scan: &LaserScan, len: usize) -> Vec<f32> {
-    // Minimum range per angular bin, normalised by range_max: a descriptor of
-    // the local geometry for generated subgoals (same length as f_ROI).
-    let mut f = vec![1.0f32; len];
-    let n = scan.ranges.len().max(1);
-    let rmax = scan.range_max.max(1e-3);
-    for (i, &r) in scan.ranges.iter().enumerate() {
-        let b = i * len / n;
-        let v = if scan.is_return(r) { r / rmax } else { 1.0 };
-        if v < f[b] {
-            f[b] = v;
-        }
-    }
-    f
-}
-
-pub(super) fn free_distance(scan: &LaserScan, bearing: f64) -> f64 {
-    if scan.ranges.is_empty() || scan.angle_increment <= 0.0 {
-        return 0.0;
-    }
-    let n = scan.ranges.len() as i64;
-    let c = ((toponav_core::normalize_angle(bearing - scan.angle_min)) / scan.angle_increment)
-        .round() as i64;
-    let mut d = f64::INFINITY;
-    for k in -3..=3 {
-        let i = (c + k).rem_euclid(n) as usize;
-        let r = scan.ranges[i];
-        let v = if r.is_nan() || r == f32::NEG_INFINITY {
-            0.0
-        } else if r.is_infinite() {
-            scan.range_max as f64
-        } else {
-            r as f64
-        };
-        d = d.min(v);
-    }
-    d
-}
 
 impl TopoNavAgent {
     /// A subgoal toward `dir_angle` (odom frame) at up to `range`, pulled back
@@ -55,10 +17,7 @@ impl TopoNavAgent {
         dir_angle: f64,
         range: f64,
     ) -> Option<Vec2> {
-        let bearing = toponav_core::normalize_angle(dir_angle - pose.theta);
-        let free = free_distance(&obs.scan, bearing) - self.robot_radius - 0.4;
-        let r = range.min(free);
-        (r >= 1.0).then(|| pose.position() + Vec2::from_angle(dir_angle) * r)
+        free_point(&obs.scan, pose, dir_angle, range, self.robot_radius)
     }
 
     pub(super) fn escape(&mut self, obs: &Observation, pose: Pose2, t: f64) -> Option<u32> {
