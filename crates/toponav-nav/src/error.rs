@@ -22,3 +22,27 @@ impl NavError {
         }
     }
 }
+
+/// `Ok` when `x` is finite and > 0, else a config error naming `field`.
+pub(crate) fn positive(field: &'static str, x: f64) -> Result<(), NavError> {
+    if x.is_finite() && x > 0.0 {
+        Ok(())
+    } else {
+        Err(NavError::config(
+            field,
+            format!("must be finite and > 0, got {x}"),
+        ))
+    }
+}
+
+/// `Ok` when `x` is finite and >= 0, else a config error naming `field`.
+pub(crate) fn non_negative(field: &'static str, x: f64) -> Result<(), NavError> {
+    if x.is_finite() && x >= 0.0 {
+        Ok(())
+    } else {
+        Err(NavError::config(
+            field,
+            format!("must be finite and >= 0, got {x}"),
+        ))
+    }
+}

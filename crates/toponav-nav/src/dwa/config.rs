@@ -10,7 +10,7 @@
 //! normalised over the sample set before weighting (Fox et al. normalise
 //! their three terms to `[0, 1]` before the weighted sum).
 
-use crate::error::NavError;
+use crate::error::{non_negative, positive, NavError};
 use serde::{Deserialize, Serialize};
 
 /// How each critic's raw costs are normalised over the valid samples before
@@ -148,28 +148,6 @@ impl Default for DwaConfig {
             weights: CriticWeights::default(),
             normalization: Normalization::MinMax,
         }
-    }
-}
-
-fn positive(field: &'static str, x: f64) -> Result<(), NavError> {
-    if x.is_finite() && x > 0.0 {
-        Ok(())
-    } else {
-        Err(NavError::config(
-            field,
-            format!("must be finite and > 0, got {x}"),
-        ))
-    }
-}
-
-fn non_negative(field: &'static str, x: f64) -> Result<(), NavError> {
-    if x.is_finite() && x >= 0.0 {
-        Ok(())
-    } else {
-        Err(NavError::config(
-            field,
-            format!("must be finite and >= 0, got {x}"),
-        ))
     }
 }
 

@@ -5,7 +5,7 @@
 //! and sensor-model defaults follow common evidence-grid practice
 //! (log-odds 0.85 / 0.4 per hit / miss, as in ROS `gmapping` and OctoMap).
 
-use crate::error::NavError;
+use crate::error::{non_negative, positive, NavError};
 use serde::{Deserialize, Serialize};
 
 /// Settings of [`FrontierAgent`](super::FrontierAgent).
@@ -126,28 +126,6 @@ impl Default for FrontierConfig {
 
 /// Most cells per grid side (memory guard).
 pub(crate) const MAX_SIDE_CELLS: f64 = 8192.0;
-
-fn positive(field: &'static str, x: f64) -> Result<(), NavError> {
-    if x.is_finite() && x > 0.0 {
-        Ok(())
-    } else {
-        Err(NavError::config(
-            field,
-            format!("must be finite and > 0, got {x}"),
-        ))
-    }
-}
-
-fn non_negative(field: &'static str, x: f64) -> Result<(), NavError> {
-    if x.is_finite() && x >= 0.0 {
-        Ok(())
-    } else {
-        Err(NavError::config(
-            field,
-            format!("must be finite and >= 0, got {x}"),
-        ))
-    }
-}
 
 impl FrontierConfig {
     /// Checks every field against its documented range; the error names the
