@@ -84,6 +84,9 @@ pub struct Validation {
     pub spl: f64,
     /// `(success_rate + spl) / 2`, what picks the best weights.
     pub score: f64,
+    /// Per scenario, in plan order: `(name, success rate, mean SPL)`.
+    #[serde(default)]
+    pub per_scenario: Vec<(String, f64, f64)>,
 }
 
 /// What the loop reports to its caller.
@@ -122,7 +125,9 @@ pub fn validate(
 ) -> Result<Validation, EvalError> {
     agent.set_training(false);
     let (mut ok, mut spl, mut n) = (0usize, 0.0, 0usize);
+    let mut per_scenario = Vec::new();
     for (si, sc) in plan.scenarios.iter().enumerate() {
+        let (ok0, spl0, n0) = (ok, spl, n);
         for e in 0..plan.validation_episodes {
             let seed = SeedRange::Validation.start() + (si * 1000 + e) as u64;
             let world = Arc::new(sc.generate(seed, &cfg.sim)?);
@@ -141,6 +146,12 @@ pub fn validate(
             spl += r.spl();
             n += 1;
         }
+        let k = (n - n0).max(1) as f64;
+        per_scenario.push((
+            sc.name().to_string(),
+            (ok - ok0) as f64 / k,
+            (spl - spl0) / k,
+        ));
     }
     agent.set_training(true);
     let n = n.max(1) as f64;
@@ -150,6 +161,7 @@ pub fn validate(
         success_rate,
         spl,
         score: (success_rate + spl) / 2.0,
+        per_scenario,
     })
 }
 

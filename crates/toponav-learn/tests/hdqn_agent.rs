@@ -723,7 +723,7 @@ fn flat_and_mapless_variants_run_and_learn() {
         };
         let mut a = agent(cfg, 8);
         a.set_training(true);
-        for w in 0..4 {
+        for w in 0..6 {
             episode(&mut a, w, 300, false);
         }
         let st = a.stats();

@@ -167,12 +167,16 @@ pub fn run(a: TrainArgs) -> Result<()> {
         .collect();
     // Validation rows up to the checkpoint survive a resume too.
     let mut vals: Vec<(f64, f64, f64)> = Vec::new();
-    let mut val_csv = String::from("env_steps,success_rate,spl,score\n");
+    let mut val_csv = String::from("env_steps,success_rate,spl,score");
+    for s in &plan.scenarios {
+        val_csv.push_str(&format!(",success_{0},spl_{0}", s.name()));
+    }
+    val_csv.push('\n');
     if a.resume {
         let old = std::fs::read_to_string(a.out.join("validation.csv")).unwrap_or_default();
         for l in old.lines().skip(1) {
             let f: Vec<f64> = l.split(',').filter_map(|v| v.parse().ok()).collect();
-            if f.len() == 4 && f[0] <= keep as f64 {
+            if f.len() >= 4 && f[0] <= keep as f64 {
                 vals.push((f[0], f[1], f[2]));
                 val_csv.push_str(l);
                 val_csv.push('\n');
@@ -224,15 +228,28 @@ pub fn run(a: TrainArgs) -> Result<()> {
             TrainEvent::Validated(v) => {
                 vals.push((v.env_steps as f64, v.success_rate, v.spl));
                 val_csv.push_str(&format!(
-                    "{},{:.4},{:.4},{:.4}\n",
+                    "{},{:.4},{:.4},{:.4}",
                     v.env_steps, v.success_rate, v.spl, v.score
                 ));
-                bar.println(format!(
-                    "validation at {} steps: success {:.0} %, SPL {:.3}",
+                let mut per = String::new();
+                for (name, s, spl) in &v.per_scenario {
+                    val_csv.push_str(&format!(",{s:.4},{spl:.4}"));
+                    per.push_str(&format!(" {name} {:.0} %", 100.0 * s));
+                }
+                val_csv.push('\n');
+                let line = format!(
+                    "validation at {} steps: success {:.0} %, SPL {:.3} ({})",
                     v.env_steps,
                     100.0 * v.success_rate,
-                    v.spl
-                ));
+                    v.spl,
+                    per.trim()
+                );
+                // The bar is hidden without a terminal; logs still get the line.
+                if bar.is_hidden() {
+                    eprintln!("{line}");
+                } else {
+                    bar.println(line);
+                }
             }
             TrainEvent::Checkpoint(_) => {
                 let r = toponav_eval::io::write_atomic(&log_path, log.as_bytes())

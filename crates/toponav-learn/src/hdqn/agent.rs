@@ -26,9 +26,10 @@
 //! return).
 //!
 //! Episode ends: the agent is not told that the episode ended. When its
-//! odometry puts it within `goal_radius` of the goal (what the environment
-//! checks with the ground-truth pose), it closes its option as terminal at
-//! once and stops. Otherwise [`HdqnAgent::end_episode`] (for a training
+//! odometry puts it well within `goal_radius` of the goal (within
+//! [`super::step::ODOM_GOAL_FRACTION`] of it; the environment checks the
+//! full radius with the ground-truth pose), it closes its option as
+//! terminal at once and stops. Otherwise [`HdqnAgent::end_episode`] (for a training
 //! loop that knows the outcome and has the final observation) or the next
 //! `reset` closes it: terminal when the goal was reached (told, or
 //! predicted from the last odometry pose and command over one control
@@ -116,6 +117,8 @@ pub(super) struct Episode {
     pub acc_meta: f64,
     /// New contacts since the last decision.
     pub acc_hits: u32,
+    /// The extrinsic term `r_ex` since the last decision (unweighted).
+    pub acc_extrinsic: f64,
     pub subgoals: Vec<Vec2>,
     /// The latest usable observation (without its image).
     pub last_obs: Option<Observation>,
@@ -158,6 +161,7 @@ impl Episode {
             command: Twist::ZERO,
             acc_meta: 0.0,
             acc_hits: 0,
+            acc_extrinsic: 0.0,
             subgoals: Vec::new(),
             last_obs: None,
             options: 0,

@@ -105,8 +105,9 @@ pub struct HdqnConfig {
     /// Discrete motion primitives `[v m/s, w rad/s]`, the sub-controller's
     /// actions; each must lie within the DWA config's limits (`v_min..=v_max`,
     /// `|w| <= w_max`). Ours, for the default 1 m/s, 2 rad/s robot: forward
-    /// fast, forward arcs left / right, slow sharp turns left / right, turns
-    /// in place left / right.
+    /// at full speed (as fast as the DWA drives; an earlier 0.8 m/s made
+    /// every learned run slower than the DWA's), forward arcs left / right,
+    /// slow sharp turns left / right, turns in place left / right.
     pub primitives: Vec<[f64; 2]>,
     /// The sub-controller picks a primitive every `decision_period_s` and
     /// holds it (rounded to whole control periods, at least one). Ours: 0.3 s
@@ -172,20 +173,29 @@ pub struct HdqnConfig {
     /// The sub-controller's per-category exploration.
     pub sub_epsilon: SubEpsilonConfig,
     /// `false`: the "w/o Hierarchy" ablation, a flat DQN over the
-    /// primitives driving to the goal with the intrinsic reward toward the
-    /// goal (no meta-controller).
+    /// primitives driving to the goal (no meta-controller). It gets the
+    /// rewards both levels of the hierarchy get: the intrinsic reward with
+    /// the goal as its subgoal, plus, per decision, what the
+    /// meta-controller would have earned (`meta_shaped_weight` times the
+    /// shaped total, and `meta_goal_bonus` at the goal).
     pub hierarchy: bool,
     /// `false`: the "w/o Topo Map" ablation: candidates only from the
     /// current detections, the generated subgoal, free directions and the
     /// goal, and no visits, frontiers, edges or map summary in the state.
     /// (The map is still built for the reward terms and the summary.)
     pub use_map: bool,
+    /// `true` (flat variant only, `hierarchy = false`): the sub-controller
+    /// learns from the paper's sparse extrinsic reward `r_ex` alone
+    /// (`R_goal` on reaching the goal; a flat agent has no milestones): no
+    /// progress, reach, step or collision terms and no shaped terms. This
+    /// is the `dqn` method, the paper's starting point. Default `false`.
+    pub extrinsic_only: bool,
 }
 
 /// The default primitives (see [`HdqnConfig::primitives`]).
 pub fn default_primitives() -> Vec<[f64; 2]> {
     vec![
-        [0.8, 0.0],
+        [1.0, 0.0],
         [0.6, 0.6],
         [0.6, -0.6],
         [0.25, 1.2],
@@ -224,6 +234,7 @@ impl Default for HdqnConfig {
             sub_epsilon: SubEpsilonConfig::default(),
             hierarchy: true,
             use_map: true,
+            extrinsic_only: false,
         }
     }
 }
@@ -277,6 +288,12 @@ impl HdqnConfig {
         }
         if !(1..=64).contains(&self.feature_dims) {
             return Err(err("feature_dims", "must be 1..=64"));
+        }
+        if self.extrinsic_only && self.hierarchy {
+            return Err(err(
+                "extrinsic_only",
+                "applies to the flat variant only (set hierarchy = false)",
+            ));
         }
         if self.meta_update_every == 0 {
             return Err(err("meta_update_every", "must be at least 1"));

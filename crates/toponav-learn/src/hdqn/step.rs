@@ -17,6 +17,15 @@ use toponav_nav::toponav::scan_space::scan_descriptor;
 /// metres.
 pub const REACH_TOLERANCE_M: f64 = 0.1;
 
+/// While the episode runs, the agent trusts its odometry to have reached
+/// the goal only within this fraction of the goal radius: odometry drifts,
+/// and an agent that stopped as soon as its odometry said "within the
+/// radius" sat still just outside it (true distance 0.52-0.59 m for a
+/// 0.5 m radius) until the time limit in 5 of 30 validation episodes of
+/// `open`. The environment, which checks the true pose, ends the episode
+/// first in all but rare cases.
+pub const ODOM_GOAL_FRACTION: f64 = 0.5;
+
 fn clean_twist(t: Twist) -> Twist {
     let f = |x: f64| if x.is_finite() { x } else { 0.0 };
     Twist::new(f(t.v), f(t.w))
@@ -136,7 +145,8 @@ impl HdqnAgent {
         let hit = obs.scan.min_range() < (self.dwa.robot_radius + 0.03) as f32;
         let new_hit = hit && !ep.in_contact;
         ep.in_contact = hit;
-        let reached_goal = reached_override.unwrap_or(p.dist(ep.goal) <= ep.goal_radius);
+        let reached_goal =
+            reached_override.unwrap_or(p.dist(ep.goal) <= ep.goal_radius * ODOM_GOAL_FRACTION);
         let selected = ep.pending_selected.take();
         let terms = ep.shaper.step(&StepEvents {
             time_s: t,
@@ -154,6 +164,9 @@ impl HdqnAgent {
         });
         if terms.total.is_finite() {
             ep.acc_meta += self.cfg.meta_shaped_weight * terms.total;
+        }
+        if terms.r_ex.is_finite() {
+            ep.acc_extrinsic += terms.r_ex;
         }
         if reached_goal {
             ep.acc_meta += self.cfg.meta_goal_bonus;
@@ -298,6 +311,7 @@ impl HdqnAgent {
     ) {
         let hits = std::mem::take(&mut self.ep.acc_hits);
         let acc = std::mem::take(&mut self.ep.acc_meta);
+        let extrinsic = std::mem::take(&mut self.ep.acc_extrinsic);
         let Some(pend) = self.ep.pending.take() else {
             return;
         };
@@ -320,6 +334,15 @@ impl HdqnAgent {
             r += ic.reach_bonus;
         }
         r += ic.collision_weight * self.nav.reward.r_obstacle * hits as f64;
+        if !self.cfg.hierarchy {
+            // The flat variants: the meta-controller's reward too, or
+            // (`dqn`) the sparse extrinsic reward alone.
+            r = if self.cfg.extrinsic_only {
+                extrinsic
+            } else {
+                r + acc
+            };
+        }
         if let Some(run) = opt.run.as_mut() {
             run.add(acc as f32);
         }
@@ -375,7 +398,7 @@ impl HdqnAgent {
             obs,
             pose,
             goal: self.ep.goal,
-            goal_radius: self.ep.goal_radius,
+            goal_radius: self.ep.goal_radius * ODOM_GOAL_FRACTION,
             nav: &self.nav,
             robot_radius: self.dwa.robot_radius,
             max_candidates: self.cfg.max_candidates,
