@@ -93,12 +93,17 @@ pub struct HdqnConfig {
     /// [`super::slotq`]), replay 20 000 options, learning from 256 options,
     /// epsilon 1 -> 0.05 over 10 000 options (about two thirds of the
     /// paper's 1 M steps at ~60 steps per option; the test-world probe, a
-    /// few hundred thousand steps, used 2 000).
+    /// few hundred thousand steps, used 2 000), Double DQN.
     pub meta: DqnConfig,
     /// The sub-controller `Q(s, a; g)`: one Q-value per motion primitive.
     /// Defaults: [`DqnConfig::default`] (paper's Adam 1e-4, batch 128;
-    /// replay 100 000 decisions, learning from 1 000, an update every 4
-    /// decisions). Its `epsilon` schedule is used only by the flat variant
+    /// learning from 1 000 decisions, an update every 4) except: replay
+    /// 1 000 000 decisions (more than a 1 M-step run makes, about 430 000)
+    /// and Double DQN. Why: with 100 000 decisions, both the `toponav` and
+    /// the `toponav-no-map` run collapsed within 50 000 steps of the buffer
+    /// starting to overwrite (~230 000 and ~290 000 steps): option success
+    /// fell from 60 % to almost none and validation success from 70-83 %
+    /// to 40-47 %, once the buffer held only recent near-greedy data. Its `epsilon` schedule is used only by the flat variant
     /// (`hierarchy = false`); the hierarchical agent explores by
     /// `sub_epsilon`.
     pub sub: DqnConfig,
@@ -213,9 +218,14 @@ impl Default for HdqnConfig {
                 learning_starts: 256,
                 train_every: 1,
                 epsilon: LinearSchedule::new(1.0, 0.05, 10_000),
+                double_dqn: true,
                 ..DqnConfig::default()
             },
-            sub: DqnConfig::default(),
+            sub: DqnConfig {
+                replay_capacity: 1_000_000,
+                double_dqn: true,
+                ..DqnConfig::default()
+            },
             primitives: default_primitives(),
             decision_period_s: 0.3,
             shield: true,
