@@ -23,6 +23,8 @@ pub struct TopoNavConfig {
     pub hdqn: toponav_learn::hdqn::HdqnConfig,
     /// The `frontier` baseline (Yamauchi's frontier exploration with DWA).
     pub frontier: toponav_nav::FrontierConfig,
+    /// Where the learned methods' trained weights are.
+    pub learned: crate::learned::LearnedConfig,
 }
 
 impl TopoNavConfig {
@@ -58,6 +60,7 @@ impl TopoNavConfig {
         self.hdqn
             .validate()
             .map_err(|e| EvalError::Invalid(e.to_string()))?;
+        self.learned.validate()?;
         Ok(())
     }
 

@@ -9,9 +9,9 @@ use std::path::Path;
 use toponav_core::{Agent, AgentSummary, EpisodeStart, Observation, Twist};
 use toponav_learn::hdqn::HdqnAgent;
 
-/// Methods `toponav train` can train.
+/// Methods `toponav train` can train ([`crate::learned::LEARNED_METHODS`]).
 pub fn learnable_methods() -> Vec<&'static str> {
-    vec!["toponav"]
+    crate::learned::LEARNED_METHODS.to_vec()
 }
 
 /// The h-DQN agent behind the [`Learner`] seam.
@@ -59,17 +59,6 @@ pub fn make_learner(
     cfg: &TopoNavConfig,
     seed: u64,
 ) -> Result<Box<dyn Learner>, EvalError> {
-    match method {
-        "toponav" => {
-            let mut t = cfg.toponav_for_sim();
-            t.map.feature_threshold = cfg.perception.feature_threshold;
-            let a = HdqnAgent::new(method, cfg.hdqn.clone(), t, cfg.dwa_for_robot(), seed)
-                .map_err(|e| EvalError::Invalid(e.to_string()))?;
-            Ok(Box::new(HdqnLearner(a)))
-        }
-        m => Err(EvalError::Invalid(format!(
-            "`{m}` is not a learned method; learned methods: {}",
-            learnable_methods().join(", ")
-        ))),
-    }
+    let a: HdqnAgent = crate::learned::fresh_agent(method, cfg, seed)?;
+    Ok(Box::new(HdqnLearner(a)))
 }

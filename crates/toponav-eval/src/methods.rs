@@ -25,7 +25,7 @@ pub const CONTRACT_METHODS: [&str; 12] = [
 pub fn available_methods() -> Vec<&'static str> {
     vec![
         "toponav",
-        "toponav-no-attention",
+        "toponav-no-map",
         "toponav-heuristic",
         "dwa",
         "frontier",
@@ -48,18 +48,9 @@ pub fn make_agent(name: &str, cfg: &TopoNavConfig) -> Result<Box<dyn Agent>, Eva
             TopoNavAgent::new(name, cfg.toponav_for_sim(), cfg.dwa_for_robot())
                 .map_err(|e| EvalError::Invalid(format!("toponav: {e}")))?,
         )),
-        // Until the h-DQN lands (issue 5), `toponav` and
-        // `toponav-no-attention` are the Algorithm 1 agent driven by the
-        // learned CNN detector (with / without CBAM); `toponav-heuristic`
-        // is the same agent on the oracle detector.
-        "toponav" | "toponav-no-attention" => {
-            let mut t = cfg.toponav_for_sim();
-            t.map.feature_threshold = cfg.perception.feature_threshold;
-            Ok(Box::new(
-                TopoNavAgent::new(name, t, cfg.dwa_for_robot())
-                    .map_err(|e| EvalError::Invalid(format!("toponav: {e}")))?,
-            ))
-        }
+        // The learned h-DQN methods, with their shipped (or configured)
+        // weights; see `crate::learned`.
+        n if crate::learned::is_learned(n) => Ok(Box::new(crate::learned::trained_agent(n, cfg)?)),
         n if CONTRACT_METHODS.contains(&n) => Err(EvalError::Invalid(format!(
             "method `{n}` is part of the plan but not implemented in this build yet; available: {}",
             available_methods().join(", ")

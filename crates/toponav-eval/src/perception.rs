@@ -59,7 +59,7 @@ pub enum DetectorChoice {
 /// Which detector each method uses.
 pub fn detector_for(method: &str) -> DetectorChoice {
     match method {
-        "toponav" => DetectorChoice::Cnn,
+        "toponav" | "toponav-no-map" | "toponav-no-hierarchy" => DetectorChoice::Cnn,
         "toponav-no-attention" => DetectorChoice::CnnNoAttention,
         _ => DetectorChoice::Oracle,
     }

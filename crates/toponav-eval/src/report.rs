@@ -59,11 +59,12 @@ pub fn render_report(
     if methods.iter().any(|m| m == "toponav") {
         let _ = writeln!(
             s,
-            "**Read the `toponav` row with care:** in this build it is TopoNav's map and subgoal \
-             machinery driven by the learned CNN + CBAM detector, with Algorithm 1 as its \
-             meta-policy. The learned h-DQN meta- and sub-controllers of the paper are trained \
-             by `toponav train`, but no trained weights ship yet, so this row is not yet the \
-             paper's learned agent.\n"
+            "`toponav` is the learned agent of the paper: the h-DQN meta-controller picks \
+             subgoals from the topological map built from the CNN + CBAM detector's landmarks, \
+             and the sub-controller drives to them with motion primitives through the DWA \
+             safety shield. `toponav-heuristic` is the same map and reward machinery with \
+             Algorithm 1 as its meta-policy, the DWA as its controller and the simulator's \
+             oracle detector.\n"
         );
     }
     let metrics: [(&str, &str, f64, usize, &str); 7] = [

@@ -145,12 +145,20 @@ pub fn machine() -> String {
 
 /// The git commit of the working directory, if any.
 pub fn commit() -> String {
-    std::process::Command::new("git")
-        .args(["rev-parse", "--short=12", "HEAD"])
-        .output()
-        .ok()
-        .filter(|o| o.status.success())
-        .map(|o| String::from_utf8_lossy(&o.stdout).trim().to_string())
+    // The working folder's repository, else the one this binary was built from.
+    let at = |dir: Option<&str>| {
+        let mut c = std::process::Command::new("git");
+        if let Some(d) = dir {
+            c.args(["-C", d]);
+        }
+        c.args(["rev-parse", "--short=12", "HEAD"])
+            .output()
+            .ok()
+            .filter(|o| o.status.success())
+            .map(|o| String::from_utf8_lossy(&o.stdout).trim().to_string())
+    };
+    at(None)
+        .or_else(|| at(Some(env!("CARGO_MANIFEST_DIR"))))
         .unwrap_or_else(|| "unknown".into())
 }
 

@@ -152,10 +152,26 @@ pub fn run(a: EvalArgs) -> Result<()> {
     write_config(&dir, &cfg)?;
     let images = example_pictures(&plan, &cfg, &dir)?;
     let mut report = render_report(&rows, &labels, &plan.methods, episodes, &images);
+    let comparisons = toponav_eval::significance::compare_all(
+        &records,
+        "toponav",
+        toponav_eval::results::BOOTSTRAP_RESAMPLES,
+        toponav_eval::stats::stable_hash("significance"),
+    );
+    report.push_str(&toponav_eval::significance::significance_section(&comparisons));
+    write_json(
+        &dir.join("significance.json"),
+        &json!({"schema": 1, "reference": "toponav", "comparisons": comparisons}),
+    )?;
     report.push_str(&toponav_eval::report_perception::perception_section(
         &toponav_eval::perception::resolve("assets/detector/detector_eval.json"),
         &plan.methods,
         &rows,
+    ));
+    report.push_str(&toponav_eval::report_learning::learning_section(
+        &plan.methods,
+        &cfg,
+        &dir,
     ));
     write_atomic(&dir.join("REPORT.md"), report.as_bytes())?;
     let info = json!({

@@ -137,6 +137,16 @@ pub fn run(a: TrainArgs) -> Result<()> {
     };
     std::fs::create_dir_all(&a.out).with_context(|| format!("creating {}", a.out.display()))?;
     write_config(&a.out, &cfg)?;
+    // One line per sitting, so the sidecar can say how the run was made.
+    let commands_path = a.out.join("commands.txt");
+    let mut commands = if a.resume {
+        std::fs::read_to_string(&commands_path).unwrap_or_default()
+    } else {
+        String::new()
+    };
+    commands.push_str(&this_command());
+    commands.push('\n');
+    toponav_eval::io::write_atomic(&commands_path, commands.as_bytes())?;
     let log_path = a.out.join("train_log.csv");
     let mut log = if a.resume {
         std::fs::read_to_string(&log_path).unwrap_or_else(|_| format!("{LOG_HEADER}\n"))
@@ -167,6 +177,8 @@ pub fn run(a: TrainArgs) -> Result<()> {
         .collect();
     // Validation rows up to the checkpoint survive a resume too.
     let mut vals: Vec<(f64, f64, f64)> = Vec::new();
+    // This sitting's validation rounds, for the sidecar.
+    let mut rounds: Vec<serde_json::Value> = Vec::new();
     let mut val_csv = String::from("env_steps,success_rate,spl,score");
     for s in &plan.scenarios {
         val_csv.push_str(&format!(",success_{0},spl_{0}", s.name()));
@@ -227,6 +239,7 @@ pub fn run(a: TrainArgs) -> Result<()> {
             }
             TrainEvent::Validated(v) => {
                 vals.push((v.env_steps as f64, v.success_rate, v.spl));
+                rounds.push(serde_json::to_value(v).unwrap_or_default());
                 val_csv.push_str(&format!(
                     "{},{:.4},{:.4},{:.4}",
                     v.env_steps, v.success_rate, v.spl, v.score
@@ -284,15 +297,23 @@ pub fn run(a: TrainArgs) -> Result<()> {
     }
     let sidecar = json!({
         "method": a.method,
-        "command": std::env::args().collect::<Vec<_>>().join(" "),
+        "command": this_command(),
+        "commands": commands.lines().collect::<Vec<_>>(),
         "commit": commit(),
         "seed": a.seed,
         "steps": final_state.env_steps,
         "episodes": final_state.episodes,
         "wall_time_s_this_sitting": t0.elapsed().as_secs_f64(),
+        "wall_time_s": total_wall_s(&log, t0.elapsed().as_secs_f64()),
         "best_validation_score": final_state.best_score,
         "best_at_steps": final_state.best_at_steps,
         "validation_rule": "greedy episodes on validation seeds; score = (success rate + SPL) / 2",
+        "validation_episodes_per_scenario": a.validation_episodes,
+        "best_validation": rounds
+            .iter()
+            .find(|r| r.get("env_steps").and_then(|s| s.as_u64()) == final_state.best_at_steps)
+            .cloned()
+            .or_else(|| validation_row(&val_csv, final_state.best_at_steps)),
         "stats": agent.stats(),
     });
     toponav_eval::io::write_json(&a.out.join("weights.json"), &sidecar)?;
@@ -306,6 +327,45 @@ pub fn run(a: TrainArgs) -> Result<()> {
         a.out.display()
     );
     Ok(())
+}
+
+/// The command line, with the program named `toponav`.
+fn this_command() -> String {
+    std::iter::once("toponav".to_string())
+        .chain(std::env::args().skip(1))
+        .collect::<Vec<_>>()
+        .join(" ")
+}
+
+/// Training wall time over every sitting: the `wall_s` column of the log
+/// restarts at each sitting, so the time is the sum of each sitting's
+/// last value, plus `this_sitting_s` when this sitting logged nothing.
+fn total_wall_s(log: &str, this_sitting_s: f64) -> f64 {
+    let (mut total, mut last) = (0.0, 0.0);
+    for l in log.lines().skip(1) {
+        let Some(w) = l.split(',').nth(10).and_then(|v| v.parse::<f64>().ok()) else {
+            continue;
+        };
+        if w < last {
+            total += last;
+        }
+        last = w;
+    }
+    (total + last).max(this_sitting_s)
+}
+
+/// The validation.csv row at `steps` as JSON (columns by header name).
+fn validation_row(csv: &str, steps: Option<u64>) -> Option<serde_json::Value> {
+    let steps = steps? as f64;
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next()?.split(',').collect();
+    let row = lines.find(|l| l.split(',').next().and_then(|v| v.parse::<f64>().ok()) == Some(steps))?;
+    let map: serde_json::Map<String, serde_json::Value> = header
+        .iter()
+        .zip(row.split(','))
+        .filter_map(|(k, v)| Some((k.to_string(), json!(v.parse::<f64>().ok()?))))
+        .collect();
+    Some(serde_json::Value::Object(map))
 }
 
 fn copy_dir(from: &Path, to: &Path) -> Result<()> {

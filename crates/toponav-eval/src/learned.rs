@@ -1,0 +1,156 @@
+//! The learned methods (`toponav`, its h-DQN ablations and `dqn`): which
+//! h-DQN variant each one is, where its trained weights live, and how an
+//! evaluation agent is built from them.
+//!
+//! | method | h-DQN variant | detector |
+//! |---|---|---|
+//! | `toponav` | hierarchy + map | CNN with CBAM |
+//! | `toponav-no-attention` | hierarchy + map | CNN without CBAM |
+//! | `toponav-no-map` | hierarchy, subgoals from current detections only | CNN with CBAM |
+//! | `toponav-no-hierarchy` | flat DQN over the primitives, the same rewards | CNN with CBAM |
+//! | `dqn` | flat DQN, extrinsic reward only | oracle (it ignores detections) |
+//!
+//! Every learned method drives through the DWA safety shield
+//! (`hdqn.shield`, on by default, as on the paper's robot).
+
+use crate::config::TopoNavConfig;
+use crate::error::EvalError;
+use crate::perception::resolve;
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+use std::sync::{Arc, Mutex};
+use toponav_learn::hdqn::{HdqnAgent, HdqnConfig};
+
+/// The learned methods, in report order.
+pub const LEARNED_METHODS: [&str; 5] = [
+    "toponav",
+    "toponav-no-attention",
+    "toponav-no-map",
+    "toponav-no-hierarchy",
+    "dqn",
+];
+
+/// Whether `method` is one of [`LEARNED_METHODS`].
+pub fn is_learned(method: &str) -> bool {
+    LEARNED_METHODS.contains(&method)
+}
+
+/// The `[learned]` section: where the trained weights are.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct LearnedConfig {
+    /// Folder holding one weights folder per method (`<dir>/<method>/`,
+    /// as written by `toponav train` in `<out>/weights/`). A relative path
+    /// is looked up in the working folder, then in the repository.
+    /// Default: `assets/hdqn` (the shipped weights).
+    pub dir: String,
+    /// Per-method weights folders that replace `<dir>/<method>`, for
+    /// example `toponav = "runs/train/weights"`.
+    pub weights: BTreeMap<String, String>,
+}
+
+impl Default for LearnedConfig {
+    fn default() -> Self {
+        Self {
+            dir: "assets/hdqn".into(),
+            weights: BTreeMap::new(),
+        }
+    }
+}
+
+impl LearnedConfig {
+    /// The weights folder of `method`.
+    pub fn weights_dir(&self, method: &str) -> PathBuf {
+        match self.weights.get(method) {
+            Some(p) => resolve(p),
+            None => resolve(&self.dir).join(method),
+        }
+    }
+
+    /// Checks the method names of `weights`.
+    pub fn validate(&self) -> Result<(), EvalError> {
+        if let Some(m) = self.weights.keys().find(|m| !is_learned(m)) {
+            return Err(EvalError::Invalid(format!(
+                "learned.weights.{m}: not a learned method; learned methods: {}",
+                LEARNED_METHODS.join(", ")
+            )));
+        }
+        Ok(())
+    }
+}
+
+/// The h-DQN settings of `method`: `cfg.hdqn` with the variant flags the
+/// method fixes. Errors for a method that is not learned.
+pub fn hdqn_config_for(method: &str, cfg: &TopoNavConfig) -> Result<HdqnConfig, EvalError> {
+    let mut h = cfg.hdqn.clone();
+    match method {
+        "toponav" | "toponav-no-attention" => {}
+        "toponav-no-map" => h.use_map = false,
+        "toponav-no-hierarchy" => h.hierarchy = false,
+        "dqn" => {
+            h.hierarchy = false;
+            h.extrinsic_only = true;
+        }
+        m => {
+            return Err(EvalError::Invalid(format!(
+                "`{m}` is not a learned method; learned methods: {}",
+                LEARNED_METHODS.join(", ")
+            )))
+        }
+    }
+    Ok(h)
+}
+
+/// A fresh (untrained) h-DQN agent for `method`, seeded with `seed`.
+pub fn fresh_agent(method: &str, cfg: &TopoNavConfig, seed: u64) -> Result<HdqnAgent, EvalError> {
+    let h = hdqn_config_for(method, cfg)?;
+    let mut t = cfg.toponav_for_sim();
+    if crate::perception::detector_for(method) != crate::perception::DetectorChoice::Oracle {
+        t.map.feature_threshold = cfg.perception.feature_threshold;
+    }
+    HdqnAgent::new(method, h, t, cfg.dwa_for_robot(), seed)
+        .map_err(|e| EvalError::Invalid(format!("{method}: {e}")))
+}
+
+type Key = (String, PathBuf, String);
+static LOADED: Mutex<BTreeMap<Key, Arc<HdqnAgent>>> = Mutex::new(BTreeMap::new());
+
+/// The evaluation agent of `method`: greedy, with the trained weights
+/// from [`LearnedConfig::weights_dir`] (loaded once per process). A
+/// missing folder or weights that do not fit the model are an
+/// [`EvalError::Input`] naming the folder and saying how to get them.
+pub fn trained_agent(method: &str, cfg: &TopoNavConfig) -> Result<HdqnAgent, EvalError> {
+    let dir = cfg.learned.weights_dir(method);
+    // The model-defining settings are part of the key: another config
+    // must not reuse an agent built for a different one.
+    let key = (
+        method.to_string(),
+        dir.clone(),
+        serde_json::to_string(&(&cfg.hdqn, &cfg.toponav, &cfg.dwa)).unwrap_or_default(),
+    );
+    let mut cache = LOADED.lock().unwrap_or_else(|e| e.into_inner());
+    if let Some(a) = cache.get(&key) {
+        return Ok((**a).clone());
+    }
+    let how = format!(
+        "train them with `toponav train --method {method} --out DIR` and point \
+         `[learned] weights.{method}` (or `[learned] dir`) at DIR/weights"
+    );
+    if !dir.is_dir() {
+        return Err(EvalError::Input {
+            path: dir,
+            message: format!("no trained weights for `{method}` here; {how}"),
+        });
+    }
+    let mut agent = fresh_agent(method, cfg, 0)?;
+    agent
+        .load_weights_only(&dir)
+        .map_err(|e| EvalError::Input {
+            path: dir.clone(),
+            message: format!("{e} (weights of `{method}` that do not fit this model; {how})"),
+        })?;
+    agent.set_training(false);
+    cache.insert(key, Arc::new(agent.clone()));
+    Ok(agent)
+}
