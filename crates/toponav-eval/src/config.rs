@@ -23,6 +23,9 @@ pub struct TopoNavConfig {
     pub hdqn: toponav_learn::hdqn::HdqnConfig,
     /// The `frontier` baseline (Yamauchi's frontier exploration with DWA).
     pub frontier: toponav_nav::FrontierConfig,
+    /// The `topomap` baseline (Bloechliger et al. 2018: free-space clusters
+    /// with portals, A* over them).
+    pub topomap: toponav_nav::TopomapConfig,
     /// Where the learned methods' trained weights are.
     pub learned: crate::learned::LearnedConfig,
 }
@@ -61,6 +64,9 @@ impl TopoNavConfig {
             .validate()
             .map_err(|e| EvalError::Invalid(e.to_string()))?;
         self.learned.validate()?;
+        self.topomap
+            .validate()
+            .map_err(|e| EvalError::Invalid(format!("topomap: {e}")))?;
         Ok(())
     }
 

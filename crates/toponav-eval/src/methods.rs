@@ -3,7 +3,7 @@
 use crate::config::TopoNavConfig;
 use crate::error::EvalError;
 use toponav_core::Agent;
-use toponav_nav::{DwaAgent, FrontierAgent, TopoNavAgent};
+use toponav_nav::{DwaAgent, FrontierAgent, TopoNavAgent, TopomapAgent};
 
 /// Every method name of the contract (DESIGN.md), implemented or not.
 pub const CONTRACT_METHODS: [&str; 12] = [
@@ -27,8 +27,10 @@ pub fn available_methods() -> Vec<&'static str> {
         "toponav",
         "toponav-no-map",
         "toponav-heuristic",
+        "topomap",
         "dwa",
         "frontier",
+        "dqn",
     ]
 }
 
@@ -39,6 +41,10 @@ pub fn make_agent(name: &str, cfg: &TopoNavConfig) -> Result<Box<dyn Agent>, Eva
         "dwa" => Ok(Box::new(
             DwaAgent::new(cfg.dwa_for_robot())
                 .map_err(|e| EvalError::Invalid(format!("dwa: {e}")))?,
+        )),
+        "topomap" => Ok(Box::new(
+            TopomapAgent::new(cfg.topomap.clone(), cfg.dwa_for_robot())
+                .map_err(|e| EvalError::Invalid(format!("topomap: {e}")))?,
         )),
         "frontier" => Ok(Box::new(
             FrontierAgent::new(cfg.frontier.clone(), cfg.dwa_for_robot())

@@ -48,6 +48,7 @@ pub mod dwa_agent;
 pub mod error;
 pub mod frontier;
 pub mod reward;
+pub mod topomap;
 pub mod toponav;
 
 pub use dwa::{
@@ -58,6 +59,7 @@ pub use dwa_agent::{DwaAgent, DWA_AGENT_NAME};
 pub use error::NavError;
 pub use frontier::{FrontierAgent, FrontierConfig};
 pub use reward::{RewardConfig, RewardShaper, RewardTerms};
+pub use topomap::{TopomapAgent, TopomapConfig};
 pub use toponav::{TopoNavAgent, TopoNavAgentConfig};
 
 /// Everything a user of the navigation crate usually needs.

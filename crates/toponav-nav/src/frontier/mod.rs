@@ -87,6 +87,7 @@ mod target;
 
 pub use agent::{FrontierAgent, FRONTIER_AGENT_NAME};
 pub use config::FrontierConfig;
+pub(crate) use geom::line_cells;
 pub use geom::{GridGeom, MAX_COORD_M};
 pub use grid::{CellState, OccupancyGrid};
 pub use path::PathFollower;

@@ -53,7 +53,7 @@ pub struct GridPlanner {
     soft_m: f64,
     weight: f64,
     /// Distance to the nearest occupied cell, cells (capped).
-    clearance: Vec<f32>,
+    pub(crate) clearance: Vec<f32>,
     /// Step-cost multiplier of entering each cell; `+inf`: not traversable.
     mult: Vec<f32>,
     cost: Vec<f32>,
