@@ -26,6 +26,8 @@ pub fn available_methods() -> Vec<&'static str> {
     vec![
         "toponav",
         "toponav-no-map",
+        "toponav-no-hierarchy",
+        "toponav-no-attention",
         "toponav-heuristic",
         "topomap",
         "dwa",

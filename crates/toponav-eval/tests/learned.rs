@@ -27,6 +27,7 @@ fn each_learned_method_is_its_variant() {
     assert_eq!(flags("dqn"), (false, true, true));
     assert!(hdqn_config_for("dwa", &cfg).is_err());
     for m in LEARNED_METHODS {
+        assert!(available_methods().contains(&m), "{m}");
         hdqn_config_for(m, &cfg).unwrap().validate().unwrap();
     }
     for m in available_methods() {

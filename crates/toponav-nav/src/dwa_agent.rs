@@ -1,8 +1,7 @@
 //! The `dwa` method: the DWA planner driving straight at the episode goal.
 
-use crate::dwa::{
-    add_elevation_obstacles, obstacles_from_scan, DwaConfig, DwaDecision, DwaPlanner,
-};
+use crate::agent_parts::goal_radius;
+use crate::dwa::{obstacles_from_observation, DwaConfig, DwaDecision, DwaPlanner};
 use crate::error::NavError;
 use toponav_core::{Agent, EpisodeStart, Observation, Twist, Vec2};
 
@@ -60,11 +59,7 @@ impl Agent for DwaAgent {
     /// Takes the goal radius and, when valid, the control period `dt` (which
     /// sizes the dynamic window).
     fn reset(&mut self, start: &EpisodeStart) {
-        self.goal_radius = if start.goal_radius.is_finite() {
-            start.goal_radius.max(0.0)
-        } else {
-            0.0
-        };
+        self.goal_radius = goal_radius(start.goal_radius);
         // An invalid dt keeps the configured one.
         let _ = self.planner.set_control_period(start.dt);
         self.last = None;
@@ -84,9 +79,7 @@ impl Agent for DwaAgent {
         if goal.norm() <= self.goal_radius {
             return Twist::ZERO;
         }
-        self.obstacles.clear();
-        obstacles_from_scan(&obs.scan, &mut self.obstacles);
-        add_elevation_obstacles(&obs.elevation, &mut self.obstacles);
+        obstacles_from_observation(obs, &mut self.obstacles);
         let d = self.planner.compute(obs.odom.twist, goal, &self.obstacles);
         self.last = Some(d);
         d.twist

@@ -46,3 +46,33 @@ pub(crate) fn non_negative(field: &'static str, x: f64) -> Result<(), NavError> 
         ))
     }
 }
+
+/// Checks shared by the config tests.
+#[cfg(test)]
+pub(crate) mod testing {
+    use super::NavError;
+    use serde::{de::DeserializeOwned, Serialize};
+    use std::fmt::Debug;
+
+    /// The field a failed `validate` names; panics on anything else.
+    pub(crate) fn bad_field(r: Result<(), NavError>) -> &'static str {
+        match r {
+            Err(NavError::InvalidConfig { field, .. }) => field,
+            other => panic!("expected an error, got {other:?}"),
+        }
+    }
+
+    /// The default config survives a round trip through JSON, and a config
+    /// with the unknown field of `unknown_json` is rejected.
+    pub(crate) fn assert_serde_round_trip<T>(unknown_json: &str)
+    where
+        T: Serialize + DeserializeOwned + Default + PartialEq + Debug,
+    {
+        assert!(
+            serde_json::from_str::<T>(unknown_json).is_err(),
+            "{unknown_json} was accepted"
+        );
+        let back: T = serde_json::from_str(&serde_json::to_string(&T::default()).unwrap()).unwrap();
+        assert_eq!(back, T::default());
+    }
+}

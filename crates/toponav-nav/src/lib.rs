@@ -43,6 +43,7 @@
 //! ```
 #![warn(missing_docs)]
 
+mod agent_parts;
 pub mod dwa;
 pub mod dwa_agent;
 pub mod error;

@@ -17,6 +17,9 @@
 //! the margin), turn the start heading in 30° steps and add lidar-like range
 //! noise (which is how the robot of the report saw itself inside its margin).
 
+mod common;
+
+use common::Lcg;
 use std::f64::consts::PI;
 use toponav_core::{Pose2, Twist, Vec2};
 use toponav_nav::dwa::arc_pose;
@@ -33,19 +36,6 @@ const GOAL_ROBOT: Vec2 = Vec2::new(-0.2, -6.4);
 /// Time allowed to get more than `ESCAPE` metres from the start, seconds.
 const TIME_LIMIT: f64 = 10.0;
 const ESCAPE: f64 = 1.0;
-
-/// Deterministic uniform numbers in `[0, 1)` (LCG), no RNG dependency.
-struct Lcg(u64);
-
-impl Lcg {
-    fn next(&mut self) -> f64 {
-        self.0 = self
-            .0
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        (self.0 >> 11) as f64 / (1u64 << 53) as f64
-    }
-}
 
 /// Obstacles in world coordinates: one tree and the wall `y = 0`.
 struct World {

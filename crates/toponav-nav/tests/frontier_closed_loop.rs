@@ -7,96 +7,18 @@
 //! frontier_closed_loop -- --ignored --nocapture`): time per `act` on a 40 m
 //! world, and success over 20 episodes of each built-in scenario.
 
+mod common;
+
+use common::{counter, dwa_for, run, spl, u_trap};
 use std::sync::Arc;
-use std::time::Instant;
-use toponav_core::{Agent, EpisodeStart, Pose2, Twist, Vec2};
-use toponav_nav::{DwaAgent, DwaConfig, FrontierAgent, FrontierConfig};
+use toponav_core::{Agent, Pose2, Vec2};
+use toponav_nav::{DwaAgent, FrontierAgent, FrontierConfig};
 use toponav_sim::scenario::assign_pairs;
-use toponav_sim::world::{Polygon, World};
-use toponav_sim::{Env, EpisodeStats, Scenario, SimConfig};
-
-/// The DWA config matched to the simulated robot (as the eval harness does).
-fn dwa_for(cfg: &SimConfig) -> DwaConfig {
-    let r = &cfg.robot;
-    DwaConfig {
-        v_max: r.v_max,
-        v_min: -r.v_reverse_max,
-        w_max: r.w_max,
-        acc_v: r.acc_v,
-        acc_w: r.acc_w,
-        robot_radius: r.radius,
-        dt: r.dt,
-        ..DwaConfig::default()
-    }
-}
-
-/// Runs pair `pair` of `world` to the end; returns the ground-truth stats
-/// and the wall-clock seconds of every `act` call that returned a non-zero
-/// command (an agent that believes it is at the goal, when odometry drift
-/// put it just outside, returns at once for the rest of the episode).
-fn run(
-    agent: &mut dyn Agent,
-    world: &Arc<World>,
-    cfg: &SimConfig,
-    pair: usize,
-    seed: u64,
-) -> (EpisodeStats, Vec<f64>) {
-    let mut env = Env::new(world.clone(), cfg.clone()).expect("valid sim config");
-    env.set_coverage_enabled(false);
-    let obs = env.reset(pair, seed).expect("pair exists").clone();
-    agent.reset(&EpisodeStart {
-        goal: obs.goal,
-        goal_radius: cfg.episode.goal_radius,
-        dt: cfg.robot.dt,
-        seed,
-    });
-    let mut times = Vec::new();
-    let t0 = Instant::now();
-    let mut cmd = agent.act(&obs);
-    times.push(t0.elapsed().as_secs_f64());
-    let moving = |t: Twist| t != Twist::ZERO;
-    loop {
-        let out = env.step(cmd);
-        if out.terminated || out.truncated {
-            break;
-        }
-        let obs = env.observation().expect("episode running");
-        let t0 = Instant::now();
-        cmd = agent.act(obs);
-        let dt = t0.elapsed().as_secs_f64();
-        if moving(cmd) {
-            times.push(dt);
-        }
-    }
-    (env.stats(), times)
-}
-
-/// A 30 m x 20 m arena with a U open to the left: the bottom at x = 15
-/// (y 4..16), arms along y = 4 and y = 16 from x = 7. The robot starts deep
-/// inside facing the bottom, the goal is 9 m behind it.
-fn u_trap(cfg: &SimConfig) -> Arc<World> {
-    let t = 0.2;
-    let walls = vec![
-        Polygon::wall(Vec2::new(15.0, 4.0), Vec2::new(15.0, 16.0), t),
-        Polygon::wall(Vec2::new(7.0, 4.0), Vec2::new(15.0, 4.0), t),
-        Polygon::wall(Vec2::new(7.0, 16.0), Vec2::new(15.0, 16.0), t),
-    ];
-    let mut w = World::with_shapes(Vec2::new(0.0, 0.0), Vec2::new(30.0, 20.0), vec![], walls);
-    let pairs = [(Pose2::new(12.0, 10.0, 0.0), Vec2::new(24.0, 10.0))];
-    w.pairs = assign_pairs(&w, cfg, &pairs).expect("the goal is reachable around the U");
-    Arc::new(w)
-}
+use toponav_sim::world::World;
+use toponav_sim::{Scenario, SimConfig};
 
 fn frontier(cfg: &SimConfig) -> FrontierAgent {
     FrontierAgent::new(FrontierConfig::default(), dwa_for(cfg)).expect("valid config")
-}
-
-fn counter(a: &FrontierAgent, name: &str) -> f64 {
-    a.summary()
-        .counters
-        .iter()
-        .find(|(k, _)| k == name)
-        .map_or(f64::NAN, |(_, v)| *v)
 }
 
 #[test]
@@ -191,13 +113,6 @@ fn measure_success_on_builtin_scenarios() {
         let (mut ok_f, mut ok_d, mut n) = (0, 0, 0);
         let (mut coll_f, mut coll_d) = (0, 0);
         let (mut spl_f, mut spl_d) = (0.0, 0.0);
-        let spl = |s: &EpisodeStats| {
-            if s.success {
-                s.shortest_path_m / s.path_length_m.max(s.shortest_path_m)
-            } else {
-                0.0
-            }
-        };
         for world_seed in 0..2u64 {
             let world = Arc::new(sc.generate(world_seed, &cfg).unwrap());
             for pair in 0..world.pairs.len() {

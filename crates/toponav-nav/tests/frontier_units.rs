@@ -2,11 +2,11 @@
 //! synthetic scan and elevation patch, frontier extraction on a hand-made
 //! grid, A* around a wall, frontier choice, and the agent's robustness.
 
+mod common;
+
+use common::{assert_garbage_gives_finite_commands, obs, random_observation, scan, set, Lcg};
 use std::f64::consts::PI;
-use toponav_core::{
-    Agent, ElevationPatch, EpisodeStart, Header, LaserScan, Observation, Odometry, Pose2, Twist,
-    Vec2,
-};
+use toponav_core::{Agent, ElevationPatch, Header, LaserScan, Pose2, Twist, Vec2};
 use toponav_nav::frontier::{
     choose_frontier, Blacklist, CellState, FrontierFinder, GridPlanner, OccupancyGrid,
     SelectionParams,
@@ -16,19 +16,6 @@ use toponav_nav::{DwaConfig, FrontierAgent, FrontierConfig};
 fn state_at(g: &OccupancyGrid, x: f64, y: f64) -> CellState {
     let k = g.geom().index_of(Vec2::new(x, y)).expect("inside the grid");
     g.state(k)
-}
-
-/// 360 beams over the full circle from `-pi`; `f(angle)` gives each range.
-fn scan(f: impl Fn(f64) -> f32) -> LaserScan {
-    let inc = 2.0 * PI / 360.0;
-    LaserScan {
-        angle_min: -PI,
-        angle_increment: inc,
-        range_min: 0.1,
-        range_max: 30.0,
-        ranges: (0..360).map(|i| f(-PI + i as f64 * inc)).collect(),
-        ..LaserScan::default()
-    }
 }
 
 /// A wall `x = 3` within ±10° of ahead, `NaN` around +90° (left), `-inf`
@@ -152,27 +139,7 @@ fn elevation_marks_non_traversable_cells_occupied() {
 
 /// A 4 m x 4 m grid of 0.2 m cells, all unknown, cell (i, j) at global (i, j).
 fn blank_grid() -> OccupancyGrid {
-    let cfg = FrontierConfig {
-        grow_margin_m: 0.0,
-        ..FrontierConfig::default()
-    };
-    let mut g = OccupancyGrid::new(&cfg);
-    g.reserve(Vec2::new(0.01, 0.01), Vec2::new(3.99, 3.99));
-    assert_eq!((g.geom().nx, g.geom().ny, g.geom().x0), (20, 20, 0));
-    g
-}
-
-fn set(
-    g: &mut OccupancyGrid,
-    xs: std::ops::Range<usize>,
-    ys: std::ops::Range<usize>,
-    s: CellState,
-) {
-    for y in ys {
-        for x in xs.clone() {
-            g.set_state(y * 20 + x, s);
-        }
-    }
+    common::blank_grid(20, 20)
 }
 
 #[test]
@@ -301,30 +268,9 @@ fn w_goal_turns_nearest_frontier_into_goal_directed_choice() {
     assert!(other.point.x > 3.5);
 }
 
-fn obs(pose: Pose2, goal: Vec2, scan: LaserScan, t: f64, seq: u64) -> Observation {
-    let mut scan = scan;
-    scan.header = Header { stamp: t, seq };
-    Observation {
-        time: t,
-        scan,
-        odom: Odometry {
-            pose,
-            twist: Twist::new(0.3, 0.0),
-            ..Odometry::default()
-        },
-        goal,
-        ..Observation::default()
-    }
-}
-
 fn agent() -> FrontierAgent {
     let mut a = FrontierAgent::new(FrontierConfig::default(), DwaConfig::default()).unwrap();
-    a.reset(&EpisodeStart {
-        goal: Vec2::new(8.0, 0.0),
-        goal_radius: 0.5,
-        dt: 0.1,
-        seed: 1,
-    });
+    a.reset(&common::unit_start());
     a
 }
 
@@ -341,40 +287,7 @@ fn agent_is_robust_and_deterministic() {
     )
     .is_err());
     let goal = Vec2::new(8.0, 0.0);
-    let garbage = [
-        LaserScan::default(),
-        scan(|_| f32::NAN),
-        scan(|_| 1e30),
-        scan(|_| f32::NEG_INFINITY),
-        LaserScan {
-            angle_increment: f64::INFINITY,
-            range_max: f32::NAN,
-            ..wall_scan()
-        },
-    ];
-    for (i, s) in garbage.iter().enumerate() {
-        let t = a.act(&obs(
-            Pose2::default(),
-            goal,
-            s.clone(),
-            i as f64 * 0.1,
-            i as u64,
-        ));
-        assert!(t.v.is_finite() && t.w.is_finite(), "{t:?}");
-    }
-    assert_eq!(
-        a.act(&Observation::default()),
-        Twist::ZERO,
-        "at the goal (0, 0)"
-    );
-    for pose in [
-        Pose2::new(f64::NAN, 0.0, 0.0),
-        Pose2::new(1e300, 0.0, 0.0),
-        Pose2::new(0.0, 0.0, f64::INFINITY),
-    ] {
-        let t = a.act(&obs(pose, goal, wall_scan(), 1.0, 99));
-        assert!(t.v.is_finite() && t.w.is_finite());
-    }
+    assert_garbage_gives_finite_commands(&mut a, goal, &wall_scan());
     let mut o = obs(Pose2::default(), goal, wall_scan(), f64::NAN, 100);
     o.elevation = ElevationPatch {
         resolution: -1.0,
@@ -394,19 +307,6 @@ fn agent_is_robust_and_deterministic() {
     assert!(!a.targets_goal(), "the goal behind the wall is unknown");
 }
 
-/// Deterministic uniform numbers in `[0, 1)` (LCG), no RNG dependency.
-struct Lcg(u64);
-
-impl Lcg {
-    fn next(&mut self) -> f64 {
-        self.0 = self
-            .0
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        (self.0 >> 11) as f64 / (1u64 << 53) as f64
-    }
-}
-
 #[test]
 fn agent_survives_random_garbage() {
     let mut rng = Lcg(42);
@@ -416,41 +316,8 @@ fn agent_survives_random_garbage() {
         ..FrontierConfig::default()
     };
     let mut a = FrontierAgent::new(cfg, DwaConfig::default()).unwrap();
-    let specials = [
-        f32::NAN,
-        f32::INFINITY,
-        f32::NEG_INFINITY,
-        0.0,
-        -1.0,
-        1e30,
-        f32::MAX,
-    ];
     for i in 0..300u64 {
-        let mut pick = |scale: f64| (rng.next() - 0.5) * scale;
-        let scale = [1.0, 40.0, 2e6, 1e300][i as usize % 4];
-        let pose = Pose2::new(pick(scale), pick(scale), pick(100.0));
-        let goal = Vec2::new(pick(scale), pick(scale));
-        let n = (rng.next() * 400.0) as usize;
-        let ranges = (0..n)
-            .map(|_| {
-                if rng.next() < 0.3 {
-                    specials[(rng.next() * specials.len() as f64) as usize]
-                } else {
-                    (rng.next() * 40.0) as f32
-                }
-            })
-            .collect();
-        let s = LaserScan {
-            angle_min: (rng.next() - 0.5) * 10.0,
-            angle_increment: (rng.next() - 0.5) * 0.1,
-            range_min: (rng.next() * 0.5) as f32,
-            range_max: specials[i as usize % specials.len()]
-                .abs()
-                .max(30.0 * rng.next() as f32),
-            ranges,
-            ..LaserScan::default()
-        };
-        let mut o = obs(pose, goal, s, i as f64 * 0.1, i);
+        let mut o = random_observation(&mut rng, i);
         let cells = (rng.next() * 40.0) as usize;
         o.elevation = ElevationPatch {
             header: Header { stamp: 0.0, seq: i },

@@ -221,6 +221,7 @@ impl DwaConfig {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::error::testing::{assert_serde_round_trip, bad_field};
 
     #[test]
     fn defaults_are_valid() {
@@ -233,21 +234,12 @@ mod tests {
             v_min: 2.0,
             ..DwaConfig::default()
         };
-        match c.validate() {
-            Err(NavError::InvalidConfig { field, .. }) => assert_eq!(field, "v_min"),
-            other => panic!("expected v_min error, got {other:?}"),
-        }
+        assert_eq!(bad_field(c.validate()), "v_min");
         let c = DwaConfig {
             sim_time: 0.2,
             ..DwaConfig::default()
         };
-        assert!(matches!(
-            c.validate(),
-            Err(NavError::InvalidConfig {
-                field: "sim_time",
-                ..
-            })
-        ));
+        assert_eq!(bad_field(c.validate()), "sim_time");
         let c = DwaConfig {
             acc_w: f64::NAN,
             ..DwaConfig::default()
@@ -266,9 +258,6 @@ mod tests {
             CriticWeights::default().goal_heading
         );
         assert_eq!(c.w_samples, 20);
-        assert!(serde_json::from_str::<DwaConfig>(r#"{"vmax": 1.0}"#).is_err());
-        let back: DwaConfig =
-            serde_json::from_str(&serde_json::to_string(&DwaConfig::default()).unwrap()).unwrap();
-        assert_eq!(back, DwaConfig::default());
+        assert_serde_round_trip::<DwaConfig>(r#"{"vmax": 1.0}"#);
     }
 }

@@ -20,7 +20,7 @@ pub use critics::{
     FreeSpaceCritic, GoalDistanceCritic, GoalHeadingCritic, ObstacleCritic, SpeedCritic,
 };
 pub use generator::{DynamicWindow, TrajectoryGenerator};
-pub use obstacles::{add_elevation_obstacles, obstacles_from_scan};
+pub use obstacles::{add_elevation_obstacles, obstacles_from_observation, obstacles_from_scan};
 pub use planner::{DwaDecision, DwaPlanner};
 pub use point_grid::PointGrid;
 pub use trajectory::{arc_pose, Trajectory};

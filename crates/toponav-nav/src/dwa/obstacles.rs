@@ -1,6 +1,6 @@
 //! Turning sensor messages into robot-frame obstacle points for the DWA.
 
-use toponav_core::{ElevationPatch, LaserScan, Vec2};
+use toponav_core::{ElevationPatch, LaserScan, Observation, Vec2};
 
 /// Appends the scan's obstacle points, metres, laser frame (= robot frame
 /// here), to `out`; returns how many were appended.
@@ -49,6 +49,16 @@ pub fn add_elevation_obstacles(patch: &ElevationPatch, out: &mut Vec<Vec2>) -> u
         }
     }
     out.len() - before
+}
+
+/// Replaces the contents of `out` with the robot-frame obstacle points of
+/// `obs`: its scan's ([`obstacles_from_scan`]), then its elevation patch's
+/// ([`add_elevation_obstacles`]). Returns how many there are.
+pub fn obstacles_from_observation(obs: &Observation, out: &mut Vec<Vec2>) -> usize {
+    out.clear();
+    obstacles_from_scan(&obs.scan, out);
+    add_elevation_obstacles(&obs.elevation, out);
+    out.len()
 }
 
 #[cfg(test)]

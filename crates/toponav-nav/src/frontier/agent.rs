@@ -2,14 +2,17 @@
 //! followed with the DWA.
 
 use super::config::FrontierConfig;
-use super::geom::MAX_COORD_M;
-use super::grid::OccupancyGrid;
+use super::geom::mappable;
+use super::grid::{GridFeed, OccupancyGrid};
 use super::path::PathFollower;
 use super::planner::GridPlanner;
 use super::regions::FrontierFinder;
 use super::selection::{choose_frontier, Blacklist, SelectionParams};
 use super::target::{Target, TargetTracker};
-use crate::dwa::{add_elevation_obstacles, obstacles_from_scan, DwaConfig, DwaPlanner};
+use crate::agent_parts::{
+    counters_summary, goal_radius, observation_time, turn_in_place, ROTATE_MAX_V,
+};
+use crate::dwa::{obstacles_from_observation, DwaConfig, DwaPlanner};
 use crate::error::NavError;
 use toponav_core::{Agent, AgentSummary, EpisodeStart, Observation, Pose2, Twist, Vec2};
 
@@ -19,8 +22,6 @@ pub const FRONTIER_AGENT_NAME: &str = "frontier";
 /// A robot inside the inflation starts its search from the nearest
 /// traversable cell within this distance, metres.
 const START_SNAP_M: f64 = 1.0;
-/// The turn in place is used only below this speed, m/s.
-const ROTATE_MAX_V: f64 = 0.2;
 
 #[derive(Debug, Clone, Copy, Default)]
 struct Counters {
@@ -54,8 +55,7 @@ pub struct FrontierAgent {
     goal_radius: f64,
     dt: f64,
     steps: u64,
-    last_scan_seq: Option<u64>,
-    last_elevation_seq: Option<u64>,
+    feed: GridFeed,
     last_replan_s: f64,
     goal_suspended_until_s: f64,
     obstacles: Vec<Vec2>,
@@ -91,8 +91,7 @@ impl FrontierAgent {
             goal: Vec2::default(),
             goal_radius: 0.5,
             steps: 0,
-            last_scan_seq: None,
-            last_elevation_seq: None,
+            feed: GridFeed::default(),
             last_replan_s: f64::NEG_INFINITY,
             goal_suspended_until_s: f64::NEG_INFINITY,
             obstacles: Vec::new(),
@@ -248,12 +247,9 @@ impl FrontierAgent {
         let bearing = target.angle();
         let slow = obs.odom.twist.v.abs() <= ROTATE_MAX_V;
         if bearing.abs() > self.cfg.rotate_in_place_rad && slow {
-            let w_max = self.dwa.config().w_max * 0.6;
-            return Twist::new(0.0, (2.0 * bearing).clamp(-w_max, w_max));
+            return turn_in_place(bearing, self.dwa.config().w_max);
         }
-        self.obstacles.clear();
-        obstacles_from_scan(&obs.scan, &mut self.obstacles);
-        add_elevation_obstacles(&obs.elevation, &mut self.obstacles);
+        obstacles_from_observation(obs, &mut self.obstacles);
         self.dwa
             .compute(obs.odom.twist, target, &self.obstacles)
             .twist
@@ -270,11 +266,7 @@ impl Agent for FrontierAgent {
             self.dt = start.dt;
         }
         self.goal = start.goal;
-        self.goal_radius = if start.goal_radius.is_finite() {
-            start.goal_radius.max(0.0)
-        } else {
-            0.0
-        };
+        self.goal_radius = goal_radius(start.goal_radius);
         self.grid.clear();
         self.planner = GridPlanner::new(
             self.inflation_m,
@@ -285,8 +277,7 @@ impl Agent for FrontierAgent {
         self.blacklist.clear();
         self.target.reset();
         self.steps = 0;
-        self.last_scan_seq = None;
-        self.last_elevation_seq = None;
+        self.feed = GridFeed::default();
         self.last_replan_s = f64::NEG_INFINITY;
         self.goal_suspended_until_s = f64::NEG_INFINITY;
         self.n = Counters::default();
@@ -308,25 +299,13 @@ impl Agent for FrontierAgent {
         if p.dist(self.goal) <= self.goal_radius {
             return Twist::ZERO;
         }
-        let now = if obs.time.is_finite() {
-            obs.time
-        } else {
-            self.steps as f64 * self.dt
-        };
+        let now = observation_time(obs, self.steps, self.dt);
         self.steps += 1;
-        let mappable = |q: Vec2| q.x.abs() <= MAX_COORD_M && q.y.abs() <= MAX_COORD_M;
         if !mappable(p) || !mappable(self.goal) {
             self.n.fallback_steps += 1;
             return self.drive_to(obs, pose, self.goal);
         }
-        if self.last_scan_seq != Some(obs.scan.header.seq) {
-            self.last_scan_seq = Some(obs.scan.header.seq);
-            self.grid.integrate_scan(pose, &obs.scan);
-        }
-        if self.last_elevation_seq != Some(obs.elevation.header.seq) {
-            self.last_elevation_seq = Some(obs.elevation.header.seq);
-            self.grid.integrate_elevation(pose, &obs.elevation);
-        }
+        self.feed.integrate(&mut self.grid, pose, obs);
         self.path.update(p);
         let since = now - self.last_replan_s;
         let mut due = !(since >= 0.0 && since < self.cfg.replan_period_s)
@@ -373,10 +352,6 @@ impl Agent for FrontierAgent {
             ("grid_cells", g.len() as f64),
             ("known_cells", self.grid.known_cells() as f64),
         ];
-        AgentSummary {
-            subgoals: self.target.subgoals().to_vec(),
-            counters: counters.iter().map(|(k, v)| (k.to_string(), *v)).collect(),
-            ..AgentSummary::default()
-        }
+        counters_summary(self.target.subgoals(), &counters)
     }
 }

@@ -197,6 +197,7 @@ impl FrontierConfig {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::error::testing::{assert_serde_round_trip, bad_field};
 
     #[test]
     fn defaults_are_valid() {
@@ -207,10 +208,7 @@ mod tests {
 
     #[test]
     fn validate_names_the_bad_field() {
-        let field = |c: FrontierConfig| match c.validate() {
-            Err(NavError::InvalidConfig { field, .. }) => field,
-            other => panic!("expected an error, got {other:?}"),
-        };
+        let field = |c: FrontierConfig| bad_field(c.validate());
         let d = FrontierConfig::default;
         assert_eq!(
             field(FrontierConfig {
@@ -254,10 +252,6 @@ mod tests {
         let c: FrontierConfig = serde_json::from_str(r#"{"w_goal": 0.0}"#).unwrap();
         assert_eq!(c.w_goal, 0.0);
         assert_eq!(c.resolution_m, 0.2);
-        assert!(serde_json::from_str::<FrontierConfig>(r#"{"wgoal": 1.0}"#).is_err());
-        let back: FrontierConfig =
-            serde_json::from_str(&serde_json::to_string(&FrontierConfig::default()).unwrap())
-                .unwrap();
-        assert_eq!(back, FrontierConfig::default());
+        assert_serde_round_trip::<FrontierConfig>(r#"{"wgoal": 1.0}"#);
     }
 }

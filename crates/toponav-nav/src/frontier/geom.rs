@@ -6,6 +6,13 @@ use toponav_core::Vec2;
 /// (keeps cell indices far from integer overflow whatever the odometry says).
 pub const MAX_COORD_M: f64 = 1.0e6;
 
+/// Whether `p` is finite and within [`MAX_COORD_M`] of the odom origin on
+/// both axes (only such points are mapped).
+#[inline]
+pub(crate) fn mappable(p: Vec2) -> bool {
+    p.x.abs() <= MAX_COORD_M && p.y.abs() <= MAX_COORD_M
+}
+
 /// Placement of a grid in the odom frame: cell `(ix, iy)` (local) covers
 /// `[(x0 + ix) res, (x0 + ix + 1) res) x [(y0 + iy) res, ...)`; cells are
 /// stored row-major, `k = iy * nx + ix`.
@@ -69,11 +76,41 @@ impl GridGeom {
     /// within [`MAX_COORD_M`]).
     #[inline]
     pub fn index_of(&self, p: Vec2) -> Option<usize> {
-        if !(p.x.abs() <= MAX_COORD_M && p.y.abs() <= MAX_COORD_M) {
+        if !mappable(p) {
             return None;
         }
         let (gx, gy) = self.global(p);
         self.index_global(gx, gy)
+    }
+
+    /// The cell nearest to `p` (centre to `p`) within `max_m` metres among
+    /// those for which `ok` holds; the first in row-major order on ties.
+    /// `None` for an empty grid, an unmappable `p` or a negative or
+    /// non-finite `max_m`.
+    pub(crate) fn nearest_cell(
+        &self,
+        p: Vec2,
+        max_m: f64,
+        ok: impl Fn(usize) -> bool,
+    ) -> Option<usize> {
+        if self.is_empty() || !mappable(p) || !(max_m.is_finite() && max_m >= 0.0) {
+            return None;
+        }
+        let r = (max_m / self.res()).ceil() as i64;
+        let (cx, cy) = self.global(p);
+        let mut best: Option<(f64, usize)> = None;
+        for gy in cy - r..=cy + r {
+            for gx in cx - r..=cx + r {
+                let Some(k) = self.index_global(gx, gy) else {
+                    continue;
+                };
+                let d = self.center(k).dist(p);
+                if d <= max_m && ok(k) && best.is_none_or(|(b, _)| d < b) {
+                    best = Some((d, k));
+                }
+            }
+        }
+        best.map(|(_, k)| k)
     }
 
     /// Local column and row of index `k`.

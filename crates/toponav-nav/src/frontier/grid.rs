@@ -2,8 +2,8 @@
 //! the elevation patch.
 
 use super::config::FrontierConfig;
-use super::geom::{line_cells, GridGeom, MAX_COORD_M};
-use toponav_core::{ElevationPatch, LaserScan, Pose2, Vec2};
+use super::geom::{line_cells, mappable, GridGeom};
+use toponav_core::{ElevationPatch, LaserScan, Observation, Pose2, Vec2};
 
 /// What a cell is known to be.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -118,8 +118,7 @@ impl OccupancyGrid {
     /// grow margin where it grows). Past the maximum side the grid slides
     /// towards the box and forgets the far end. Returns whether it reshaped.
     pub fn reserve(&mut self, lo: Vec2, hi: Vec2) -> bool {
-        let ok = |p: Vec2| p.x.abs() <= MAX_COORD_M && p.y.abs() <= MAX_COORD_M;
-        if !ok(lo) || !ok(hi) || lo.x > hi.x || lo.y > hi.y {
+        if !mappable(lo) || !mappable(hi) || lo.x > hi.x || lo.y > hi.y {
             return false;
         }
         let (a, b) = (self.geom.global(lo), self.geom.global(hi));
@@ -194,7 +193,7 @@ impl OccupancyGrid {
     /// ignored. Returns the number of beams used.
     pub fn integrate_scan(&mut self, pose: Pose2, scan: &LaserScan) -> usize {
         let o = pose.position();
-        if !pose.is_finite() || o.x.abs() > MAX_COORD_M || o.y.abs() > MAX_COORD_M {
+        if !pose.is_finite() || !mappable(o) {
             return 0;
         }
         let range = self.range;
@@ -274,7 +273,7 @@ impl OccupancyGrid {
             && res.is_finite()
             && res > 0.0
             && n.checked_mul(n) == Some(patch.traversable.len());
-        if !well_formed || !pose.is_finite() || o.x.abs() > MAX_COORD_M || o.y.abs() > MAX_COORD_M {
+        if !well_formed || !pose.is_finite() || !mappable(o) {
             return 0;
         }
         let reach = (n as f64 * res * std::f64::consts::FRAC_1_SQRT_2).min(self.range);
@@ -299,5 +298,30 @@ impl OccupancyGrid {
             }
         }
         written
+    }
+}
+
+/// Feeds each new sensor message of the observations to an
+/// [`OccupancyGrid`] once: the agents act at the control rate, and a scan or
+/// elevation patch whose header `seq` is the one integrated last is not
+/// integrated again.
+#[derive(Debug, Clone, Copy, Default)]
+pub(crate) struct GridFeed {
+    scan_seq: Option<u64>,
+    elevation_seq: Option<u64>,
+}
+
+impl GridFeed {
+    /// Integrates the scan and then the elevation patch of `obs`, taken at
+    /// `pose`, into `grid`, each only when it is new.
+    pub(crate) fn integrate(&mut self, grid: &mut OccupancyGrid, pose: Pose2, obs: &Observation) {
+        if self.scan_seq != Some(obs.scan.header.seq) {
+            self.scan_seq = Some(obs.scan.header.seq);
+            grid.integrate_scan(pose, &obs.scan);
+        }
+        if self.elevation_seq != Some(obs.elevation.header.seq) {
+            self.elevation_seq = Some(obs.elevation.header.seq);
+            grid.integrate_elevation(pose, &obs.elevation);
+        }
     }
 }

@@ -87,8 +87,9 @@ mod target;
 
 pub use agent::{FrontierAgent, FRONTIER_AGENT_NAME};
 pub use config::FrontierConfig;
-pub(crate) use geom::line_cells;
+pub(crate) use geom::{line_cells, mappable};
 pub use geom::{GridGeom, MAX_COORD_M};
+pub(crate) use grid::GridFeed;
 pub use grid::{CellState, OccupancyGrid};
 pub use path::PathFollower;
 pub use planner::GridPlanner;

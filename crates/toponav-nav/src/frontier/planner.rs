@@ -1,7 +1,7 @@
 //! Path planning on the occupancy grid: obstacle inflation, A* (Dijkstra
 //! when there is no single goal) with octile moves, and line of sight.
 
-use super::geom::{line_cells, GridGeom, MAX_COORD_M};
+use super::geom::{line_cells, GridGeom};
 use super::grid::{CellState, OccupancyGrid};
 use std::cmp::Ordering;
 use std::collections::BinaryHeap;
@@ -173,26 +173,7 @@ impl GridPlanner {
 
     /// The traversable cell nearest to `p` within `max_m` metres.
     pub fn nearest_traversable(&self, p: Vec2, max_m: f64) -> Option<usize> {
-        let g = self.geom;
-        let in_range = p.x.abs() <= MAX_COORD_M && p.y.abs() <= MAX_COORD_M;
-        if g.is_empty() || !in_range || !(max_m.is_finite() && max_m >= 0.0) {
-            return None;
-        }
-        let r = (max_m / g.res()).ceil() as i64;
-        let (cx, cy) = g.global(p);
-        let mut best: Option<(f64, usize)> = None;
-        for gy in cy - r..=cy + r {
-            for gx in cx - r..=cx + r {
-                let Some(k) = g.index_global(gx, gy) else {
-                    continue;
-                };
-                let d = g.center(k).dist(p);
-                if d <= max_m && self.is_traversable(k) && best.is_none_or(|(b, _)| d < b) {
-                    best = Some((d, k));
-                }
-            }
-        }
-        best.map(|(_, k)| k)
+        self.geom.nearest_cell(p, max_m, |k| self.is_traversable(k))
     }
 
     /// Searches from `start` (which need not be traversable). With a `goal`:

@@ -8,9 +8,10 @@ use super::follow::RouteFollower;
 use super::route::{Route, RoutePlanner};
 use super::space::FreeSpace;
 use super::watchdog::Watchdog;
+use crate::agent_parts::{counters_summary, goal_radius, observation_time};
 use crate::dwa::DwaConfig;
 use crate::error::NavError;
-use crate::frontier::{OccupancyGrid, MAX_COORD_M};
+use crate::frontier::{mappable, GridFeed, OccupancyGrid};
 use toponav_core::{Agent, AgentSummary, EpisodeStart, Observation, Twist, Vec2};
 
 /// Contract method name of this agent.
@@ -69,8 +70,7 @@ pub struct TopomapAgent {
     goal_radius: f64,
     dt: f64,
     steps: u64,
-    last_scan_seq: Option<u64>,
-    last_elevation_seq: Option<u64>,
+    feed: GridFeed,
     last_check_s: f64,
     changed_cells: usize,
     /// Value of `steps` when the free space was last updated.
@@ -103,8 +103,7 @@ impl TopomapAgent {
             goal: Vec2::default(),
             goal_radius: 0.5,
             steps: 0,
-            last_scan_seq: None,
-            last_elevation_seq: None,
+            feed: GridFeed::default(),
             last_check_s: f64::NEG_INFINITY,
             changed_cells: 0,
             space_step: u64::MAX,
@@ -289,11 +288,7 @@ impl Agent for TopomapAgent {
             self.dt = start.dt;
         }
         self.goal = start.goal;
-        self.goal_radius = if start.goal_radius.is_finite() {
-            start.goal_radius.max(0.0)
-        } else {
-            0.0
-        };
+        self.goal_radius = goal_radius(start.goal_radius);
     }
 
     /// Maps the scan (and a new elevation patch), re-plans when needed (no
@@ -312,25 +307,13 @@ impl Agent for TopomapAgent {
         if p.dist(self.goal) <= self.cfg.goal_stop_fraction * self.goal_radius {
             return Twist::ZERO;
         }
-        let now = if obs.time.is_finite() {
-            obs.time
-        } else {
-            self.steps as f64 * self.dt
-        };
+        let now = observation_time(obs, self.steps, self.dt);
         self.steps += 1;
-        let mappable = |q: Vec2| q.x.abs() <= MAX_COORD_M && q.y.abs() <= MAX_COORD_M;
         if !mappable(p) || !mappable(self.goal) {
             self.n.fallback_steps += 1;
             return self.driver.drive_to(obs, pose, self.goal);
         }
-        if self.last_scan_seq != Some(obs.scan.header.seq) {
-            self.last_scan_seq = Some(obs.scan.header.seq);
-            self.grid.integrate_scan(pose, &obs.scan);
-        }
-        if self.last_elevation_seq != Some(obs.elevation.header.seq) {
-            self.last_elevation_seq = Some(obs.elevation.header.seq);
-            self.grid.integrate_elevation(pose, &obs.elevation);
-        }
+        self.feed.integrate(&mut self.grid, pose, obs);
         let pad = Vec2::new(GOAL_PAD_M, GOAL_PAD_M);
         self.grid.reserve(self.goal - pad, self.goal + pad);
         self.follow.update(p);
@@ -382,10 +365,6 @@ impl Agent for TopomapAgent {
             ("grid_cells", self.grid.geom().len() as f64),
             ("known_cells", self.grid.known_cells() as f64),
         ];
-        AgentSummary {
-            subgoals: self.follow.passed().to_vec(),
-            counters: counters.iter().map(|(k, v)| (k.to_string(), *v)).collect(),
-            ..AgentSummary::default()
-        }
+        counters_summary(self.follow.passed(), &counters)
     }
 }

@@ -176,15 +176,9 @@ impl ClusterMap {
     /// Walks the right and top edge of every cluster; each run of one
     /// neighbouring cluster along it is a portal.
     fn find_portals(&mut self, space: &FreeSpace, comfort_m: f64) {
-        let g = self.geom;
-        let (nx, ny) = (g.nx, g.ny);
-        let r = g.res();
-        let (ox, oy) = (g.x0 as f64 * r, g.y0 as f64 * r);
-        // Clearance across the boundary before cell `k` (`k` and the cell
-        // `back` before it).
-        let across = |k: usize, back: usize| space.clearance_m(k).min(space.clearance_m(k - back));
-        for (c, cl) in self.clusters.iter().enumerate() {
-            let c = c as u32;
+        let (nx, ny) = (self.geom.nx, self.geom.ny);
+        for c in 0..self.clusters.len() {
+            let cl = self.clusters[c];
             let (x0, y0, x1, y1) = (
                 cl.x0 as usize,
                 cl.y0 as usize,
@@ -193,56 +187,72 @@ impl ClusterMap {
             );
             // Right edge: the column x1, rows y0..y1.
             if x1 < nx {
-                let x = ox + x1 as f64 * r;
-                let at = |i: f64| Vec2::new(x, oy + (i + 0.5) * r);
-                let mut runs = Runs::new(c);
-                for y in y0..=y1 {
-                    let l = if y < y1 {
-                        self.label[y * nx + x1]
-                    } else {
-                        NONE
-                    };
-                    if let Some((b, s, e)) = runs.push(l, y) {
-                        let (u, v) = safe_part(s, e, |y| across(y * nx + x1, 1), comfort_m);
-                        self.portals.push(Portal {
-                            a: c,
-                            b,
-                            lo: at(s as f64),
-                            hi: at(e as f64 - 1.0),
-                            safe_lo: at(u as f64),
-                            safe_hi: at(v as f64),
-                            vertical: true,
-                        });
-                    }
-                }
+                self.edge_portals(space, comfort_m, c as u32, Edge::Right(x1), y0..y1);
             }
             // Top edge: the row y1, columns x0..x1.
             if y1 < ny {
-                let y = oy + y1 as f64 * r;
-                let at = |i: f64| Vec2::new(ox + (i + 0.5) * r, y);
-                let mut runs = Runs::new(c);
-                for x in x0..=x1 {
-                    let l = if x < x1 {
-                        self.label[y1 * nx + x]
-                    } else {
-                        NONE
-                    };
-                    if let Some((b, s, e)) = runs.push(l, x) {
-                        let (u, v) = safe_part(s, e, |x| across(y1 * nx + x, nx), comfort_m);
-                        self.portals.push(Portal {
-                            a: c,
-                            b,
-                            lo: at(s as f64),
-                            hi: at(e as f64 - 1.0),
-                            safe_lo: at(u as f64),
-                            safe_hi: at(v as f64),
-                            vertical: false,
-                        });
-                    }
-                }
+                self.edge_portals(space, comfort_m, c as u32, Edge::Top(y1), x0..x1);
             }
         }
         self.index_portals();
+    }
+
+    /// Appends the portals of cluster `c` across `edge`, whose cells beyond
+    /// the cluster are at positions `span` along it (rows of a right edge,
+    /// columns of a top edge).
+    fn edge_portals(
+        &mut self,
+        space: &FreeSpace,
+        comfort_m: f64,
+        c: u32,
+        edge: Edge,
+        span: std::ops::Range<usize>,
+    ) {
+        let g = self.geom;
+        let nx = g.nx;
+        let r = g.res();
+        let (ox, oy) = (g.x0 as f64 * r, g.y0 as f64 * r);
+        // The cell beyond the edge at position `i`, how far back (in cell
+        // indices) the cluster's cell next to it is, and the point at
+        // position `i` (fractional) on the boundary line.
+        let beyond = |i: usize| match edge {
+            Edge::Right(x1) => i * nx + x1,
+            Edge::Top(y1) => y1 * nx + i,
+        };
+        let back = match edge {
+            Edge::Right(_) => 1,
+            Edge::Top(_) => nx,
+        };
+        let at = |i: f64| match edge {
+            Edge::Right(x1) => Vec2::new(ox + x1 as f64 * r, oy + (i + 0.5) * r),
+            Edge::Top(y1) => Vec2::new(ox + (i + 0.5) * r, oy + y1 as f64 * r),
+        };
+        // Clearance across the boundary at position `i` (the cell beyond
+        // and the cluster's cell before it).
+        let across = |i: usize| {
+            let k = beyond(i);
+            space.clearance_m(k).min(space.clearance_m(k - back))
+        };
+        let mut runs = Runs::new(c);
+        for i in span.start..=span.end {
+            let l = if i < span.end {
+                self.label[beyond(i)]
+            } else {
+                NONE
+            };
+            if let Some((b, s, e)) = runs.push(l, i) {
+                let (u, v) = safe_part(s, e, across, comfort_m);
+                self.portals.push(Portal {
+                    a: c,
+                    b,
+                    lo: at(s as f64),
+                    hi: at(e as f64 - 1.0),
+                    safe_lo: at(u as f64),
+                    safe_hi: at(v as f64),
+                    vertical: matches!(edge, Edge::Right(_)),
+                });
+            }
+        }
     }
 
     /// Builds the per-cluster portal lists (compressed rows).
@@ -335,6 +345,16 @@ fn safe_part(
             (best.1, best.1)
         }
     }
+}
+
+/// An edge of a cluster that may hold portals, with the local index of the
+/// column or row of cells just beyond it.
+#[derive(Debug, Clone, Copy)]
+enum Edge {
+    /// The right edge: the column `x1`.
+    Right(usize),
+    /// The top edge: the row `y1`.
+    Top(usize),
 }
 
 /// Runs of one neighbour label along a cluster edge.

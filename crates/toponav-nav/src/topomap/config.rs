@@ -166,6 +166,7 @@ impl TopomapConfig {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::error::testing::{assert_serde_round_trip, bad_field};
 
     #[test]
     fn defaults_are_valid() {
@@ -176,10 +177,7 @@ mod tests {
 
     #[test]
     fn validate_names_the_bad_field() {
-        let field = |c: TopomapConfig| match c.validate() {
-            Err(NavError::InvalidConfig { field, .. }) => field,
-            other => panic!("expected an error, got {other:?}"),
-        };
+        let field = |c: TopomapConfig| bad_field(c.validate());
         let d = TopomapConfig::default;
         let c = TopomapConfig {
             resolution_m: -0.2,
@@ -213,9 +211,6 @@ mod tests {
         let c: TopomapConfig = serde_json::from_str(r#"{"max_cluster_side_m": 2.0}"#).unwrap();
         assert_eq!(c.max_cluster_side_m, 2.0);
         assert_eq!(c.resolution_m, 0.2);
-        assert!(serde_json::from_str::<TopomapConfig>(r#"{"cluster_side": 1.0}"#).is_err());
-        let text = serde_json::to_string(&TopomapConfig::default()).unwrap();
-        let back: TopomapConfig = serde_json::from_str(&text).unwrap();
-        assert_eq!(back, TopomapConfig::default());
+        assert_serde_round_trip::<TopomapConfig>(r#"{"cluster_side": 1.0}"#);
     }
 }

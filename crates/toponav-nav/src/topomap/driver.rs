@@ -2,15 +2,11 @@
 //! behind a slow robot and a braking turn for waypoints too close to reach
 //! at the current speed.
 
-use crate::dwa::{add_elevation_obstacles, obstacles_from_scan, DwaConfig, DwaPlanner};
+use crate::agent_parts::{turn_in_place, ROTATE_MAX_V};
+use crate::dwa::{obstacles_from_observation, DwaConfig, DwaPlanner};
 use crate::error::NavError;
 use std::f64::consts::FRAC_PI_4;
 use toponav_core::{Observation, Pose2, Twist, Vec2};
-
-/// The turn in place is used only below this speed, m/s.
-const ROTATE_MAX_V: f64 = 0.2;
-/// Turns in place and braking turns use this fraction of `w_max`.
-const TURN_FRACTION: f64 = 0.6;
 
 /// The local planner of the `topomap` agent.
 #[derive(Debug)]
@@ -43,9 +39,9 @@ impl Driver {
 
     /// One command towards `w` (odom frame) from `pose`: a turn in place
     /// when `w` is far behind and the robot is slow (as the `frontier`
-    /// agent); a braking turn when reaching `w` needs a tighter arc than the
-    /// robot can turn at its speed (the DWA would circle it); else one DWA
-    /// cycle on the scan and elevation obstacles of `obs`.
+    /// agent); the same turn, braking, when reaching `w` needs a tighter arc
+    /// than the robot can turn at its speed (the DWA would circle it); else
+    /// one DWA cycle on the scan and elevation obstacles of `obs`.
     pub fn drive_to(&mut self, obs: &Observation, pose: Pose2, w: Vec2) -> Twist {
         let target = pose.inverse_transform(w);
         let bearing = target.angle();
@@ -57,12 +53,9 @@ impl Driver {
         let too_tight = bearing.abs() > FRAC_PI_4 && target.norm() < 2.0 * s * v / w_max;
         let behind = bearing.abs() > self.rotate_in_place_rad && v <= ROTATE_MAX_V;
         if behind || too_tight {
-            let w_turn = w_max * TURN_FRACTION;
-            return Twist::new(0.0, (2.0 * bearing).clamp(-w_turn, w_turn));
+            return turn_in_place(bearing, w_max);
         }
-        self.obstacles.clear();
-        obstacles_from_scan(&obs.scan, &mut self.obstacles);
-        add_elevation_obstacles(&obs.elevation, &mut self.obstacles);
+        obstacles_from_observation(obs, &mut self.obstacles);
         self.dwa
             .compute(obs.odom.twist, target, &self.obstacles)
             .twist

@@ -3,7 +3,7 @@
 //! farther than the inflation radius from every occupied cell. The clusters
 //! partition exactly these cells.
 
-use crate::frontier::{line_cells, CellState, GridGeom, GridPlanner, OccupancyGrid, MAX_COORD_M};
+use crate::frontier::{line_cells, CellState, GridGeom, GridPlanner, OccupancyGrid};
 use toponav_core::Vec2;
 
 /// A snapshot of the passable cells of an [`OccupancyGrid`].
@@ -110,26 +110,7 @@ impl FreeSpace {
 
     /// The passable cell nearest to `p` within `max_m` metres.
     pub fn nearest_passable(&self, p: Vec2, max_m: f64) -> Option<usize> {
-        let g = self.geom;
-        let in_range = p.x.abs() <= MAX_COORD_M && p.y.abs() <= MAX_COORD_M;
-        if g.is_empty() || !in_range || !(max_m.is_finite() && max_m >= 0.0) {
-            return None;
-        }
-        let r = (max_m / g.res()).ceil() as i64;
-        let (cx, cy) = g.global(p);
-        let mut best: Option<(f64, usize)> = None;
-        for gy in cy - r..=cy + r {
-            for gx in cx - r..=cx + r {
-                let Some(k) = g.index_global(gx, gy) else {
-                    continue;
-                };
-                let d = g.center(k).dist(p);
-                if d <= max_m && self.passable[k] && best.is_none_or(|(b, _)| d < b) {
-                    best = Some((d, k));
-                }
-            }
-        }
-        best.map(|(_, k)| k)
+        self.geom.nearest_cell(p, max_m, |k| self.passable[k])
     }
 
     /// Whether the segment `a`-`b` runs through passable cells only, except

@@ -27,7 +27,8 @@ mod escape;
 use super::config::TopoNavAgentConfig;
 use super::scan_space::scan_descriptor;
 use super::selection::{select_landmark, Candidate};
-use crate::dwa::{add_elevation_obstacles, obstacles_from_scan, DwaConfig, DwaPlanner};
+use crate::agent_parts::turn_in_place;
+use crate::dwa::{obstacles_from_observation, DwaConfig, DwaPlanner};
 use crate::error::NavError;
 use crate::reward::{RewardShaper, StepEvents};
 use std::collections::HashSet;
@@ -365,12 +366,9 @@ impl Agent for TopoNavAgent {
         // DWA's short rollouts rarely choose a half turn by themselves.
         let bearing = target.angle();
         if bearing.abs() > self.cfg.rotate_in_place_rad {
-            let w_max = self.planner.config().w_max * 0.6;
-            return Twist::new(0.0, (2.0 * bearing).clamp(-w_max, w_max));
+            return turn_in_place(bearing, self.planner.config().w_max);
         }
-        self.obstacles.clear();
-        obstacles_from_scan(&obs.scan, &mut self.obstacles);
-        add_elevation_obstacles(&obs.elevation, &mut self.obstacles);
+        obstacles_from_observation(obs, &mut self.obstacles);
         let d = self
             .planner
             .compute(obs.odom.twist, target, &self.obstacles);
