@@ -47,7 +47,7 @@ pub fn learning_section(methods: &[String], cfg: &TopoNavConfig, out_dir: &Path)
     );
     let _ = writeln!(
         s,
-        "| Method | Steps trained | Wall time (s, last sitting) | Best at steps | Best validation score | Weights |\n|---|---|---|---|---|---|"
+        "| Method | Steps trained | Wall time (s) | Best at steps | Best validation score | Weights |\n|---|---|---|---|---|---|"
     );
     let mut series = Vec::new();
     for m in &learned {
@@ -65,7 +65,7 @@ pub fn learning_section(methods: &[String], cfg: &TopoNavConfig, out_dir: &Path)
             s,
             "| {m} | {} | {} | {} | {} | `{}` |",
             num("steps", 0),
-            num("wall_time_s_this_sitting", 0),
+            if side.get("wall_time_s").is_some() { num("wall_time_s", 0) } else { num("wall_time_s_this_sitting", 0) },
             num("best_at_steps", 0),
             num("best_validation_score", 3),
             dir.display()

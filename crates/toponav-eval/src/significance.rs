@@ -273,6 +273,25 @@ pub fn significance_section(comparisons: &[Comparison]) -> String {
             "| {sc} | {base} | {n} ({both}) | {b} / {d} | {mcnemar} | {time} | {length} |"
         );
     }
+    // The verdicts in words: significant success differences at 0.05.
+    let list = |better: bool| {
+        comparisons
+            .iter()
+            .filter(|c| {
+                c.mcnemar_p_holm < 0.05
+                    && (c.reference_only_successes > c.baseline_only_successes) == better
+            })
+            .map(|c| format!("{} on {}", c.baseline, c.scenario))
+            .collect::<Vec<_>>()
+    };
+    let (wins, losses) = (list(true), list(false));
+    let words = |v: &[String]| if v.is_empty() { "none".to_string() } else { v.join(", ") };
+    let _ = writeln!(
+        s,
+        "\nSuccess significantly higher than (Holm p < 0.05): {}. Significantly lower than: {}.",
+        words(&wins),
+        words(&losses)
+    );
     s.push('\n');
     s
 }

@@ -155,7 +155,9 @@ pub fn run(a: EvalArgs) -> Result<()> {
     let comparisons = toponav_eval::significance::compare_all(
         &records,
         "toponav",
-        toponav_eval::results::BOOTSTRAP_RESAMPLES,
+        // More resamples than the intervals use: with Holm over ~70 tests,
+        // 2 000 would put a floor of ~0.035 under every adjusted p.
+        20_000,
         toponav_eval::stats::stable_hash("significance"),
     );
     report.push_str(&toponav_eval::significance::significance_section(&comparisons));
