@@ -1,31 +1,14 @@
-//! The meta-controller's subgoal candidates, in slot order.
-//!
-//! Slot 0 is always the final goal. The others, sorted by Algorithm 1's
-//! score `w_N N(l) + w_GD GD(l)` (highest first; ties keep the order
-//! below) and cut to `max_candidates - 1`, come from:
-//! - Algorithm 2's generated subgoal: toward the goal at the detection
-//!   range (or the goal distance), pulled back to the free space the scan
-//!   shows, when the goal is farther than `d_thresh`;
-//! - with the map: its landmark and subgoal nodes within
-//!   `candidate_radius_m` (frontier nodes are those next to unexplored
-//!   space); without it: the landmarks of the current detection frame;
-//! - free directions (the heuristic agent's escape directions):
-//!   `escape_directions` points at half the detection range, pulled back
-//!   to free space, whose novelty counts the visits around them. They let
-//!   the meta-controller leave a dead end where no landmark is in sight.
-//!
-//! Candidates the robot has already reached (within the reach radius) are
-//! left out, and so is a point within two subgoal radii of one already in
-//! the list.
+//! One subgoal candidate of the meta-controller ([`Candidate`]): what it
+//! is, its Algorithm 1 score, where the robot drives for it and when it is
+//! reached. The candidates of a decision, in slot order, come from
+//! [`build`] (see [`super::candidate_pool`]).
 
 use super::features::Category;
-use std::collections::HashSet;
-use toponav_core::{Observation, Pose2, Vec2};
-use toponav_map::{NodeKind, TopoMap};
-use toponav_nav::reward::RewardShaper;
-use toponav_nav::toponav::scan_space::free_point;
+use toponav_core::Vec2;
 use toponav_nav::toponav::{goal_directedness, novelty, SelectionConfig};
 use toponav_nav::TopoNavAgentConfig;
+
+pub use super::candidate_pool::{build, CandidateContext};
 
 /// Traversal statistics of the map edge from the last reached node.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -87,7 +70,7 @@ impl Candidate {
         }
     }
 
-    fn point(
+    pub(super) fn point(
         category: Category,
         anchor: Vec2,
         visits: u32,
@@ -113,7 +96,7 @@ impl Candidate {
         c
     }
 
-    fn rescore(&mut self, p: Vec2, goal: Vec2, sel: &SelectionConfig) {
+    pub(super) fn rescore(&mut self, p: Vec2, goal: Vec2, sel: &SelectionConfig) {
         self.novelty = novelty(self.visits, sel.novelty_decay);
         self.goal_directedness = if self.category == Category::Goal {
             1.0
@@ -149,286 +132,5 @@ impl Candidate {
             (_, true) => d <= nav.landmark_standoff + nav.subgoal_radius,
             _ => d <= nav.subgoal_radius,
         }
-    }
-}
-
-/// What [`build`] looks at.
-pub struct CandidateContext<'a> {
-    /// The agent's map.
-    pub map: &'a TopoMap,
-    /// The reward shaper (its state visit counts give free directions their novelty).
-    pub shaper: &'a RewardShaper,
-    /// The current observation.
-    pub obs: &'a Observation,
-    /// Robot pose, odom frame.
-    pub pose: Pose2,
-    /// Goal, odom frame.
-    pub goal: Vec2,
-    /// Goal radius, metres.
-    pub goal_radius: f64,
-    /// Agent settings (Algorithm 1 weights, ranges, radii).
-    pub nav: &'a TopoNavAgentConfig,
-    /// Robot radius, metres.
-    pub robot_radius: f64,
-    /// Slots.
-    pub max_candidates: usize,
-    /// Map nodes farther than this are left out, metres.
-    pub candidate_radius_m: f64,
-    /// Use the map (nodes, visits, frontiers, edges).
-    pub use_map: bool,
-    /// The last reached node (edges start there).
-    pub prev_node: Option<u32>,
-    /// Nodes that were subgoals this episode.
-    pub tried: &'a HashSet<u32>,
-    /// Landmarks of the current detection frame: odom position, feature
-    /// (used without the map).
-    pub detections: &'a [(Vec2, Vec<f32>)],
-    /// Options toward the goal that failed this episode: the goal's
-    /// `visits` (so `N(goal)` falls with each failure) and `tried` flag.
-    pub goal_failures: u32,
-}
-
-/// The candidates in slot order (see the module documentation); never
-/// empty (slot 0 is the goal).
-pub fn build(ctx: &CandidateContext<'_>) -> Vec<Candidate> {
-    let p = ctx.pose.position();
-    let sel = &ctx.nav.selection;
-    let nav = ctx.nav;
-    let mut goal = Candidate::point(
-        Category::Goal,
-        ctx.goal,
-        ctx.goal_failures,
-        p,
-        ctx.goal,
-        sel,
-    );
-    goal.tried = ctx.goal_failures > 0;
-    let mut out = vec![goal];
-    let mut pool: Vec<Candidate> = Vec::new();
-    // Algorithm 2's generated subgoal.
-    let dg = p.dist(ctx.goal);
-    if dg > nav.d_thresh {
-        let dir = (ctx.goal - p).angle();
-        if let Some(q) = free_point(
-            &ctx.obs.scan,
-            ctx.pose,
-            dir,
-            nav.detection_range.min(dg),
-            ctx.robot_radius,
-        ) {
-            let v = if ctx.use_map { area_visits(ctx, q) } else { 0 };
-            pool.push(Candidate::point(
-                Category::Generated,
-                q,
-                v,
-                p,
-                ctx.goal,
-                sel,
-            ));
-        }
-    }
-    if ctx.use_map {
-        for n in ctx.map.nodes() {
-            if !matches!(n.kind, NodeKind::Landmark | NodeKind::Subgoal) {
-                continue;
-            }
-            if n.position.dist(p) > ctx.candidate_radius_m {
-                continue;
-            }
-            let category = if n.frontier {
-                Category::Frontier
-            } else if n.kind == NodeKind::Landmark {
-                Category::Landmark
-            } else {
-                Category::Generated
-            };
-            let edge = ctx
-                .prev_node
-                .and_then(|a| ctx.map.edge(a, n.id))
-                .map(|e| EdgeInfo {
-                    attempts: e.attempts,
-                    successes: e.successes,
-                    traversable: e.traversable,
-                });
-            let mut c = Candidate {
-                category,
-                anchor: n.position,
-                node: Some(n.id),
-                landmark: n.kind == NodeKind::Landmark,
-                visits: n.visits,
-                novelty: 0.0,
-                goal_directedness: 0.0,
-                score: 0.0,
-                frontier: n.frontier,
-                // Filled in for the chosen few below.
-                feature: Vec::new(),
-                edge,
-                tried: ctx.tried.contains(&n.id),
-            };
-            c.rescore(p, ctx.goal, sel);
-            pool.push(c);
-        }
-    } else {
-        for (q, f) in ctx.detections {
-            let mut c = Candidate::point(Category::Landmark, *q, 0, p, ctx.goal, sel);
-            c.landmark = true;
-            c.feature = f.clone();
-            pool.push(c);
-        }
-    }
-    let k = nav.escape_directions;
-    for i in 0..k {
-        let a = i as f64 * std::f64::consts::TAU / k as f64;
-        if let Some(q) = free_point(
-            &ctx.obs.scan,
-            ctx.pose,
-            a,
-            nav.detection_range * 0.5,
-            ctx.robot_radius,
-        ) {
-            let v = if ctx.use_map { area_visits(ctx, q) } else { 0 };
-            pool.push(Candidate::point(
-                Category::Generated,
-                q,
-                v,
-                p,
-                ctx.goal,
-                sel,
-            ));
-        }
-    }
-    // Highest score first; the sort is stable, so ties keep the order above.
-    pool.sort_by(|a, b| b.score.total_cmp(&a.score));
-    let gap = 2.0 * nav.subgoal_radius;
-    for c in pool {
-        if out.len() >= ctx.max_candidates {
-            break;
-        }
-        if c.reached(p, nav, ctx.goal_radius) || !c.anchor.is_finite() {
-            continue;
-        }
-        if c.node.is_none() && out.iter().any(|o| o.anchor.dist(c.anchor) < gap) {
-            continue;
-        }
-        out.push(c);
-    }
-    for c in &mut out {
-        if let Some(n) = c.node.and_then(|id| ctx.map.node(id)) {
-            c.feature.clone_from(&n.feature);
-        }
-    }
-    out
-}
-
-/// Visits around a point: the shaper's count of its state cell plus the
-/// visits of map nodes within `visit_radius` (the heuristic's escape novelty).
-fn area_visits(ctx: &CandidateContext<'_>, q: Vec2) -> u32 {
-    ctx.shaper.visits_at(q)
-        + ctx
-            .map
-            .within(q, ctx.nav.visit_radius)
-            .iter()
-            .filter_map(|&id| ctx.map.node(id))
-            .map(|n| n.visits)
-            .sum::<u32>()
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use toponav_core::LaserScan;
-    use toponav_map::TopoMapConfig;
-
-    fn open_scan() -> LaserScan {
-        LaserScan {
-            angle_min: -std::f64::consts::PI,
-            angle_increment: std::f64::consts::TAU / 360.0,
-            range_min: 0.1,
-            range_max: 30.0,
-            ranges: vec![f32::INFINITY; 360],
-            ..Default::default()
-        }
-    }
-
-    #[test]
-    fn goal_first_then_by_score_reached_ones_left_out() {
-        let nav = TopoNavAgentConfig::default();
-        let mut map = TopoMap::new(TopoMapConfig::default()).unwrap();
-        let f = |i: usize| {
-            let mut v = vec![0.0f32; 64];
-            v[i] = 1.0;
-            v
-        };
-        let ahead = map
-            .observe_landmark(Vec2::new(5.0, 0.5), &f(0), 0.0, None)
-            .unwrap()
-            .id();
-        let behind = map
-            .observe_landmark(Vec2::new(-5.0, 0.0), &f(1), 0.0, None)
-            .unwrap()
-            .id();
-        let here = map
-            .observe_landmark(Vec2::new(0.5, 0.0), &f(2), 0.0, None)
-            .unwrap()
-            .id();
-        let far = map
-            .observe_landmark(Vec2::new(50.0, 0.0), &f(3), 0.0, None)
-            .unwrap()
-            .id();
-        let obs = Observation {
-            scan: open_scan(),
-            ..Default::default()
-        };
-        let shaper = RewardShaper::new(nav.reward.clone());
-        let tried = HashSet::from([behind]);
-        let ctx = CandidateContext {
-            map: &map,
-            shaper: &shaper,
-            obs: &obs,
-            pose: Pose2::default(),
-            goal: Vec2::new(12.0, 0.0),
-            goal_radius: 0.5,
-            nav: &nav,
-            robot_radius: 0.3,
-            max_candidates: 8,
-            candidate_radius_m: 20.0,
-            use_map: true,
-            prev_node: None,
-            tried: &tried,
-            detections: &[],
-            goal_failures: 2,
-        };
-        let c = build(&ctx);
-        assert_eq!(c.len(), 8);
-        assert_eq!(c[0].category, Category::Goal);
-        assert!(c[0].tried && c[0].novelty < 1.0, "two failed goal options");
-        for w in c[1..].windows(2) {
-            assert!(w[0].score >= w[1].score);
-        }
-        // Algorithm 2's subgoal toward the goal, 10 m ahead, scores highest.
-        assert_eq!(c[1].category, Category::Generated);
-        assert!(c[1].anchor.dist(Vec2::new(10.0, 0.0)) < 1e-9);
-        let ids: Vec<Option<u32>> = c.iter().map(|x| x.node).collect();
-        assert!(ids.contains(&Some(ahead)));
-        assert!(!ids.contains(&Some(here)), "within the stand-off: reached");
-        assert!(!ids.contains(&Some(far)), "beyond candidate_radius_m");
-        let a = c.iter().find(|x| x.node == Some(ahead)).unwrap();
-        assert!(a.landmark && a.frontier && a.feature == f(0));
-        assert_eq!(a.category, Category::Frontier);
-        if let Some(b) = c.iter().find(|x| x.node == Some(behind)) {
-            assert!(b.tried);
-        }
-        // Without the map: the detections, no node, no visits.
-        let dets = vec![(Vec2::new(3.0, 3.0), f(5))];
-        let c = build(&CandidateContext {
-            use_map: false,
-            detections: &dets,
-            ..ctx
-        });
-        assert!(c
-            .iter()
-            .all(|x| x.node.is_none() && !x.frontier && x.edge.is_none()));
-        let d = c.iter().find(|x| x.category == Category::Landmark).unwrap();
-        assert!(d.landmark && d.feature == f(5) && d.novelty == 1.0);
     }
 }

@@ -21,8 +21,9 @@
 //!   ([`crate::rl::GoalEpsilon`]), as h-DQN anneals per goal.
 //! - The DWA is kept as a safety shield ([`shield`]): primitives whose
 //!   rollout collides are masked.
-//! - [`features`] documents both state vectors; [`config`] every setting;
-//!   [`persist`] the checkpoint folder.
+//! - [`features`] documents both state vectors ([`meta_state`] builds the
+//!   meta-controller's); [`candidate_pool`] the candidates' slot order;
+//!   [`config`] every setting; [`persist`] the checkpoint folder.
 //!
 //! What differs from the paper, and why:
 //! - One sub-controller network conditioned on the subgoal (the subgoal
@@ -51,15 +52,28 @@
 //!   `toponav.stuck_timeout_s`, the heuristic agent's rule), not only at
 //!   the subgoal or the time-out; the paper gives no termination rule.
 
+// The agent and its control step: `agent` (the type, its constructor,
+// accessors and `Agent` impl), `episode` (per-episode state), `step` (the
+// control step and the sub-controller's decisions), `options` (the
+// meta-controller's option ends and subgoal choice), `episode_end`.
 pub mod agent;
+mod episode;
+mod episode_end;
+mod options;
+mod step;
+// Subgoal candidates: one candidate, and the pool of a decision.
+pub mod candidate_pool;
 pub mod candidates;
-pub mod config;
+// State vectors: dimensions and the sub-controller's state, the
+// meta-controller's state with the feature projection.
 pub mod features;
+pub mod meta_state;
+// Learning and settings.
+pub mod config;
 pub mod persist;
 pub mod shield;
 pub mod slotq;
 pub mod stats;
-mod step;
 
 pub use agent::HdqnAgent;
 pub use config::{default_primitives, HdqnConfig, IntrinsicConfig, SubEpsilonConfig};

@@ -1,21 +1,18 @@
-//! The control step of [`HdqnAgent`]: map and reward bookkeeping, the
-//! decisions of both levels, and the closing of transitions.
+//! The control step of [`HdqnAgent`] (the `Agent::act` body): map and
+//! reward bookkeeping, the sub-controller's decisions and the closing of
+//! their transitions. The meta-controller's side (option ends, candidates,
+//! subgoal choice) is in [`super::options`], the end of an episode in
+//! [`super::episode_end`].
 
-use super::agent::{ActiveOption, HdqnAgent, PendingDecision};
-use super::candidates::{self, Candidate, CandidateContext};
-use super::features::{meta_features, sector_ranges, sub_features, Category, MetaGlobal};
+use super::agent::HdqnAgent;
+use super::candidates::Candidate;
+use super::episode::{ActiveOption, PendingDecision};
+use super::features::{sector_ranges, sub_features, Category};
 use super::shield::ShieldVerdict;
-use crate::rl::{OptionRun, Transition};
-use toponav_core::{EpisodeStart, Observation, Pose2, Twist, Vec2};
-use toponav_map::NodeKind;
-use toponav_nav::dwa::{add_elevation_obstacles, arc_pose, obstacles_from_scan};
+use crate::rl::Transition;
+use toponav_core::{EpisodeStart, Observation, Pose2, Twist};
+use toponav_nav::dwa::{add_elevation_obstacles, obstacles_from_scan};
 use toponav_nav::reward::StepEvents;
-use toponav_nav::toponav::scan_space::scan_descriptor;
-
-/// Slack on the goal radius when the end of an episode is judged from
-/// the odometry alone (the environment checks the ground-truth pose),
-/// metres.
-pub const REACH_TOLERANCE_M: f64 = 0.1;
 
 /// While the episode runs, the agent trusts its odometry to have reached
 /// the goal only within this fraction of the goal radius: odometry drifts,
@@ -26,7 +23,8 @@ pub const REACH_TOLERANCE_M: f64 = 0.1;
 /// first in all but rare cases.
 pub const ODOM_GOAL_FRACTION: f64 = 0.5;
 
-fn clean_twist(t: Twist) -> Twist {
+/// `t` with non-finite components read as 0.
+pub(super) fn clean_twist(t: Twist) -> Twist {
     let f = |x: f64| if x.is_finite() { x } else { 0.0 };
     Twist::new(f(t.v), f(t.w))
 }
@@ -68,7 +66,7 @@ impl HdqnAgent {
         self.ep.command
     }
 
-    fn store_last_obs(&mut self, obs: &Observation) {
+    pub(super) fn store_last_obs(&mut self, obs: &Observation) {
         let lo = self.ep.last_obs.get_or_insert_with(Observation::default);
         lo.time = obs.time;
         lo.scan.clone_from(&obs.scan);
@@ -179,7 +177,7 @@ impl HdqnAgent {
     }
 
     /// Scan and elevation obstacle points (robot frame) into the scratch.
-    fn fill_obstacles(&mut self, obs: &Observation) {
+    pub(super) fn fill_obstacles(&mut self, obs: &Observation) {
         let o = &mut self.scratch.obstacles;
         o.clear();
         obstacles_from_scan(&obs.scan, o);
@@ -199,7 +197,7 @@ impl HdqnAgent {
     }
 
     /// The shield's verdict (all allowed when the shield is off).
-    fn shield_mask(&mut self, twist: Twist) -> ShieldVerdict {
+    pub(super) fn shield_mask(&mut self, twist: Twist) -> ShieldVerdict {
         let n = self.cfg.primitives.len();
         if !self.cfg.shield {
             return ShieldVerdict {
@@ -302,7 +300,7 @@ impl HdqnAgent {
     /// `pose` (its scan summary already in the scratch): intrinsic reward,
     /// the transition (training), the option's reward for the decision.
     /// `goal_reached` ends the episode (terminal).
-    fn close_decision(
+    pub(super) fn close_decision(
         &mut self,
         pose: Pose2,
         twist: Twist,
@@ -368,279 +366,6 @@ impl HdqnAgent {
             self.sub.observe(&tr);
             if let Some(s) = self.sub.train_step(&mut self.learn_rng) {
                 self.counters.sub_loss.push(s.loss);
-            }
-        }
-    }
-
-    /// Whether the active option ends now: `Some(true)` reached,
-    /// `Some(false)` timed out or stuck.
-    fn option_end(&mut self, p: Vec2, t: f64) -> Option<bool> {
-        let standoff = self.nav.landmark_standoff;
-        let opt = self.ep.option.as_mut()?;
-        if self.ep.option_reached {
-            return Some(true);
-        }
-        let d = p.dist(opt.target.target_point(p, standoff));
-        if d < opt.best_d - self.nav.stuck_progress_m {
-            opt.best_d = d;
-            opt.best_since_s = t;
-        }
-        let timed_out = t - opt.started_s > self.cfg.option_timeout_s;
-        let stuck = t - opt.best_since_s > self.nav.stuck_timeout_s;
-        (timed_out || stuck).then_some(false)
-    }
-
-    /// The candidates for the observation `obs` at `pose`.
-    fn candidates(&self, obs: &Observation, pose: Pose2) -> Vec<Candidate> {
-        candidates::build(&CandidateContext {
-            map: &self.ep.map,
-            shaper: &self.ep.shaper,
-            obs,
-            pose,
-            goal: self.ep.goal,
-            goal_radius: self.ep.goal_radius * ODOM_GOAL_FRACTION,
-            nav: &self.nav,
-            robot_radius: self.dwa.robot_radius,
-            max_candidates: self.cfg.max_candidates,
-            candidate_radius_m: self.cfg.candidate_radius_m,
-            use_map: self.cfg.use_map,
-            prev_node: self.ep.prev_node,
-            tried: &self.ep.tried,
-            detections: &self.ep.detections,
-            goal_failures: self.ep.goal_failures,
-        })
-    }
-
-    /// The meta-controller's state and slot mask for `cands` (the scan
-    /// summary already in the scratch), into `scratch.meta_state`.
-    fn meta_state(&mut self, obs: &Observation, twist: Twist, cands: &[Candidate]) -> Vec<bool> {
-        let pose = obs.odom.pose;
-        let use_map = self.cfg.use_map;
-        let map = &self.ep.map;
-        let g = MetaGlobal {
-            goal_robot: pose.inverse_transform(self.ep.goal),
-            twist,
-            sectors: self.scratch.meta_sectors.clone(),
-            nodes: if use_map { map.len() } else { 0 },
-            frontiers: if use_map { map.frontiers().len() } else { 0 },
-            explored_fraction: if use_map {
-                map.explored_area_m2() / self.nav.area_total_m2
-            } else {
-                0.0
-            },
-            time_s: obs.time,
-            last_option_failed: self.ep.last_option_failed,
-        };
-        meta_features(
-            &g,
-            cands,
-            pose,
-            self.ep.goal,
-            &self.cfg,
-            self.dwa.v_max,
-            self.dwa.w_max,
-            &self.proj,
-            &mut self.scratch.meta_state,
-        );
-        (0..self.cfg.max_candidates)
-            .map(|k| k < cands.len())
-            .collect()
-    }
-
-    /// Ends the active option (if any) with `success`, stores its SMDP
-    /// transition (training), lets the meta-controller choose the next
-    /// subgoal and starts it.
-    fn switch_option(&mut self, obs: &Observation, success: bool, twist: Twist) {
-        let pose = obs.odom.pose;
-        let p = pose.position();
-        let t = if obs.time.is_finite() { obs.time } else { 0.0 };
-        let finished = self.ep.option.take();
-        if let Some(opt) = &finished {
-            self.end_option(opt, success, true);
-        }
-        let cands = self.candidates(obs, pose);
-        let mask = self.meta_state(obs, twist, &cands);
-        let state = &self.scratch.meta_state;
-        if let Some(run) = finished.and_then(|o| o.run) {
-            if self.training {
-                self.meta
-                    .observe(&run.finish(state.clone(), false, Some(mask.clone())));
-            }
-        }
-        let slot = if self.training {
-            self.meta.act(state, Some(&mask), &mut self.explore_rng)
-        } else {
-            self.meta.greedy(state, Some(&mask))
-        }
-        .filter(|&s| s < cands.len())
-        .unwrap_or(0);
-        let run = self
-            .training
-            .then(|| OptionRun::start(state.clone(), slot, self.meta.learner.cfg.gamma));
-        let mut c = cands
-            .into_iter()
-            .nth(slot)
-            .expect("slot within the candidates");
-        if c.node.is_none() && c.category == Category::Generated {
-            let f = scan_descriptor(&obs.scan, self.nav.map.feature_len);
-            if let Ok(id) = self
-                .ep
-                .map
-                .add_node(NodeKind::Subgoal, c.anchor, f.clone(), t, None)
-            {
-                c.node = Some(id);
-                c.feature = f;
-                self.ep.generated += 1;
-                self.ep.pending_new_subgoals += 1;
-            }
-        }
-        if c.landmark {
-            self.ep.landmark_subgoals += 1;
-        }
-        if c.category != Category::Goal && !c.feature.is_empty() {
-            self.ep.pending_selected = Some(c.feature.clone());
-        }
-        if let Some(id) = c.node {
-            self.ep.tried.insert(id);
-        }
-        self.ep
-            .subgoals
-            .push(c.target_point(p, self.nav.landmark_standoff));
-        self.counters.options_started[c.category.index()] += 1;
-        self.ep.options += 1;
-        self.ep.option_reached = false;
-        self.ep.driven_m = 0.0;
-        self.ep.option = Some(ActiveOption {
-            run,
-            target: c,
-            started_s: t,
-            best_d: f64::INFINITY,
-            best_since_s: t,
-            decisions: 0,
-        });
-    }
-
-    /// Map, exploration and counter bookkeeping of an option that ended
-    /// (`record`: the outcome is a real success or failure, not a cut).
-    fn end_option(&mut self, opt: &ActiveOption, success: bool, record: bool) {
-        let cat = opt.target.category;
-        if record {
-            if let Some(id) = opt.target.node {
-                // Reached or abandoned, the node counts as visited (the
-                // heuristic agent's rule: its novelty drops).
-                let _ = self.ep.map.record_visit(id);
-                if let Some(prev) = self.ep.prev_node.filter(|&q| q != id) {
-                    let _ = self
-                        .ep
-                        .map
-                        .record_traversal(prev, id, success, self.ep.driven_m);
-                }
-                if success {
-                    self.ep.prev_node = Some(id);
-                }
-            }
-            if self.training && self.cfg.hierarchy {
-                self.goal_eps.record(cat.index(), success);
-            }
-            self.ep.last_option_failed = !success;
-            if !success && cat == Category::Goal {
-                self.ep.goal_failures += 1;
-            }
-        }
-        if success {
-            self.counters.options_succeeded[cat.index()] += 1;
-            self.ep.options_reached += 1;
-        }
-    }
-
-    /// Ends the episode for the learner: closes the pending decision and
-    /// option (terminal when `reached_goal`, else a bootstrapped time-out)
-    /// with `final_obs` as the last observation, when given (its step's
-    /// map and reward bookkeeping is done here), else with the last one
-    /// seen. `reached_goal`: what the environment said; `None` = judge by
-    /// the odometry (with `final_obs`), or predict it from the last pose
-    /// and command over one control period (without). Idempotent; `reset`
-    /// calls it too.
-    pub fn end_episode(&mut self, final_obs: Option<&Observation>, reached_goal: Option<bool>) {
-        if !self.ep.started || self.ep.finished {
-            return;
-        }
-        match final_obs {
-            Some(obs) if obs.odom.pose.is_finite() => {
-                let reached = self.world_step(obs, reached_goal);
-                self.store_last_obs(obs);
-                self.close_episode(Some(obs), reached);
-            }
-            _ => {
-                let reached = reached_goal.unwrap_or_else(|| self.predicted_reach());
-                if reached {
-                    let rc = &self.nav.reward;
-                    self.ep.acc_meta +=
-                        self.cfg.meta_shaped_weight * rc.weight_extrinsic * rc.r_goal
-                            + self.cfg.meta_goal_bonus;
-                }
-                self.close_episode(None, reached);
-            }
-        }
-        self.ep.finished = true;
-    }
-
-    /// Whether the last pose, driven one control period with the last
-    /// command under the acceleration limits, is within the goal radius
-    /// (plus [`REACH_TOLERANCE_M`] for odometry drift).
-    fn predicted_reach(&self) -> bool {
-        let Some(o) = &self.ep.last_obs else {
-            return false;
-        };
-        let dt = self.ep.dt;
-        let cur = clean_twist(o.odom.twist);
-        let cmd = self.ep.command;
-        let (dv, dw) = (self.dwa.acc_v * dt, self.dwa.acc_w * dt);
-        let v = cmd.v.clamp(cur.v - dv, cur.v + dv);
-        let w = cmd.w.clamp(cur.w - dw, cur.w + dw);
-        let next = o.odom.pose.compose(&arc_pose(v, w, dt));
-        let r = self.ep.goal_radius + REACH_TOLERANCE_M;
-        o.odom.pose.position().dist(self.ep.goal) <= r || next.position().dist(self.ep.goal) <= r
-    }
-
-    /// Closes the pending decision and the active option at the end of the
-    /// episode (see [`HdqnAgent::end_episode`]).
-    pub(super) fn close_episode(&mut self, obs: Option<&Observation>, reached_goal: bool) {
-        if self.ep.pending.is_none() && self.ep.option.is_none() {
-            return;
-        }
-        let owned;
-        let obs = match obs {
-            Some(o) => o,
-            None => match self.ep.last_obs.take() {
-                Some(o) => {
-                    owned = o;
-                    &owned
-                }
-                None => {
-                    self.ep.pending = None;
-                    self.ep.option = None;
-                    return;
-                }
-            },
-        };
-        let pose = obs.odom.pose;
-        let twist = clean_twist(obs.odom.twist);
-        self.fill_obstacles(obs);
-        let verdict = self.shield_mask(twist);
-        self.close_decision(pose, twist, &verdict.allowed, reached_goal);
-        if let Some(opt) = self.ep.option.take() {
-            let own =
-                self.ep.option_reached || (opt.target.category == Category::Goal && reached_goal);
-            // A cut option (time limit, or the goal reached on the way to
-            // another subgoal) is neither a success nor a failure of its own.
-            self.end_option(&opt, own, own);
-            if let (true, true, Some(run)) = (self.training, self.cfg.hierarchy, opt.run) {
-                let cands = self.candidates(obs, pose);
-                let mask = self.meta_state(obs, twist, &cands);
-                let next = self.scratch.meta_state.clone();
-                self.meta
-                    .observe(&run.finish(next, reached_goal, Some(mask)));
             }
         }
     }
