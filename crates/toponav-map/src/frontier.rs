@@ -74,6 +74,11 @@ impl TopoMap {
         Ok(reached)
     }
 
+    /// How many nodes are frontier nodes (no allocation).
+    pub fn frontier_count(&self) -> usize {
+        self.nodes.iter().filter(|n| n.frontier).count()
+    }
+
     /// Ids of the frontier nodes, ascending.
     pub fn frontiers(&self) -> Vec<u32> {
         let mut v: Vec<u32> = self

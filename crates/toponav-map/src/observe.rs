@@ -138,6 +138,19 @@ impl TopoMap {
         hits.into_iter().map(|(_, id)| id).collect()
     }
 
+    /// The nodes within `radius_m` metres (inclusive) of `position`, in
+    /// internal (slot) order, the order of [`TopoMap::nodes`]: a spatial-hash
+    /// query instead of a pass over every node.
+    pub fn nodes_within(&self, position: Vec2, radius_m: f64) -> Vec<&crate::Node> {
+        let mut slots: Vec<u32> = Vec::new();
+        if position.is_finite() && radius_m >= 0.0 {
+            self.grid
+                .for_each_within(position, radius_m, &self.pos, |s, _| slots.push(s));
+        }
+        slots.sort_unstable();
+        slots.into_iter().map(|s| &self.nodes[s as usize]).collect()
+    }
+
     /// Among all nodes (any kind) within `radius_m` metres of `position`,
     /// the one whose feature is nearest to `feature`, with that distance
     /// `sim` (feature units); ties by id. `None` when no node is in range.

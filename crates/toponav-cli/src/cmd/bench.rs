@@ -222,6 +222,15 @@ pub fn run(a: BenchArgs) -> Result<()> {
         unit: "updates/s",
         note: "MLP 64-256-256-7, batch 128, Adam, Huber, target forward; one thread".into(),
     });
+    eprintln!("bench: one TopoNav decision with a 1000- and a 100000-node prior map...");
+    for (name, value, unit, note) in super::bench_decision::figures(a.quick)? {
+        figs.push(Fig {
+            name,
+            value,
+            unit,
+            note,
+        });
+    }
     eprintln!("bench: landmark detector...");
     figs.extend(detector_figures(a.quick)?);
     let at = |name: &str| {

@@ -1,6 +1,7 @@
 //! Subcommands.
 
 pub mod bench;
+pub mod bench_decision;
 pub mod common;
 pub mod dataset;
 pub mod eval;

@@ -104,7 +104,10 @@ pub fn build(ctx: &CandidateContext<'_>) -> Vec<Candidate> {
         }
     }
     if ctx.use_map {
-        for n in ctx.map.nodes() {
+        // The spatial hash with a hair of slack, then the exact test below:
+        // the same nodes in the same order as a pass over every node.
+        let r = ctx.candidate_radius_m;
+        for n in ctx.map.nodes_within(p, r + 1e-9 * (1.0 + r.abs())) {
             if !matches!(n.kind, NodeKind::Landmark | NodeKind::Subgoal) {
                 continue;
             }

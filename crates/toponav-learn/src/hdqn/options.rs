@@ -69,7 +69,7 @@ impl HdqnAgent {
             twist,
             sectors: self.scratch.meta_sectors.clone(),
             nodes: if use_map { map.len() } else { 0 },
-            frontiers: if use_map { map.frontiers().len() } else { 0 },
+            frontiers: if use_map { map.frontier_count() } else { 0 },
             explored_fraction: if use_map {
                 map.explored_area_m2() / self.nav.area_total_m2
             } else {
