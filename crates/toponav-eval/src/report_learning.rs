@@ -65,7 +65,11 @@ pub fn learning_section(methods: &[String], cfg: &TopoNavConfig, out_dir: &Path)
             s,
             "| {m} | {} | {} | {} | {} | `{}` |",
             num("steps", 0),
-            if side.get("wall_time_s").is_some() { num("wall_time_s", 0) } else { num("wall_time_s_this_sitting", 0) },
+            if side.get("wall_time_s").is_some() {
+                num("wall_time_s", 0)
+            } else {
+                num("wall_time_s_this_sitting", 0)
+            },
             num("best_at_steps", 0),
             num("best_validation_score", 3),
             dir.display()
@@ -88,7 +92,10 @@ pub fn learning_section(methods: &[String], cfg: &TopoNavConfig, out_dir: &Path)
          `train_log.csv` holds every training episode.\n"
     );
     if series.is_empty() {
-        let _ = writeln!(s, "No `validation.csv` found beside the weights: no learning curves.\n");
+        let _ = writeln!(
+            s,
+            "No `validation.csv` found beside the weights: no learning curves.\n"
+        );
         return s;
     }
     let chart = LineChart {

@@ -54,7 +54,9 @@ pub fn perception_section(eval_file: &Path, methods: &[String], rows: &[ResultRo
         .iter()
         .map(|m| {
             let d = match crate::perception::detector_for(m) {
-                _ if matches!(m.as_str(), "dwa" | "frontier" | "topomap" | "dqn") => "none (ignores landmarks)",
+                _ if matches!(m.as_str(), "dwa" | "frontier" | "topomap" | "dqn") => {
+                    "none (ignores landmarks)"
+                }
                 crate::perception::DetectorChoice::Oracle => {
                     "oracle (simulator ground truth + noise)"
                 }

@@ -285,7 +285,13 @@ pub fn significance_section(comparisons: &[Comparison]) -> String {
             .collect::<Vec<_>>()
     };
     let (wins, losses) = (list(true), list(false));
-    let words = |v: &[String]| if v.is_empty() { "none".to_string() } else { v.join(", ") };
+    let words = |v: &[String]| {
+        if v.is_empty() {
+            "none".to_string()
+        } else {
+            v.join(", ")
+        }
+    };
     let _ = writeln!(
         s,
         "\nSuccess significantly higher than (Holm p < 0.05): {}. Significantly lower than: {}.",

@@ -33,7 +33,13 @@ fn each_learned_method_is_its_variant() {
     for m in available_methods() {
         if toponav_eval::learned::is_learned(m) {
             // Every available learned method has its weights shipped.
-            assert!(cfg.learned.weights_dir(m).join("meta.safetensors").is_file(), "{m}");
+            assert!(
+                cfg.learned
+                    .weights_dir(m)
+                    .join("meta.safetensors")
+                    .is_file(),
+                "{m}"
+            );
         }
     }
 }
@@ -49,7 +55,10 @@ fn missing_weights_name_the_folder_and_the_fix() {
     match &e {
         EvalError::Input { path, message } => {
             assert_eq!(path, &d.join("toponav-no-map"));
-            assert!(message.contains("toponav train --method toponav-no-map"), "{message}");
+            assert!(
+                message.contains("toponav train --method toponav-no-map"),
+                "{message}"
+            );
         }
         other => panic!("{other}"),
     }
@@ -58,7 +67,11 @@ fn missing_weights_name_the_folder_and_the_fix() {
     };
     assert!(e.to_string().contains("no trained weights"), "{e}");
     cfg.learned.weights.insert("frontier".into(), "x".into());
-    assert!(cfg.validate().unwrap_err().to_string().contains("learned.weights.frontier"));
+    assert!(cfg
+        .validate()
+        .unwrap_err()
+        .to_string()
+        .contains("learned.weights.frontier"));
 }
 
 #[test]
@@ -71,13 +84,17 @@ fn saved_weights_load_and_other_variants_are_refused() {
     let a = trained_agent("toponav-no-map", &cfg).unwrap();
     assert!(!a.training());
     let s = vec![0.25f32; a.meta_state_dim()];
-    assert_eq!(a.meta_learner().q_values(&s), src.meta_learner().q_values(&s));
+    assert_eq!(
+        a.meta_learner().q_values(&s),
+        src.meta_learner().q_values(&s)
+    );
     let s = vec![0.25f32; a.sub_state_dim()];
     assert_eq!(a.sub_learner().q_values(&s), src.sub_learner().q_values(&s));
     // The map-less weights do not fit `toponav` (a different variant).
-    cfg.learned
-        .weights
-        .insert("toponav".into(), d.join("toponav-no-map").display().to_string());
+    cfg.learned.weights.insert(
+        "toponav".into(),
+        d.join("toponav-no-map").display().to_string(),
+    );
     let Err(e) = trained_agent("toponav", &cfg) else {
         panic!("loaded another variant's weights")
     };

@@ -160,7 +160,9 @@ pub fn run(a: EvalArgs) -> Result<()> {
         20_000,
         toponav_eval::stats::stable_hash("significance"),
     );
-    report.push_str(&toponav_eval::significance::significance_section(&comparisons));
+    report.push_str(&toponav_eval::significance::significance_section(
+        &comparisons,
+    ));
     write_json(
         &dir.join("significance.json"),
         &json!({"schema": 1, "reference": "toponav", "comparisons": comparisons}),

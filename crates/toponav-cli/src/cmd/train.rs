@@ -359,7 +359,8 @@ fn validation_row(csv: &str, steps: Option<u64>) -> Option<serde_json::Value> {
     let steps = steps? as f64;
     let mut lines = csv.lines();
     let header: Vec<&str> = lines.next()?.split(',').collect();
-    let row = lines.find(|l| l.split(',').next().and_then(|v| v.parse::<f64>().ok()) == Some(steps))?;
+    let row =
+        lines.find(|l| l.split(',').next().and_then(|v| v.parse::<f64>().ok()) == Some(steps))?;
     let map: serde_json::Map<String, serde_json::Value> = header
         .iter()
         .zip(row.split(','))
