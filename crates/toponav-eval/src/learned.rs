@@ -21,6 +21,7 @@ use std::collections::BTreeMap;
 use std::path::PathBuf;
 use std::sync::{Arc, Mutex};
 use toponav_learn::hdqn::{HdqnAgent, HdqnConfig};
+use toponav_nav::{DwaConfig, TopoNavAgentConfig};
 
 /// The learned methods, in report order.
 pub const LEARNED_METHODS: [&str; 5] = [
@@ -102,14 +103,25 @@ pub fn hdqn_config_for(method: &str, cfg: &TopoNavConfig) -> Result<HdqnConfig, 
     Ok(h)
 }
 
-/// A fresh (untrained) h-DQN agent for `method`, seeded with `seed`.
-pub fn fresh_agent(method: &str, cfg: &TopoNavConfig, seed: u64) -> Result<HdqnAgent, EvalError> {
+/// Everything `method`'s agent is built from: its h-DQN settings, the
+/// TopoNav settings as the simulator fixes them (with the CNN's
+/// `IsNewNode` threshold for a CNN method) and the robot's DWA limits.
+fn agent_settings(
+    method: &str,
+    cfg: &TopoNavConfig,
+) -> Result<(HdqnConfig, TopoNavAgentConfig, DwaConfig), EvalError> {
     let h = hdqn_config_for(method, cfg)?;
     let mut t = cfg.toponav_for_sim();
     if crate::perception::detector_for(method) != crate::perception::DetectorChoice::Oracle {
         t.map.feature_threshold = cfg.perception.feature_threshold;
     }
-    HdqnAgent::new(method, h, t, cfg.dwa_for_robot(), seed)
+    Ok((h, t, cfg.dwa_for_robot()))
+}
+
+/// A fresh (untrained) h-DQN agent for `method`, seeded with `seed`.
+pub fn fresh_agent(method: &str, cfg: &TopoNavConfig, seed: u64) -> Result<HdqnAgent, EvalError> {
+    let (h, t, dwa) = agent_settings(method, cfg)?;
+    HdqnAgent::new(method, h, t, dwa, seed)
         .map_err(|e| EvalError::Invalid(format!("{method}: {e}")))
 }
 
@@ -122,12 +134,13 @@ static LOADED: Mutex<BTreeMap<Key, Arc<HdqnAgent>>> = Mutex::new(BTreeMap::new()
 /// [`EvalError::Input`] naming the folder and saying how to get them.
 pub fn trained_agent(method: &str, cfg: &TopoNavConfig) -> Result<HdqnAgent, EvalError> {
     let dir = cfg.learned.weights_dir(method);
-    // The model-defining settings are part of the key: another config
-    // must not reuse an agent built for a different one.
+    // Everything the agent is built from is part of the key: another
+    // config (sim limits included) must not reuse an agent built for a
+    // different one.
     let key = (
         method.to_string(),
         dir.clone(),
-        serde_json::to_string(&(&cfg.hdqn, &cfg.toponav, &cfg.dwa)).unwrap_or_default(),
+        serde_json::to_string(&agent_settings(method, cfg)?).unwrap_or_default(),
     );
     let mut cache = LOADED.lock().unwrap_or_else(|e| e.into_inner());
     if let Some(a) = cache.get(&key) {

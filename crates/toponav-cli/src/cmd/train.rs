@@ -177,8 +177,6 @@ pub fn run(a: TrainArgs) -> Result<()> {
         .collect();
     // Validation rows up to the checkpoint survive a resume too.
     let mut vals: Vec<(f64, f64, f64)> = Vec::new();
-    // This sitting's validation rounds, for the sidecar.
-    let mut rounds: Vec<serde_json::Value> = Vec::new();
     let mut val_csv = String::from("env_steps,success_rate,spl,score");
     for s in &plan.scenarios {
         val_csv.push_str(&format!(",success_{0},spl_{0}", s.name()));
@@ -239,7 +237,6 @@ pub fn run(a: TrainArgs) -> Result<()> {
             }
             TrainEvent::Validated(v) => {
                 vals.push((v.env_steps as f64, v.success_rate, v.spl));
-                rounds.push(serde_json::to_value(v).unwrap_or_default());
                 val_csv.push_str(&format!(
                     "{},{:.4},{:.4},{:.4}",
                     v.env_steps, v.success_rate, v.spl, v.score
@@ -309,11 +306,8 @@ pub fn run(a: TrainArgs) -> Result<()> {
         "best_at_steps": final_state.best_at_steps,
         "validation_rule": "greedy episodes on validation seeds; score = (success rate + SPL) / 2",
         "validation_episodes_per_scenario": a.validation_episodes,
-        "best_validation": rounds
-            .iter()
-            .find(|r| r.get("env_steps").and_then(|s| s.as_u64()) == final_state.best_at_steps)
-            .cloned()
-            .or_else(|| validation_row(&val_csv, final_state.best_at_steps)),
+        // validation.csv holds every sitting's rounds.
+        "best_validation": validation_row(&val_csv, final_state.best_at_steps),
         "stats": agent.stats(),
     });
     toponav_eval::io::write_json(&a.out.join("weights.json"), &sidecar)?;
@@ -341,9 +335,13 @@ fn this_command() -> String {
 /// restarts at each sitting, so the time is the sum of each sitting's
 /// last value, plus `this_sitting_s` when this sitting logged nothing.
 fn total_wall_s(log: &str, this_sitting_s: f64) -> f64 {
+    let col = LOG_HEADER.split(',').position(|c| c == "wall_s");
     let (mut total, mut last) = (0.0, 0.0);
     for l in log.lines().skip(1) {
-        let Some(w) = l.split(',').nth(10).and_then(|v| v.parse::<f64>().ok()) else {
+        let Some(w) = col
+            .and_then(|c| l.split(',').nth(c))
+            .and_then(|v| v.parse::<f64>().ok())
+        else {
             continue;
         };
         if w < last {

@@ -82,26 +82,20 @@ pub fn build(ctx: &CandidateContext<'_>) -> Vec<Candidate> {
     let mut out = vec![goal];
     let mut pool: Vec<Candidate> = Vec::new();
     // Algorithm 2's generated subgoal.
+    // A generated point: the farthest free point of the scan toward `dir`,
+    // at most `reach` metres away.
+    let generated = |dir: f64, reach: f64| {
+        free_point(&ctx.obs.scan, ctx.pose, dir, reach, ctx.robot_radius).map(|q| {
+            let v = if ctx.use_map { area_visits(ctx, q) } else { 0 };
+            Candidate::point(Category::Generated, q, v, p, ctx.goal, sel)
+        })
+    };
     let dg = p.dist(ctx.goal);
     if dg > nav.d_thresh {
-        let dir = (ctx.goal - p).angle();
-        if let Some(q) = free_point(
-            &ctx.obs.scan,
-            ctx.pose,
-            dir,
+        pool.extend(generated(
+            (ctx.goal - p).angle(),
             nav.detection_range.min(dg),
-            ctx.robot_radius,
-        ) {
-            let v = if ctx.use_map { area_visits(ctx, q) } else { 0 };
-            pool.push(Candidate::point(
-                Category::Generated,
-                q,
-                v,
-                p,
-                ctx.goal,
-                sel,
-            ));
-        }
+        ));
     }
     if ctx.use_map {
         // The spatial hash with a hair of slack, then the exact test below:
@@ -158,23 +152,7 @@ pub fn build(ctx: &CandidateContext<'_>) -> Vec<Candidate> {
     let k = nav.escape_directions;
     for i in 0..k {
         let a = i as f64 * std::f64::consts::TAU / k as f64;
-        if let Some(q) = free_point(
-            &ctx.obs.scan,
-            ctx.pose,
-            a,
-            nav.detection_range * 0.5,
-            ctx.robot_radius,
-        ) {
-            let v = if ctx.use_map { area_visits(ctx, q) } else { 0 };
-            pool.push(Candidate::point(
-                Category::Generated,
-                q,
-                v,
-                p,
-                ctx.goal,
-                sel,
-            ));
-        }
+        pool.extend(generated(a, nav.detection_range * 0.5));
     }
     // Highest score first; the sort is stable, so ties keep the order above.
     pool.sort_by(|a, b| b.score.total_cmp(&a.score));
