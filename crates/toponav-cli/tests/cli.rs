@@ -323,3 +323,30 @@ fn heuristic_run_writes_its_map_and_a_prior_map_can_be_loaded() {
         "a method without a map refuses a prior map"
     );
 }
+
+#[test]
+fn run_animate_writes_a_gif_and_the_same_episode() {
+    let (a, b) = (tmp("anim-a"), tmp("anim-b"));
+    let args = [
+        "run",
+        "--scenario",
+        "features",
+        "--method",
+        "toponav-heuristic",
+    ];
+    let o = run(&[&args[..], &["--animate", "--out", a.to_str().unwrap()]].concat());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let gif = std::fs::read(a.join("episode.gif")).expect("episode.gif written");
+    assert!(gif.starts_with(b"GIF89a"), "a GIF file");
+    assert!(gif.len() < 4_000_000, "{} bytes", gif.len());
+    let o = run(&[&args[..], &["--out", b.to_str().unwrap()]].concat());
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(!b.join("episode.gif").exists(), "no GIF without --animate");
+    let ep = |d: &Path| {
+        let mut v: serde_json::Value =
+            serde_json::from_slice(&std::fs::read(d.join("episode.json")).unwrap()).unwrap();
+        v.as_object_mut().unwrap().remove("commit");
+        v
+    };
+    assert_eq!(ep(&a), ep(&b), "--animate changes nothing in the episode");
+}

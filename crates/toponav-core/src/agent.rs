@@ -1,6 +1,7 @@
 //! The `Agent` seam: whatever turns observations into velocity commands.
 
-use crate::geometry::{Twist, Vec2};
+use crate::experience::Experience;
+use crate::geometry::{Pose2, Twist, Vec2};
 use crate::msgs::Observation;
 
 /// What an agent is told when an episode starts.
@@ -51,6 +52,30 @@ pub trait Agent: Send {
     fn set_prior_map(&mut self, topomap_json: &str) -> Result<(), String> {
         let _ = topomap_json;
         Err(format!("method `{}` keeps no topological map", self.name()))
+    }
+    /// Whether the method needs a prior traversal ([`Agent::set_experience`])
+    /// before its episodes (default: no).
+    fn needs_experience(&self) -> bool {
+        false
+    }
+    /// Gives the agent a prior traversal of this environment, kept across
+    /// resets (poses in the map frame). Methods that use none refuse.
+    fn set_experience(&mut self, experience: &Experience) -> Result<(), String> {
+        let _ = experience;
+        Err(format!("method `{}` uses no prior experience", self.name()))
+    }
+    /// Tells the agent where the coming episode starts in the map frame of
+    /// its experience (metres, radians), as an operator sets a robot's
+    /// initial pose on a prior map. Called before [`Agent::reset`]; the
+    /// default ignores it.
+    fn set_initial_pose(&mut self, pose_in_map: Pose2) {
+        let _ = pose_in_map;
+    }
+    /// Whether the agent learns across the episodes of one world (lifelong
+    /// navigation): the harness then runs a world's episodes in order with
+    /// one agent instead of a fresh agent per episode (default: no).
+    fn lifelong(&self) -> bool {
+        false
     }
     /// What the agent knows about its episode (default: nothing).
     fn summary(&self) -> AgentSummary {

@@ -28,6 +28,10 @@ pub struct TopoNavConfig {
     pub topomap: toponav_nav::TopomapConfig,
     /// Where the learned methods' trained weights are.
     pub learned: crate::learned::LearnedConfig,
+    /// The experience-based baselines (`placenav`, `ving`, `ltvn`).
+    pub experience: toponav_nav::ExperienceConfig,
+    /// The prior-experience budget: one teach traversal per world.
+    pub teach: crate::teach::TeachConfig,
 }
 
 impl TopoNavConfig {
@@ -67,6 +71,10 @@ impl TopoNavConfig {
         self.topomap
             .validate()
             .map_err(|e| EvalError::Invalid(format!("topomap: {e}")))?;
+        self.experience
+            .validate()
+            .map_err(|e| EvalError::Invalid(e.to_string()))?;
+        self.teach.validate()?;
         Ok(())
     }
 

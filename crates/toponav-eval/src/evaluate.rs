@@ -78,13 +78,15 @@ impl EvalPlan {
     }
 }
 
+/// One unit of parallel work: one episode, or for a lifelong method all
+/// the episodes of one world, in order, with one agent.
 struct Task {
     world: Arc<World>,
     mask: Arc<FreeMask>,
     scenario: String,
     method: String,
     world_seed: u64,
-    pair: usize,
+    pairs: Vec<usize>,
 }
 
 /// Runs the plan on `jobs` threads, calling `progress(done, total)` after each
@@ -97,8 +99,16 @@ pub fn run_plan(
     progress: &(dyn Fn(usize, usize) + Sync),
 ) -> Result<Vec<EpisodeRecord>, EvalError> {
     cfg.validate()?;
+    // Fail fast on unknown methods; note which need a teach traversal and
+    // which learn across the episodes of a world.
+    let mut needs_experience = false;
+    let mut lifelong = Vec::new();
     for m in &plan.methods {
-        make_agent(m, cfg)?; // fail fast on unknown methods
+        let a = make_agent(m, cfg)?;
+        needs_experience |= a.needs_experience();
+        if a.lifelong() {
+            lifelong.push(m.clone());
+        }
     }
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(jobs.max(1))
@@ -134,50 +144,85 @@ pub fn run_plan(
                 Ok((label, seed, w, mask))
             })
             .collect::<Result<_, _>>()?;
-        let mut tasks = Vec::new();
+        if needs_experience {
+            // One teach traversal per world, recorded before any episode.
+            worlds
+                .par_iter()
+                .map(|(_, seed, w, mask)| {
+                    crate::teach::experience_for(w, mask, cfg, *seed).map(|_| ())
+                })
+                .collect::<Result<Vec<()>, _>>()?;
+        }
+        let mut tasks: Vec<Task> = Vec::new();
         for s in &plan.scenarios {
             let label = s.label();
             let ws: Vec<&(String, u64, Arc<World>, Arc<FreeMask>)> =
                 worlds.iter().filter(|w| w.0 == label).collect();
             for m in &plan.methods {
+                let in_order = lifelong.contains(m);
                 for k in 0..plan.episodes {
                     let (world_idx, pair) = match s {
                         ScenarioSource::Builtin(_) => (k / ppw, k % ppw),
                         ScenarioSource::Fixed { world, .. } => (0, k % world.pairs.len().max(1)),
                     };
                     let w = ws[world_idx];
+                    if in_order {
+                        if let Some(t) = tasks.last_mut().filter(|t| {
+                            t.method == *m && t.scenario == label && t.world_seed == w.1
+                        }) {
+                            t.pairs.push(pair);
+                            continue;
+                        }
+                    }
                     tasks.push(Task {
                         world: w.2.clone(),
                         mask: w.3.clone(),
                         scenario: label.clone(),
                         method: m.clone(),
                         world_seed: w.1,
-                        pair,
+                        pairs: vec![pair],
                     });
                 }
             }
         }
-        let total = tasks.len();
+        let total: usize = tasks.iter().map(|t| t.pairs.len()).sum();
         let done = AtomicUsize::new(0);
         progress(0, total);
         let mut records = tasks
             .into_par_iter()
-            .map(|t| -> Result<EpisodeRecord, EvalError> {
+            .map(|t| -> Result<Vec<EpisodeRecord>, EvalError> {
                 let mut env =
                     Env::with_free_mask(t.world.clone(), cfg.sim.clone(), t.mask.clone())?;
                 let mut agent = make_agent(&t.method, cfg)?;
                 cfg.perception.plug(&mut env, &t.method)?;
-                let id = EpisodeId {
-                    scenario: t.scenario.clone(),
-                    world_seed: t.world_seed,
-                    pair: t.pair,
-                    episode_seed: episode_seed(t.world_seed, t.pair),
-                };
-                let r = run_episode(&mut env, agent.as_mut(), &id)?;
-                progress(done.fetch_add(1, Ordering::Relaxed) + 1, total);
-                Ok(r)
+                let mut given = false;
+                let mut out = Vec::with_capacity(t.pairs.len());
+                for &pair in &t.pairs {
+                    let start = t.world.pairs.get(pair).map(|p| p.start).unwrap_or_default();
+                    crate::teach::prepare_agent(
+                        agent.as_mut(),
+                        &t.world,
+                        &t.mask,
+                        cfg,
+                        t.world_seed,
+                        start,
+                        &mut given,
+                    )?;
+                    let id = EpisodeId {
+                        scenario: t.scenario.clone(),
+                        world_seed: t.world_seed,
+                        pair,
+                        episode_seed: episode_seed(t.world_seed, pair),
+                    };
+                    out.push(run_episode(&mut env, agent.as_mut(), &id)?);
+                    progress(done.fetch_add(1, Ordering::Relaxed) + 1, total);
+                }
+                Ok(out)
             })
-            .collect::<Result<Vec<_>, _>>()?;
+            .collect::<Result<Vec<_>, _>>()?
+            .into_iter()
+            .flatten()
+            .collect::<Vec<_>>();
         let s_order: Vec<String> = plan.scenarios.iter().map(|s| s.label()).collect();
         let pos = |v: &[String], x: &str| v.iter().position(|y| y == x).unwrap_or(usize::MAX);
         records.sort_by(|a, b| {

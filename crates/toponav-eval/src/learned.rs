@@ -49,6 +49,11 @@ pub struct LearnedConfig {
     /// Per-method weights folders that replace `<dir>/<method>`, for
     /// example `toponav = "runs/train/weights"`.
     pub weights: BTreeMap<String, String>,
+    /// `toponav eval` also evaluates the extra training seeds shipped in
+    /// `<dir>/seeds/<method>/seed<N>/` on the same episodes and reports
+    /// the spread across seeds (REPORT.md, `seeds.json`; see
+    /// [`crate::report_seeds`]). Default: true.
+    pub seed_spread: bool,
 }
 
 impl Default for LearnedConfig {
@@ -56,6 +61,7 @@ impl Default for LearnedConfig {
         Self {
             dir: "assets/hdqn".into(),
             weights: BTreeMap::new(),
+            seed_spread: true,
         }
     }
 }

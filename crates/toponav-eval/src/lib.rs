@@ -3,6 +3,7 @@
 //! `episodes.csv`, `REPORT.md` and pictures.
 #![warn(missing_docs)]
 
+pub mod animate;
 pub mod config;
 pub mod detection_picture;
 pub mod error;
@@ -19,10 +20,12 @@ pub mod render;
 pub mod report;
 pub mod report_learning;
 pub mod report_perception;
+pub mod report_seeds;
 pub mod results;
 pub mod runner;
 pub mod significance;
 pub mod stats;
+pub mod teach;
 pub mod train;
 
 pub use config::TopoNavConfig;

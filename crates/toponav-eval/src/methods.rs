@@ -3,7 +3,9 @@
 use crate::config::TopoNavConfig;
 use crate::error::EvalError;
 use toponav_core::Agent;
-use toponav_nav::{DwaAgent, FrontierAgent, TopoNavAgent, TopomapAgent};
+use toponav_nav::{
+    DwaAgent, FrontierAgent, LtvnAgent, PlaceNavAgent, TopoNavAgent, TopomapAgent, VingAgent,
+};
 
 /// Every method name of the contract (DESIGN.md), implemented or not.
 pub const CONTRACT_METHODS: [&str; 12] = [
@@ -29,7 +31,10 @@ pub fn available_methods() -> Vec<&'static str> {
         "toponav-no-hierarchy",
         "toponav-no-attention",
         "toponav-heuristic",
+        "placenav",
         "topomap",
+        "ving",
+        "ltvn",
         "dwa",
         "frontier",
         "dqn",
@@ -51,6 +56,18 @@ pub fn make_agent(name: &str, cfg: &TopoNavConfig) -> Result<Box<dyn Agent>, Eva
         "frontier" => Ok(Box::new(
             FrontierAgent::new(cfg.frontier.clone(), cfg.dwa_for_robot())
                 .map_err(|e| EvalError::Invalid(format!("frontier: {e}")))?,
+        )),
+        "placenav" => Ok(Box::new(
+            PlaceNavAgent::new(cfg.experience.clone(), cfg.dwa_for_robot())
+                .map_err(|e| EvalError::Invalid(format!("placenav: {e}")))?,
+        )),
+        "ving" => Ok(Box::new(
+            VingAgent::new(cfg.experience.clone(), cfg.dwa_for_robot())
+                .map_err(|e| EvalError::Invalid(format!("ving: {e}")))?,
+        )),
+        "ltvn" => Ok(Box::new(
+            LtvnAgent::new(cfg.experience.clone(), cfg.dwa_for_robot())
+                .map_err(|e| EvalError::Invalid(format!("ltvn: {e}")))?,
         )),
         "toponav-heuristic" => Ok(Box::new(
             TopoNavAgent::new(name, cfg.toponav_for_sim(), cfg.dwa_for_robot())

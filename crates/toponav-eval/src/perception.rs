@@ -60,6 +60,8 @@ pub enum DetectorChoice {
 pub fn detector_for(method: &str) -> DetectorChoice {
     match method {
         "toponav" | "toponav-no-map" | "toponav-no-hierarchy" => DetectorChoice::Cnn,
+        // The experience-based baselines use TopoNav's detector features.
+        "placenav" | "ving" | "ltvn" => DetectorChoice::Cnn,
         "toponav-no-attention" => DetectorChoice::CnnNoAttention,
         _ => DetectorChoice::Oracle,
     }

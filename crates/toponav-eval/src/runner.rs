@@ -30,6 +30,19 @@ pub fn run_episode(
     agent: &mut dyn Agent,
     id: &EpisodeId,
 ) -> Result<EpisodeRecord, SimError> {
+    run_episode_observed(env, agent, id, &mut |_, _, _| {})
+}
+
+/// [`run_episode`] with `on_step(env, agent, done)` called once per control
+/// step after the agent has acted (first right after its first action,
+/// `done` true on the step that ends the episode). The observer only reads,
+/// so the record is the same as [`run_episode`]'s.
+pub fn run_episode_observed(
+    env: &mut Env,
+    agent: &mut dyn Agent,
+    id: &EpisodeId,
+    on_step: &mut dyn FnMut(&Env, &dyn Agent, bool),
+) -> Result<EpisodeRecord, SimError> {
     let cfg = env.config().clone();
     let obs = env.reset(id.pair, id.episode_seed)?.clone();
     agent.reset(&EpisodeStart {
@@ -39,13 +52,16 @@ pub fn run_episode(
         seed: id.episode_seed,
     });
     let mut cmd = agent.act(&obs);
+    on_step(env, agent, false);
     loop {
         let out = env.step(cmd);
         if out.terminated || out.truncated {
+            on_step(env, agent, true);
             break;
         }
         let obs = env.observation().expect("episode running");
         cmd = agent.act(obs);
+        on_step(env, agent, false);
     }
     let s = env.stats();
     let summary = agent.summary();

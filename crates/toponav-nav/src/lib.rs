@@ -47,10 +47,14 @@ mod agent_parts;
 pub mod dwa;
 pub mod dwa_agent;
 pub mod error;
+pub mod experience;
 pub mod frontier;
+pub mod ltvn;
+pub mod placenav;
 pub mod reward;
 pub mod topomap;
 pub mod toponav;
+pub mod ving;
 
 pub use dwa::{
     add_elevation_obstacles, obstacles_from_scan, Critic, DwaConfig, DwaContext, DwaDecision,
@@ -58,10 +62,14 @@ pub use dwa::{
 };
 pub use dwa_agent::{DwaAgent, DWA_AGENT_NAME};
 pub use error::NavError;
+pub use experience::ExperienceConfig;
 pub use frontier::{FrontierAgent, FrontierConfig};
+pub use ltvn::LtvnAgent;
+pub use placenav::PlaceNavAgent;
 pub use reward::{RewardConfig, RewardShaper, RewardTerms};
 pub use topomap::{TopomapAgent, TopomapConfig};
 pub use toponav::{TopoNavAgent, TopoNavAgentConfig};
+pub use ving::VingAgent;
 
 /// Everything a user of the navigation crate usually needs.
 pub mod prelude {

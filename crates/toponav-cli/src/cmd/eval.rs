@@ -172,6 +172,24 @@ pub fn run(a: EvalArgs) -> Result<()> {
         &plan.methods,
         &rows,
     ));
+    // The learned methods' extra training seeds on the same episodes
+    // (REPORT "Spread across training seeds", seeds.json); counted in a
+    // second pass of the progress bar.
+    let seed_progress = |done: usize, total: usize| {
+        if done == 0 {
+            bar.reset();
+        }
+        progress(done, total);
+    };
+    report.push_str(&toponav_eval::report_seeds::seed_spread_section(
+        &plan,
+        &cfg,
+        jobs,
+        &records,
+        &dir,
+        &seed_progress,
+    )?);
+    bar.finish_and_clear();
     report.push_str(&toponav_eval::report_learning::learning_section(
         &plan.methods,
         &cfg,
@@ -237,6 +255,15 @@ fn example_pictures(
             let mut env = Env::new(world.clone(), cfg.sim.clone())?;
             let mut agent = make_agent(m, cfg)?;
             cfg.perception.plug(&mut env, m)?;
+            toponav_eval::teach::prepare_agent(
+                agent.as_mut(),
+                &world,
+                &Arc::new(env.free_mask().clone()),
+                cfg,
+                seed,
+                world.pairs.first().map(|p| p.start).unwrap_or_default(),
+                &mut false,
+            )?;
             let id = EpisodeId {
                 scenario: label.clone(),
                 world_seed: seed,

@@ -9,11 +9,12 @@ use clap::Args;
 use serde_json::json;
 use std::path::PathBuf;
 use std::sync::Arc;
+use toponav_eval::animate::{AnimationOptions, EpisodeAnimator};
 use toponav_eval::evaluate::ScenarioSource;
 use toponav_eval::io::{write_atomic, write_json};
 use toponav_eval::methods::make_agent;
 use toponav_eval::picture::save_episode_png;
-use toponav_eval::runner::{episode_seed, run_episode, EpisodeId};
+use toponav_eval::runner::{episode_seed, run_episode_observed, EpisodeId};
 use toponav_sim::Env;
 
 /// Arguments of `toponav run`.
@@ -57,6 +58,11 @@ pub struct RunArgs {
     /// Output folder (default: runs/run-<scenario>-<method>-<seed>).
     #[arg(long)]
     out: Option<PathBuf>,
+    /// Also write <out>/episode.gif: an animated GIF of the episode (400 px,
+    /// at most 150 frames): the robot driving and, for map-based methods,
+    /// the topological map (nodes, edges, subgoals) growing as it drives.
+    #[arg(long)]
+    animate: bool,
 }
 
 /// Runs the command.
@@ -97,13 +103,30 @@ pub fn run(a: RunArgs) -> Result<()> {
     }
     let mut env = Env::new(world.clone(), cfg.sim.clone())?;
     cfg.perception.plug(&mut env, &a.method)?;
+    // placenav, ving, ltvn: the world's teach traversal and the initial pose.
+    toponav_eval::teach::prepare_agent(
+        agent.as_mut(),
+        &world,
+        &Arc::new(env.free_mask().clone()),
+        &cfg,
+        a.seed,
+        world.pairs[a.pair].start,
+        &mut false,
+    )?;
     let id = EpisodeId {
         scenario: label.clone(),
         world_seed: a.seed,
         pair: a.pair,
         episode_seed: episode_seed(a.seed, a.pair),
     };
-    let rec = run_episode(&mut env, agent.as_mut(), &id)?;
+    let mut animator = a
+        .animate
+        .then(|| EpisodeAnimator::new(AnimationOptions::default()));
+    let rec = run_episode_observed(&mut env, agent.as_mut(), &id, &mut |env, agent, done| {
+        if let Some(anim) = animator.as_mut() {
+            anim.observe(env, agent, done);
+        }
+    })?;
     let safe = label.replace([':', '/', ' '], "_");
     let dir = out_dir(
         a.out,
@@ -179,6 +202,10 @@ pub fn run(a: RunArgs) -> Result<()> {
     let png = dir.join("episode.png");
     save_episode_png(&env, &summary, &png, 800, true)
         .map_err(|e| anyhow::anyhow!("{}: {e}", png.display()))?;
+    let gif = animator
+        .as_ref()
+        .map(|anim| anim.save(&env, &dir.join("episode.gif")))
+        .transpose()?;
     println!(
         "{} on {} (seed {}, pair {}): {} in {:.1} s, {:.1} m driven (shortest {:.1} m), coverage {:.0} %, {} collisions",
         rec.method,
@@ -192,6 +219,16 @@ pub fn run(a: RunArgs) -> Result<()> {
         rec.coverage * 100.0,
         rec.collisions
     );
+    if let Some(g) = gif {
+        println!(
+            "animation: episode.gif, {} frames (one every {} steps), {}x{} px, {:.0} KiB",
+            g.frames,
+            g.every_steps,
+            g.width,
+            g.height,
+            g.bytes as f64 / 1024.0
+        );
+    }
     println!("wrote {}", dir.display());
     Ok(())
 }

@@ -1,0 +1,257 @@
+//! The prior-experience budget: one teach traversal per world, recorded
+//! before the timed episodes and given to every method that needs one
+//! (`placenav`, `ving`, `ltvn`; [`toponav_core::Agent::needs_experience`]).
+//!
+//! The traversal is a tour, as an operator would drive a robot through a
+//! new building to teach it: `waypoints` points sampled in the world's free
+//! space (the start/goal sampler with a seed of its own, so they are not
+//! the evaluation pairs), visited in greedy nearest-first order by the
+//! `frontier` agent (which knows nothing of the world), for at most
+//! `duration_s` seconds in all. Each leg starts where the last one ended;
+//! its odometry is registered at the leg's start, as a mapping run with
+//! SLAM would give it. A keyframe (map-frame pose, scan, the CNN+CBAM
+//! detector's detections with `f_ROI`) is recorded every
+//! `keyframe_spacing_m` metres or `keyframe_turn_rad` of turning.
+
+use crate::config::TopoNavConfig;
+use crate::error::EvalError;
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+use std::sync::{Arc, Mutex};
+use toponav_core::{normalize_angle, Agent, EpisodeStart, Experience, Keyframe, Pose2, Vec2};
+use toponav_nav::FrontierAgent;
+use toponav_sim::coverage::FreeMask;
+use toponav_sim::scenario::sample_pairs;
+use toponav_sim::world::{StartGoal, World};
+use toponav_sim::Env;
+
+/// Seed offset of the tour's waypoints (apart from the evaluation pairs').
+const TEACH_SEED_XOR: u64 = 0x7EAC_4000_0000_0001;
+
+/// The `[teach]` section: the budget of prior experience.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct TeachConfig {
+    /// Longest teach traversal per world, seconds of simulated driving.
+    pub duration_s: f64,
+    /// Tour waypoints sampled per world.
+    pub waypoints: usize,
+    /// A keyframe is recorded after this much driving, metres.
+    pub keyframe_spacing_m: f64,
+    /// ... or this much turning since the last keyframe, radians.
+    pub keyframe_turn_rad: f64,
+}
+
+impl Default for TeachConfig {
+    fn default() -> Self {
+        Self {
+            duration_s: 300.0,
+            waypoints: 12,
+            keyframe_spacing_m: 0.5,
+            keyframe_turn_rad: 0.5,
+        }
+    }
+}
+
+impl TeachConfig {
+    /// Checks ranges; errors name the field.
+    pub fn validate(&self) -> Result<(), EvalError> {
+        let bad = |f: &str, m: &str| Err(EvalError::Invalid(format!("teach.{f}: {m}")));
+        if !(self.duration_s.is_finite() && self.duration_s > 0.0 && self.duration_s <= 1e5) {
+            return bad("duration_s", "must be in (0, 100000] seconds");
+        }
+        if self.waypoints < 2 || self.waypoints > 1000 {
+            return bad("waypoints", "must be between 2 and 1000");
+        }
+        if !(self.keyframe_spacing_m.is_finite() && self.keyframe_spacing_m > 0.0) {
+            return bad("keyframe_spacing_m", "must be finite and > 0");
+        }
+        if !(self.keyframe_turn_rad.is_finite() && self.keyframe_turn_rad > 0.0) {
+            return bad("keyframe_turn_rad", "must be finite and > 0");
+        }
+        Ok(())
+    }
+}
+
+/// Greedy nearest-first order of `pts` from the first.
+fn tour_order(mut pts: Vec<Vec2>) -> Vec<Vec2> {
+    let mut out = Vec::with_capacity(pts.len());
+    if pts.is_empty() {
+        return out;
+    }
+    let mut cur = pts.remove(0);
+    out.push(cur);
+    while !pts.is_empty() {
+        let (k, _) = pts
+            .iter()
+            .enumerate()
+            .min_by(|a, b| a.1.dist(cur).total_cmp(&b.1.dist(cur)).then(a.0.cmp(&b.0)))
+            .expect("non-empty");
+        cur = pts.remove(k);
+        out.push(cur);
+    }
+    out
+}
+
+/// Records the teach traversal of `world` (seeded by `seed`, the world's
+/// seed) with the detector the experience-based methods use.
+pub fn teach_traversal(
+    world: &Arc<World>,
+    mask: &Arc<FreeMask>,
+    cfg: &TopoNavConfig,
+    seed: u64,
+) -> Result<Experience, EvalError> {
+    let t = &cfg.teach;
+    let mut rng = ChaCha8Rng::seed_from_u64(seed ^ TEACH_SEED_XOR);
+    let pairs = sample_pairs(world, &cfg.sim, &mut rng, t.waypoints.div_ceil(2))?;
+    let mut pts: Vec<Vec2> = pairs
+        .iter()
+        .flat_map(|p| [p.start.position(), p.goal])
+        .collect();
+    pts.truncate(t.waypoints);
+    let tour = tour_order(pts);
+    let theta0 = pairs.first().map_or(0.0, |p| p.start.theta);
+    let mut pose = Pose2::new(tour[0].x, tour[0].y, theta0);
+    let mut env = Env::with_free_mask(world.clone(), cfg.sim.clone(), mask.clone())?;
+    env.set_coverage_enabled(false);
+    cfg.perception.plug(&mut env, "placenav")?;
+    let mut exp = Experience::default();
+    let mut last_kf: Option<(Pose2, f64)> = None;
+    for (leg, &goal) in tour.iter().enumerate().skip(1) {
+        if exp.duration_s >= t.duration_s {
+            break;
+        }
+        let sg = StartGoal {
+            start: pose,
+            goal,
+            shortest_path_m: pose.position().dist(goal),
+        };
+        let obs = env.reset_with(sg, seed.wrapping_add(leg as u64))?.clone();
+        let mut agent = FrontierAgent::new(cfg.frontier.clone(), cfg.dwa_for_robot())
+            .map_err(|e| EvalError::Invalid(format!("frontier: {e}")))?;
+        agent.reset(&EpisodeStart {
+            goal: obs.goal,
+            goal_radius: cfg.sim.episode.goal_radius,
+            dt: cfg.sim.robot.dt,
+            seed: seed.wrapping_add(leg as u64),
+        });
+        let leg_start_s = exp.duration_s;
+        let mut cmd = agent.act(&obs);
+        loop {
+            let obs = env.observation().expect("episode running");
+            let map_pose = sg.start.compose(&obs.odom.pose);
+            let due = last_kf.is_none_or(|(p, _)| {
+                p.position().dist(map_pose.position()) >= t.keyframe_spacing_m
+                    || normalize_angle(p.theta - map_pose.theta).abs() >= t.keyframe_turn_rad
+            });
+            if due && map_pose.is_finite() {
+                exp.keyframes.push(Keyframe {
+                    time_s: leg_start_s + obs.time,
+                    pose: map_pose,
+                    scan: obs.scan.clone(),
+                    detections: obs.detections.items.clone(),
+                });
+                last_kf = Some((map_pose, leg_start_s + obs.time));
+            }
+            if leg_start_s + obs.time >= t.duration_s {
+                break;
+            }
+            let out = env.step(cmd);
+            if out.terminated || out.truncated {
+                break;
+            }
+            cmd = agent.act(env.observation().expect("episode running"));
+        }
+        let s = env.stats();
+        exp.duration_s = leg_start_s + s.time_s;
+        exp.length_m += s.path_length_m;
+        pose = env.true_pose().unwrap_or(pose);
+    }
+    Ok(exp)
+}
+
+static CACHE: Mutex<BTreeMap<String, Arc<Experience>>> = Mutex::new(BTreeMap::new());
+
+/// The teach traversal of `world` (seed `seed`), recorded once per process
+/// for a given world, seed and configuration.
+pub fn experience_for(
+    world: &Arc<World>,
+    mask: &Arc<FreeMask>,
+    cfg: &TopoNavConfig,
+    seed: u64,
+) -> Result<Arc<Experience>, EvalError> {
+    let key = format!(
+        "{}|{seed}|{}|{}|{}|{}",
+        world.name,
+        serde_json::to_string(&cfg.teach).unwrap_or_default(),
+        serde_json::to_string(&cfg.sim).unwrap_or_default(),
+        serde_json::to_string(&cfg.frontier).unwrap_or_default(),
+        serde_json::to_string(&cfg.perception).unwrap_or_default(),
+    );
+    if let Some(e) = CACHE.lock().ok().and_then(|c| c.get(&key).cloned()) {
+        return Ok(e);
+    }
+    // Recorded outside the lock (worlds are taught in parallel); the
+    // traversal is deterministic, so a duplicate is identical.
+    let e = Arc::new(teach_traversal(world, mask, cfg, seed)?);
+    if let Ok(mut c) = CACHE.lock() {
+        c.insert(key, e.clone());
+    }
+    Ok(e)
+}
+
+/// Prepares `agent` for an episode of `world` starting at `start` (world
+/// frame = the map frame of the traversal): gives it the world's teach
+/// traversal if it needs one (once: `given` tracks it) and the initial
+/// pose.
+pub fn prepare_agent(
+    agent: &mut dyn Agent,
+    world: &Arc<World>,
+    mask: &Arc<FreeMask>,
+    cfg: &TopoNavConfig,
+    seed: u64,
+    start: Pose2,
+    given: &mut bool,
+) -> Result<(), EvalError> {
+    if !agent.needs_experience() {
+        return Ok(());
+    }
+    if !*given {
+        let exp = experience_for(world, mask, cfg, seed)?;
+        agent
+            .set_experience(&exp)
+            .map_err(|e| EvalError::Invalid(format!("{}: {e}", world.name)))?;
+        *given = true;
+    }
+    agent.set_initial_pose(start);
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_tour_goes_nearest_first_and_bad_budgets_are_refused() {
+        let pts = vec![
+            Vec2::new(0.0, 0.0),
+            Vec2::new(5.0, 0.0),
+            Vec2::new(1.0, 0.0),
+            Vec2::new(2.0, 0.0),
+        ];
+        let xs: Vec<f64> = tour_order(pts).iter().map(|p| p.x).collect();
+        assert_eq!(xs, vec![0.0, 1.0, 2.0, 5.0]);
+        TeachConfig::default().validate().unwrap();
+        let c = TeachConfig {
+            waypoints: 1,
+            ..TeachConfig::default()
+        };
+        assert!(c
+            .validate()
+            .unwrap_err()
+            .to_string()
+            .contains("teach.waypoints"));
+    }
+}

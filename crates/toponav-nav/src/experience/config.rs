@@ -1,0 +1,173 @@
+//! Settings shared by the experience-based baselines (`placenav`, `ving`,
+//! `ltvn`), TOML section `[experience]`.
+//!
+//! The papers tune for camera images on their own robots; every value here
+//! is ours, chosen on training worlds for a Jackal-sized robot at 1 m/s
+//! and the 0.5 m goal radius of our episodes.
+
+use crate::error::{non_negative, positive, NavError};
+use serde::{Deserialize, Serialize};
+
+/// Settings of the experience-based baselines.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ExperienceConfig {
+    /// Keyframes of the traversal become places at least this far apart
+    /// along the traversal, metres.
+    pub node_spacing_m: f64,
+    /// A place counts as reached within this distance, metres (the
+    /// waypoint-following controller's tolerance).
+    pub reach_m: f64,
+    /// Localisation and re-planning run every this many seconds.
+    pub decision_period_s: f64,
+    /// An edge is given up when the remaining distance did not shrink by
+    /// `progress_m` metres (or the robot stayed within `stuck_box_m` metres
+    /// of one point) for this many seconds.
+    pub progress_timeout_s: f64,
+    /// Progress that resets the edge timeout, metres.
+    pub progress_m: f64,
+    /// Radius of the "not moving" box, metres.
+    pub stuck_box_m: f64,
+    /// Waypoints at a bearing beyond this are turned to in place when slow,
+    /// radians.
+    pub rotate_in_place_rad: f64,
+    /// The robot stops when odometry puts it within this fraction of the
+    /// goal radius (odometry drifts; the episode ends on the true position).
+    pub goal_stop_fraction: f64,
+    /// `placenav`: places of the traversal closer than this (map frame)
+    /// whose appearance distance is below `revisit_appearance` get a
+    /// revisit edge (the loop closures of a route graph), metres.
+    pub revisit_m: f64,
+    /// `placenav`: largest appearance distance for a revisit edge, in
+    /// `[0, 1]`.
+    pub revisit_appearance: f64,
+    /// `placenav`: the Bayesian filter's observation temperature: the
+    /// likelihood of a place is `exp(-distance / filter_temperature)`.
+    pub filter_temperature: f64,
+    /// `placenav`: the motion model moves belief at most this many edges per
+    /// filter update.
+    pub filter_hops: usize,
+    /// `placenav`: belief kept at the same place per update, in `[0, 1]`
+    /// (the rest spreads over the places within `filter_hops`).
+    pub filter_stay: f64,
+    /// `placenav`: standard deviation of the filter's odometry term around
+    /// the position odometry gives (map frame), metres.
+    pub odometry_sigma_m: f64,
+    /// Standard deviation of the initial belief around the given initial
+    /// pose, metres (`placenav`; `ving` and `ltvn` localise by reachability).
+    pub initial_sigma_m: f64,
+    /// `ving`, `ltvn`: temporal-distance horizon of the reachability head,
+    /// seconds (predictions are clipped to it; it means "not reachable").
+    pub horizon_s: f64,
+    /// `ving`, `ltvn`: negatives for the head are pairs within this
+    /// distance recorded more than `horizon_s` apart, metres.
+    pub negative_radius_m: f64,
+    /// `ving`, `ltvn`: an edge joins two places whose predicted temporal
+    /// distance is at most this, seconds (longer ones are pruned as
+    /// unreachable).
+    pub edge_max_s: f64,
+    /// `ving`, `ltvn`: only places this close are tested for an edge,
+    /// metres (a cheap pre-filter before the head).
+    pub edge_candidate_m: f64,
+    /// `ltvn`: a sampled place joins the sparse graph only when no place
+    /// already in it is predicted within this many seconds.
+    pub sparsify_s: f64,
+    /// `ltvn`: places sampled from the traversal (at most; the rest is
+    /// left to lifelong refinement).
+    pub max_samples: usize,
+    /// `ltvn`: while navigating, a place is added where the robot is when
+    /// no place is predicted within this many seconds of it.
+    pub add_place_s: f64,
+}
+
+impl Default for ExperienceConfig {
+    fn default() -> Self {
+        Self {
+            node_spacing_m: 1.0,
+            reach_m: 0.6,
+            decision_period_s: 0.5,
+            progress_timeout_s: 8.0,
+            progress_m: 0.3,
+            stuck_box_m: 0.5,
+            rotate_in_place_rad: 1.6,
+            goal_stop_fraction: 0.5,
+            revisit_m: 1.5,
+            revisit_appearance: 0.25,
+            filter_temperature: 0.1,
+            filter_hops: 1,
+            filter_stay: 0.5,
+            initial_sigma_m: 1.0,
+            odometry_sigma_m: 2.0,
+            horizon_s: 15.0,
+            negative_radius_m: 5.0,
+            edge_max_s: 6.0,
+            edge_candidate_m: 4.0,
+            sparsify_s: 3.0,
+            max_samples: 400,
+            add_place_s: 4.0,
+        }
+    }
+}
+
+impl ExperienceConfig {
+    /// Checks ranges; the error names the field.
+    pub fn validate(&self) -> Result<(), NavError> {
+        positive("experience.node_spacing_m", self.node_spacing_m)?;
+        positive("experience.reach_m", self.reach_m)?;
+        positive("experience.decision_period_s", self.decision_period_s)?;
+        positive("experience.progress_timeout_s", self.progress_timeout_s)?;
+        non_negative("experience.progress_m", self.progress_m)?;
+        non_negative("experience.stuck_box_m", self.stuck_box_m)?;
+        positive("experience.rotate_in_place_rad", self.rotate_in_place_rad)?;
+        positive("experience.revisit_m", self.revisit_m)?;
+        positive("experience.filter_temperature", self.filter_temperature)?;
+        positive("experience.initial_sigma_m", self.initial_sigma_m)?;
+        positive("experience.odometry_sigma_m", self.odometry_sigma_m)?;
+        positive("experience.horizon_s", self.horizon_s)?;
+        positive("experience.negative_radius_m", self.negative_radius_m)?;
+        positive("experience.edge_max_s", self.edge_max_s)?;
+        positive("experience.edge_candidate_m", self.edge_candidate_m)?;
+        positive("experience.sparsify_s", self.sparsify_s)?;
+        positive("experience.add_place_s", self.add_place_s)?;
+        for (field, v) in [
+            ("experience.goal_stop_fraction", self.goal_stop_fraction),
+            ("experience.revisit_appearance", self.revisit_appearance),
+            ("experience.filter_stay", self.filter_stay),
+        ] {
+            if !(v.is_finite() && (0.0..=1.0).contains(&v)) {
+                return Err(NavError::config(field, "must be in [0, 1]"));
+            }
+        }
+        if self.edge_max_s > self.horizon_s {
+            return Err(NavError::config(
+                "experience.edge_max_s",
+                "must not exceed experience.horizon_s",
+            ));
+        }
+        if self.max_samples == 0 {
+            return Err(NavError::config(
+                "experience.max_samples",
+                "must be at least 1",
+            ));
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::error::testing::{assert_serde_round_trip, bad_field};
+
+    #[test]
+    fn defaults_are_valid_and_bad_values_name_their_field() {
+        ExperienceConfig::default().validate().unwrap();
+        let mut c = ExperienceConfig::default();
+        c.filter_stay = 1.5;
+        assert_eq!(bad_field(c.validate()), "experience.filter_stay");
+        let mut c = ExperienceConfig::default();
+        c.edge_max_s = 100.0;
+        assert_eq!(bad_field(c.validate()), "experience.edge_max_s");
+        assert_serde_round_trip::<ExperienceConfig>(r#"{"nope": 1}"#);
+    }
+}

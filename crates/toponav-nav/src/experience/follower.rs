@@ -1,0 +1,279 @@
+//! Following a route of places: the waypoint controller the experience
+//! baselines share. It drives (with the `topomap` baseline's [`Driver`]:
+//! DWA, turn in place for waypoints behind) to the next place of the route,
+//! then the next, and finally straight to the goal; it reports when a place
+//! is reached and when an edge is given up.
+
+use super::config::ExperienceConfig;
+use super::graph::PlaceGraph;
+use crate::dwa::DwaConfig;
+use crate::error::NavError;
+use crate::topomap::{Driver, Watchdog};
+use toponav_core::{EpisodeStart, Observation, Pose2, Twist, Vec2};
+
+/// Something the method may learn from (edges are `from - to`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum RouteEvent {
+    /// Place `to` was reached, `elapsed_s` seconds after leaving `from`
+    /// (`None`: the first place of the episode).
+    Reached {
+        /// Place left.
+        from: Option<usize>,
+        /// Place reached.
+        to: usize,
+        /// Driving time, seconds.
+        elapsed_s: f64,
+    },
+    /// The edge towards `to` made no progress for the timeout.
+    Failed {
+        /// Place left (`None`: the first place of the episode).
+        from: Option<usize>,
+        /// Place not reached.
+        to: usize,
+    },
+}
+
+/// Route state of one episode.
+#[derive(Debug)]
+pub struct RouteFollower {
+    cfg: ExperienceConfig,
+    driver: Driver,
+    watchdog: Watchdog,
+    start_in_map: Pose2,
+    goal_map: Vec2,
+    goal_odom: Vec2,
+    goal_radius: f64,
+    /// Places still to visit, the next first.
+    route: Vec<usize>,
+    last_place: Option<usize>,
+    left_at_s: f64,
+    /// Subgoals chosen, odom frame (for the summary).
+    pub subgoals: Vec<Vec2>,
+}
+
+impl RouteFollower {
+    /// A follower driving with a DWA of `dwa`.
+    pub fn new(cfg: &ExperienceConfig, dwa: DwaConfig) -> Result<Self, NavError> {
+        Ok(Self {
+            driver: Driver::new(dwa, cfg.rotate_in_place_rad)?,
+            watchdog: Watchdog::new(cfg.progress_m, cfg.progress_timeout_s, cfg.stuck_box_m),
+            start_in_map: Pose2::default(),
+            goal_map: Vec2::default(),
+            goal_odom: Vec2::default(),
+            goal_radius: 0.5,
+            route: Vec::new(),
+            last_place: None,
+            left_at_s: 0.0,
+            subgoals: Vec::new(),
+            cfg: cfg.clone(),
+        })
+    }
+
+    /// Where the coming episode starts in the map frame.
+    pub fn set_initial_pose(&mut self, pose: Pose2) {
+        if pose.is_finite() {
+            self.start_in_map = pose;
+        }
+    }
+
+    /// Starts an episode.
+    pub fn reset(&mut self, start: &EpisodeStart) -> Result<(), NavError> {
+        self.driver.set_control_period(start.dt)?;
+        self.goal_odom = start.goal;
+        self.goal_map = self.start_in_map.transform(start.goal);
+        self.goal_radius = crate::agent_parts::goal_radius(start.goal_radius);
+        self.route.clear();
+        self.last_place = None;
+        self.left_at_s = 0.0;
+        self.subgoals.clear();
+        self.watchdog = Watchdog::new(
+            self.cfg.progress_m,
+            self.cfg.progress_timeout_s,
+            self.cfg.stuck_box_m,
+        );
+        Ok(())
+    }
+
+    /// The robot's pose in the map frame.
+    pub fn map_pose(&self, obs: &Observation) -> Pose2 {
+        self.start_in_map.compose(&obs.odom.pose)
+    }
+
+    /// The episode's initial pose in the map frame.
+    pub fn start_in_map(&self) -> Pose2 {
+        self.start_in_map
+    }
+
+    /// The goal, map frame.
+    pub fn goal_map(&self) -> Vec2 {
+        self.goal_map
+    }
+
+    /// Places still to visit, the next first.
+    pub fn route(&self) -> &[usize] {
+        &self.route
+    }
+
+    /// The last place reached.
+    pub fn last_place(&self) -> Option<usize> {
+        self.last_place
+    }
+
+    /// The place nearest to the goal: where routes end.
+    pub fn goal_place(&self, graph: &PlaceGraph) -> Option<usize> {
+        graph.nearest(self.goal_map)
+    }
+
+    /// Plans from place `from` (where the robot is believed to be) to the
+    /// goal's place; `from` itself is not visited again. Without a route
+    /// the robot drives straight to the goal. Returns whether a route
+    /// through the graph was found.
+    pub fn plan(&mut self, graph: &PlaceGraph, from: usize, now_s: f64) -> bool {
+        let Some(goal_place) = self.goal_place(graph) else {
+            self.route.clear();
+            return false;
+        };
+        let old_next = self.route.first().copied();
+        match graph.shortest_path(from, goal_place) {
+            Some((path, _)) => {
+                self.route = path.into_iter().skip(1).collect();
+                if self.route.first().copied() != old_next {
+                    self.watchdog
+                        .new_route(self.remaining_guess(graph), now_s, old_next.is_none());
+                    if let Some(&n) = self.route.first() {
+                        self.subgoals.push(
+                            self.start_in_map
+                                .inverse_transform(graph.nodes()[n].pose.position()),
+                        );
+                    }
+                }
+                if self.last_place != Some(from) && self.last_place.is_none() {
+                    self.last_place = Some(from);
+                    self.left_at_s = now_s;
+                }
+                true
+            }
+            None => {
+                self.route.clear();
+                false
+            }
+        }
+    }
+
+    fn remaining_guess(&self, graph: &PlaceGraph) -> f64 {
+        let mut d = 0.0;
+        let mut prev: Option<Vec2> = None;
+        for &n in &self.route {
+            let p = graph.nodes()[n].pose.position();
+            if let Some(q) = prev {
+                d += q.dist(p);
+            }
+            prev = Some(p);
+        }
+        d + prev.map_or(0.0, |p| p.dist(self.goal_map))
+    }
+
+    /// Marks place `n` as the last one reached at `now_s` (a place added
+    /// where the robot stands).
+    pub fn set_last_place(&mut self, n: usize, now_s: f64) {
+        self.last_place = Some(n);
+        self.left_at_s = now_s;
+    }
+
+    /// Seconds since the last place was reached (or the episode's first
+    /// plan).
+    pub fn since_last_place(&self, now_s: f64) -> f64 {
+        now_s - self.left_at_s
+    }
+
+    /// Skips the route ahead to just after place `n` when `n` is on it
+    /// (localisation says the robot is already there); returns whether it
+    /// was.
+    pub fn skip_to(&mut self, n: usize, now_s: f64) -> bool {
+        match self.route.iter().position(|&m| m == n) {
+            Some(k) => {
+                self.route.drain(..=k);
+                self.set_last_place(n, now_s);
+                true
+            }
+            None => false,
+        }
+    }
+
+    /// Acts on a localisation (`here`, the place the robot is believed to
+    /// be at): skips ahead when `here` is on the route; re-plans from it
+    /// when the robot has no place yet or `here` is off the route (neither
+    /// the last place reached nor one of its neighbours, which is
+    /// localisation noise). Returns whether it re-planned.
+    pub fn localised(&mut self, graph: &PlaceGraph, here: usize, now_s: f64) -> bool {
+        if self.skip_to(here, now_s) {
+            return false;
+        }
+        let near_last = self
+            .last_place
+            .is_some_and(|l| l == here || graph.neighbours(l).iter().any(|e| e.0 == here));
+        if self.last_place.is_some() && near_last {
+            return false;
+        }
+        self.set_last_place(here, now_s);
+        self.plan(graph, here, now_s);
+        true
+    }
+
+    /// Drops the route (the next [`RouteFollower::plan`] starts afresh).
+    pub fn clear_route(&mut self) {
+        self.route.clear();
+    }
+
+    /// One control step: the command and what happened on the route.
+    pub fn step(
+        &mut self,
+        graph: &PlaceGraph,
+        obs: &Observation,
+        now_s: f64,
+    ) -> (Twist, Option<RouteEvent>) {
+        let pose = obs.odom.pose;
+        if pose.position().dist(self.goal_odom) <= self.goal_radius * self.cfg.goal_stop_fraction {
+            return (Twist::ZERO, None);
+        }
+        let map_pose = self.map_pose(obs);
+        let mut event = None;
+        if let Some(&next) = self.route.first() {
+            let p = graph.nodes()[next].pose.position();
+            if map_pose.position().dist(p) <= self.cfg.reach_m {
+                event = Some(RouteEvent::Reached {
+                    from: self.last_place,
+                    to: next,
+                    elapsed_s: now_s - self.left_at_s,
+                });
+                self.last_place = Some(next);
+                self.left_at_s = now_s;
+                self.route.remove(0);
+                let remaining = self.remaining_guess(graph);
+                self.watchdog.new_route(remaining, now_s, false);
+                if let Some(&n) = self.route.first() {
+                    self.subgoals.push(
+                        self.start_in_map
+                            .inverse_transform(graph.nodes()[n].pose.position()),
+                    );
+                }
+            } else if self
+                .watchdog
+                .stalled(self.remaining_guess(graph), map_pose.position(), now_s)
+            {
+                event = Some(RouteEvent::Failed {
+                    from: self.last_place,
+                    to: next,
+                });
+                self.watchdog.restart(now_s);
+                self.route.clear();
+            }
+        }
+        let target_map = match self.route.first() {
+            Some(&n) => graph.nodes()[n].pose.position(),
+            None => self.goal_map,
+        };
+        let target = self.start_in_map.inverse_transform(target_map);
+        (self.driver.drive_to(obs, pose, target), event)
+    }
+}

@@ -1,0 +1,79 @@
+//! What the experience-based baselines share (`placenav`, `ving`, `ltvn`):
+//! place descriptors, the place graph, the reachability head, the route
+//! follower and their settings.
+//!
+//! These methods navigate on a graph built from a prior traversal of the
+//! environment (a [`toponav_core::Experience`], given through
+//! [`toponav_core::Agent::set_experience`]); every episode's initial pose on
+//! that map is given through [`toponav_core::Agent::set_initial_pose`], as an
+//! operator does on a robot. How the traversal is recorded (its budget) is
+//! the harness's business (`toponav-eval`'s `teach` module) and the same for
+//! every method that uses one.
+
+mod config;
+mod descriptor;
+mod follower;
+mod graph;
+mod reach_graph;
+mod reachability;
+
+pub use config::ExperienceConfig;
+pub use descriptor::{PlaceDescriptor, RINGS, RING_M};
+pub use follower::{RouteEvent, RouteFollower};
+pub use graph::{PlaceGraph, PlaceNode};
+pub use reach_graph::{connect_place, edge_time, fit_head, localise};
+pub use reachability::ReachabilityHead;
+
+use toponav_core::{AgentSummary, Experience, Pose2};
+
+/// The places of a traversal: its keyframes at least `spacing_m` apart
+/// along the driven path (the first always), with their descriptors.
+pub fn places_from(experience: &Experience, spacing_m: f64) -> Vec<PlaceNode> {
+    let mut out: Vec<PlaceNode> = Vec::new();
+    let mut travelled = 0.0;
+    let mut prev: Option<Pose2> = None;
+    for k in &experience.keyframes {
+        if !(k.pose.is_finite() && k.time_s.is_finite()) {
+            continue;
+        }
+        if let Some(p) = prev {
+            travelled += p.position().dist(k.pose.position());
+        }
+        prev = Some(k.pose);
+        if out.is_empty() || travelled >= spacing_m {
+            travelled = 0.0;
+            out.push(PlaceNode {
+                pose: k.pose,
+                descriptor: PlaceDescriptor::new(&k.scan, &k.detections),
+                time_s: k.time_s,
+            });
+        }
+    }
+    out
+}
+
+/// The graph as an agent summary in the episode's odom frame (`start_in_map`
+/// is the episode's initial pose on the map), with the chosen subgoals and
+/// counters.
+pub fn graph_summary(
+    graph: &PlaceGraph,
+    start_in_map: Pose2,
+    subgoals: &[toponav_core::Vec2],
+    counters: &[(&str, f64)],
+) -> AgentSummary {
+    let to_odom = |p: Pose2| start_in_map.inverse_transform(p.position());
+    let nodes = graph.nodes();
+    AgentSummary {
+        nodes: nodes
+            .iter()
+            .map(|n| (to_odom(n.pose), "place".to_string()))
+            .collect(),
+        edges: graph
+            .edges()
+            .map(|(a, b, _)| (to_odom(nodes[a].pose), to_odom(nodes[b].pose)))
+            .collect(),
+        subgoals: subgoals.to_vec(),
+        counters: counters.iter().map(|(k, v)| (k.to_string(), *v)).collect(),
+        ..AgentSummary::default()
+    }
+}

@@ -1,0 +1,52 @@
+//! The `ltvn` baseline, after R. Wiyatno, A. Xu and L. Paull, "Lifelong
+//! Topological Visual Navigation" (RA-L 2022), driving with our DWA.
+//!
+//! Before its episodes the agent is given one teach traversal of the world
+//! (the harness's `teach` budget, the same as `placenav` and `ving`); the
+//! harness then runs the episodes of a world **in order with one agent**
+//! ([`Agent::lifelong`](toponav_core::Agent::lifelong)), so what it learns
+//! in one episode helps the next.
+//!
+//! Building the graph ([`LtvnAgent::set_experience`]): the traversal's
+//! keyframes become candidate places; a reachability head is trained on
+//! the traversal (as `ving`'s); candidates are taken in a fixed shuffled
+//! order and join the graph only when no place already in it is predicted
+//! within `sparsify_s` (sampling-based sparsification, a sparse graph);
+//! places predicted within `edge_max_s` of each other are joined.
+//!
+//! Per control step: localisation by the head, Dijkstra to the place
+//! nearest the goal, the DWA to the next place, then straight at the goal.
+//!
+//! Lifelong refinement (kept across episodes):
+//! - an edge the robot fails to traverse (no progress for
+//!   `progress_timeout_s`) is removed;
+//! - an edge it traverses gets the time it really took as its weight (and
+//!   is added if the head had pruned it);
+//! - where the robot is farther than `add_place_s` (predicted) from every
+//!   place, its current place joins the graph, linked to the last place by
+//!   the driving time and to its neighbours by the head.
+//!
+//! # Faithful to Wiyatno et al. (2022)
+//! - A sparse graph sampled from prior trajectories, with a learned
+//!   reachability estimator deciding which nodes are redundant and which
+//!   edges exist.
+//! - Lifelong refinement from the robot's own navigation: failed edges are
+//!   pruned, successful traversals strengthen or add edges, new places are
+//!   added where the graph has none.
+//!
+//! # Adapted or simplified, and why
+//! - **The reachability estimator** is the ridge regression head of
+//!   [`crate::experience::ReachabilityHead`] (pose differences, range ring
+//!   keys, TopoNav's `f_ROI` features) trained on the one traversal given,
+//!   not a CNN trained offline; LTVN's confidence-weighted edge updates are
+//!   reduced to "remove on failure, overwrite with the measured time on
+//!   success".
+//! - **Waypoints from poses** through the initial pose the harness gives
+//!   each episode (as `placenav` and `ving`); **goals are positions**.
+//! - Sampling takes the traversal's places in a fixed hashed order rather
+//!   than at random, so results do not depend on an RNG; at most
+//!   `max_samples` places are sampled.
+
+mod agent;
+
+pub use agent::{LtvnAgent, LTVN_AGENT_NAME};

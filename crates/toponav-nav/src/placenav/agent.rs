@@ -1,0 +1,185 @@
+//! The `placenav` agent: route graph from the teach traversal, Bayesian
+//! place filter, the next place on the route as subgoal.
+
+use super::filter::PlaceFilter;
+use crate::agent_parts::observation_time;
+use crate::dwa::DwaConfig;
+use crate::error::NavError;
+use crate::experience::{
+    graph_summary, places_from, ExperienceConfig, PlaceDescriptor, PlaceGraph, RouteEvent,
+    RouteFollower,
+};
+use toponav_core::{Agent, AgentSummary, EpisodeStart, Experience, Observation, Pose2, Twist};
+
+/// Contract method name of this agent.
+pub const PLACENAV_AGENT_NAME: &str = "placenav";
+
+/// PlaceNav (Suomela et al. 2024) on our sensors (see the [module docs](super)).
+#[derive(Debug)]
+pub struct PlaceNavAgent {
+    cfg: ExperienceConfig,
+    graph: PlaceGraph,
+    /// Edges given up in this episode (restored at reset).
+    removed: Vec<(usize, usize, f64)>,
+    filter: Option<PlaceFilter>,
+    follow: RouteFollower,
+    dt: f64,
+    steps: u64,
+    last_decision_s: f64,
+    started: bool,
+    relocalisations: u64,
+    failed_edges: u64,
+}
+
+impl PlaceNavAgent {
+    /// An agent with `cfg`, driving with a DWA of `dwa`. It needs a prior
+    /// traversal ([`Agent::set_experience`]) before its first episode.
+    pub fn new(cfg: ExperienceConfig, dwa: DwaConfig) -> Result<Self, NavError> {
+        cfg.validate()?;
+        Ok(Self {
+            dt: dwa.dt,
+            follow: RouteFollower::new(&cfg, dwa)?,
+            graph: PlaceGraph::new(),
+            removed: Vec::new(),
+            filter: None,
+            steps: 0,
+            last_decision_s: f64::NEG_INFINITY,
+            started: false,
+            relocalisations: 0,
+            failed_edges: 0,
+            cfg,
+        })
+    }
+
+    /// The route graph (map frame).
+    pub fn graph(&self) -> &PlaceGraph {
+        &self.graph
+    }
+
+    /// Builds the route graph of a traversal: its places in order joined by
+    /// edges (metres), plus revisit edges between places recorded close to
+    /// each other that look alike.
+    pub fn build_graph(exp: &Experience, cfg: &ExperienceConfig) -> PlaceGraph {
+        let mut g = PlaceGraph::new();
+        for p in places_from(exp, cfg.node_spacing_m) {
+            g.add_node(p);
+        }
+        let nodes = g.nodes().to_vec();
+        for i in 1..nodes.len() {
+            let d = nodes[i - 1].pose.position().dist(nodes[i].pose.position());
+            g.set_edge(i - 1, i, d);
+        }
+        for i in 0..nodes.len() {
+            for j in i + 2..nodes.len() {
+                let d = nodes[i].pose.position().dist(nodes[j].pose.position());
+                if d <= cfg.revisit_m
+                    && nodes[i].descriptor.distance(&nodes[j].descriptor) <= cfg.revisit_appearance
+                {
+                    g.set_edge(i, j, d);
+                }
+            }
+        }
+        g
+    }
+
+    fn decide(&mut self, obs: &Observation, now: f64) {
+        let Some(filter) = self.filter.as_mut() else {
+            return;
+        };
+        let desc = PlaceDescriptor::new(&obs.scan, &obs.detections.items);
+        if !self.started {
+            let p = self.follow.map_pose(obs).position();
+            filter.init_at(&self.graph, p, self.cfg.initial_sigma_m);
+            self.started = true;
+        }
+        let p = self.follow.map_pose(obs).position();
+        filter.update(&self.graph, &desc, Some((p, self.cfg.odometry_sigma_m)));
+        let Some(here) = filter.best() else { return };
+        if self.follow.localised(&self.graph, here, now) {
+            self.relocalisations += 1;
+        }
+    }
+}
+
+impl Agent for PlaceNavAgent {
+    fn name(&self) -> &str {
+        PLACENAV_AGENT_NAME
+    }
+
+    fn needs_experience(&self) -> bool {
+        true
+    }
+
+    fn set_experience(&mut self, experience: &Experience) -> Result<(), String> {
+        if experience.is_empty() {
+            return Err("placenav: the prior traversal has no keyframes".into());
+        }
+        self.graph = Self::build_graph(experience, &self.cfg);
+        self.removed.clear();
+        self.filter = None;
+        Ok(())
+    }
+
+    fn set_initial_pose(&mut self, pose_in_map: Pose2) {
+        self.follow.set_initial_pose(pose_in_map);
+    }
+
+    fn reset(&mut self, start: &EpisodeStart) {
+        for (a, b, w) in self.removed.drain(..) {
+            self.graph.set_edge(a, b, w);
+        }
+        self.filter = (!self.graph.is_empty()).then(|| {
+            PlaceFilter::new(
+                &self.graph,
+                self.cfg.filter_hops,
+                self.cfg.filter_stay,
+                self.cfg.filter_temperature,
+            )
+        });
+        if self.follow.reset(start).is_ok() {
+            self.dt = start.dt;
+        }
+        self.steps = 0;
+        self.last_decision_s = f64::NEG_INFINITY;
+        self.started = false;
+        self.relocalisations = 0;
+        self.failed_edges = 0;
+    }
+
+    fn act(&mut self, obs: &Observation) -> Twist {
+        if !(obs.odom.pose.is_finite() && obs.goal.is_finite()) {
+            return Twist::ZERO;
+        }
+        let now = observation_time(obs, self.steps, self.dt);
+        self.steps += 1;
+        if now - self.last_decision_s >= self.cfg.decision_period_s {
+            self.last_decision_s = now;
+            self.decide(obs, now);
+        }
+        let (cmd, event) = self.follow.step(&self.graph, obs, now);
+        if let Some(RouteEvent::Failed { from: Some(a), to }) = event {
+            // PlaceNav has no map repair; the edge is avoided for the rest
+            // of this episode only, and the route re-planned.
+            if let Some(w) = self.graph.edge(a, to) {
+                self.graph.remove_edge(a, to);
+                self.removed.push((a, to, w));
+                self.failed_edges += 1;
+            }
+            self.follow.plan(&self.graph, a, now);
+        }
+        cmd
+    }
+
+    fn summary(&self) -> AgentSummary {
+        graph_summary(
+            &self.graph,
+            self.follow.start_in_map(),
+            &self.follow.subgoals,
+            &[
+                ("places", self.graph.len() as f64),
+                ("relocalisations", self.relocalisations as f64),
+                ("failed_edges", self.failed_edges as f64),
+            ],
+        )
+    }
+}

@@ -1,0 +1,62 @@
+//! The `placenav` baseline, after L. Suomela, J. Kalliola, H. Edelman and
+//! J.-K. Kämäräinen, "PlaceNav: Topological Navigation through Place
+//! Recognition" (ICRA 2024), driving with our DWA.
+//!
+//! Before its episodes the agent is given one teach traversal of the world
+//! (the harness's `teach` budget, the same for every method that uses one).
+//!
+//! Per control step ([`PlaceNavAgent`]):
+//! 1. every `decision_period_s` the current scan and detections become a
+//!    [`PlaceDescriptor`](crate::experience::PlaceDescriptor) and a
+//!    discrete Bayesian filter over the map's places ([`PlaceFilter`])
+//!    predicts (the robot moves along the map) and corrects (appearance
+//!    likelihood); its most probable place is where the robot is;
+//! 2. the subgoal is the next place after it on the shortest route to the
+//!    place nearest the goal (re-planned when localisation leaves the
+//!    route, skipped ahead when it is further along);
+//! 3. the DWA drives to the subgoal's pose; from the goal's place the robot
+//!    drives straight at the goal.
+//!
+//! # Faithful to Suomela et al. (2024)
+//! - The map is a topological graph of places from a prior traversal, the
+//!   teach run's images (here: scans and detections) in order.
+//! - Localisation is place recognition of the current observation against
+//!   the places' descriptors, made temporally consistent by a discrete
+//!   Bayesian filter whose motion model only moves belief along the map.
+//! - The next place on the route is the subgoal of the local controller.
+//!
+//! # Adapted or simplified, and why
+//! - **Descriptors.** PlaceNav uses a place-recognition network (CosPlace
+//!   style) on camera images. We have no such network for our renders; the
+//!   descriptor is the LiDAR range ring key plus the mean `f_ROI` features
+//!   of TopoNav's own detector (the issue's rule for learned models of the
+//!   baselines), compared by cosine / L1 distance, with no head trained.
+//! - **Waypoints from poses.** PlaceNav's controller (GNM) predicts
+//!   waypoints towards the subgoal image. Ours drives to the subgoal place's
+//!   recorded pose, expressed in the episode's odom frame through the
+//!   initial pose the harness gives (as an operator sets it on a robot);
+//!   the place recognised still decides which place is the subgoal.
+//! - **Goals are positions**, not goal images: the route ends at the place
+//!   nearest the goal, and the robot then drives straight at the goal.
+//! - **Revisit edges.** Besides consecutive places, places recorded within
+//!   `revisit_m` of each other that look alike are joined (loop closures),
+//!   so the teach tour is a graph and not only a route.
+//! - **Odometry in the filter.** Our descriptors are far weaker than a
+//!   learned place-recognition network: on a training world the filter
+//!   with appearance alone moved its belief to look-alike places 10 m away
+//!   within seconds and the robot circled. The observation model therefore
+//!   also has a Gaussian term (`odometry_sigma_m`) around the position that
+//!   odometry and the initial pose give; appearance decides between the
+//!   places odometry allows.
+//! - **Initial belief** is a Gaussian around the given initial pose instead
+//!   of global place recognition (the same information `ving` and `ltvn`
+//!   get).
+//! - An edge that makes no progress for `progress_timeout_s` is avoided for
+//!   the rest of the episode (PlaceNav has no repair; without it the robot
+//!   would push against the same obstacle until the time limit).
+
+mod agent;
+mod filter;
+
+pub use agent::{PlaceNavAgent, PLACENAV_AGENT_NAME};
+pub use filter::PlaceFilter;

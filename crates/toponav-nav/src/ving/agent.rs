@@ -1,0 +1,160 @@
+//! The `ving` agent: reachability-weighted graph from the traversal,
+//! pruned, Dijkstra, waypoint following; failed edges are removed.
+
+use crate::agent_parts::observation_time;
+use crate::dwa::DwaConfig;
+use crate::error::NavError;
+use crate::experience::{
+    connect_place, fit_head, graph_summary, localise, places_from, ExperienceConfig,
+    PlaceDescriptor, PlaceGraph, ReachabilityHead, RouteEvent, RouteFollower,
+};
+use toponav_core::{Agent, AgentSummary, EpisodeStart, Experience, Observation, Pose2, Twist};
+
+/// Contract method name of this agent.
+pub const VING_AGENT_NAME: &str = "ving";
+
+/// ViNG (Shah et al. 2021) on our sensors (see the [module docs](super)).
+#[derive(Debug)]
+pub struct VingAgent {
+    cfg: ExperienceConfig,
+    speed_mps: f64,
+    /// The graph as built from the traversal.
+    base: PlaceGraph,
+    /// This episode's copy (failed edges removed).
+    graph: PlaceGraph,
+    head: Option<ReachabilityHead>,
+    follow: RouteFollower,
+    dt: f64,
+    steps: u64,
+    last_decision_s: f64,
+    failed_edges: u64,
+    replans: u64,
+}
+
+impl VingAgent {
+    /// An agent with `cfg`, driving with a DWA of `dwa`. It needs a prior
+    /// traversal ([`Agent::set_experience`]) before its first episode.
+    pub fn new(cfg: ExperienceConfig, dwa: DwaConfig) -> Result<Self, NavError> {
+        cfg.validate()?;
+        Ok(Self {
+            dt: dwa.dt,
+            speed_mps: dwa.v_max,
+            follow: RouteFollower::new(&cfg, dwa)?,
+            base: PlaceGraph::new(),
+            graph: PlaceGraph::new(),
+            head: None,
+            steps: 0,
+            last_decision_s: f64::NEG_INFINITY,
+            failed_edges: 0,
+            replans: 0,
+            cfg,
+        })
+    }
+
+    /// The reachability head trained on the traversal.
+    pub fn head(&self) -> Option<&ReachabilityHead> {
+        self.head.as_ref()
+    }
+
+    /// The graph of this episode (map frame; weights in seconds).
+    pub fn graph(&self) -> &PlaceGraph {
+        &self.graph
+    }
+
+    fn decide(&mut self, obs: &Observation, now: f64) {
+        let Some(head) = self.head.as_ref() else {
+            return;
+        };
+        let desc = PlaceDescriptor::new(&obs.scan, &obs.detections.items);
+        let pose = self.follow.map_pose(obs);
+        let Some((here, _)) = localise(&self.graph, head, &self.cfg, pose, &desc) else {
+            return;
+        };
+        if self.follow.localised(&self.graph, here, now) {
+            self.replans += 1;
+        }
+    }
+}
+
+impl Agent for VingAgent {
+    fn name(&self) -> &str {
+        VING_AGENT_NAME
+    }
+
+    fn needs_experience(&self) -> bool {
+        true
+    }
+
+    fn set_experience(&mut self, experience: &Experience) -> Result<(), String> {
+        if experience.is_empty() {
+            return Err("ving: the prior traversal has no keyframes".into());
+        }
+        let places = places_from(experience, self.cfg.node_spacing_m);
+        let head = fit_head(&places, &self.cfg, self.speed_mps);
+        let mut g = PlaceGraph::new();
+        for p in places {
+            g.add_node(p);
+        }
+        for i in 0..g.len() {
+            connect_place(&mut g, &head, &self.cfg, i);
+        }
+        self.base = g;
+        self.graph = self.base.clone();
+        self.head = Some(head);
+        Ok(())
+    }
+
+    fn set_initial_pose(&mut self, pose_in_map: Pose2) {
+        self.follow.set_initial_pose(pose_in_map);
+    }
+
+    fn reset(&mut self, start: &EpisodeStart) {
+        self.graph = self.base.clone();
+        if self.follow.reset(start).is_ok() {
+            self.dt = start.dt;
+        }
+        self.steps = 0;
+        self.last_decision_s = f64::NEG_INFINITY;
+        self.failed_edges = 0;
+        self.replans = 0;
+    }
+
+    fn act(&mut self, obs: &Observation) -> Twist {
+        if !(obs.odom.pose.is_finite() && obs.goal.is_finite()) {
+            return Twist::ZERO;
+        }
+        let now = observation_time(obs, self.steps, self.dt);
+        self.steps += 1;
+        if now - self.last_decision_s >= self.cfg.decision_period_s {
+            self.last_decision_s = now;
+            self.decide(obs, now);
+        }
+        let (cmd, event) = self.follow.step(&self.graph, obs, now);
+        if let Some(RouteEvent::Failed { from: Some(a), to }) = event {
+            // ViNG removes an edge it failed to traverse and re-plans.
+            if self.graph.remove_edge(a, to) {
+                self.failed_edges += 1;
+            }
+            self.follow.plan(&self.graph, a, now);
+        }
+        cmd
+    }
+
+    fn summary(&self) -> AgentSummary {
+        graph_summary(
+            &self.graph,
+            self.follow.start_in_map(),
+            &self.follow.subgoals,
+            &[
+                ("places", self.graph.len() as f64),
+                ("edges", self.graph.edge_count() as f64),
+                ("failed_edges", self.failed_edges as f64),
+                ("replans", self.replans as f64),
+                (
+                    "head_rmse_s",
+                    self.head.as_ref().map_or(f64::NAN, |h| h.rmse_s),
+                ),
+            ],
+        )
+    }
+}
