@@ -36,7 +36,8 @@ const TEACH_SEED_XOR: u64 = 0x7EAC_4000_0000_0001;
 pub struct TeachConfig {
     /// Longest teach traversal per world, seconds of simulated driving.
     pub duration_s: f64,
-    /// Tour waypoints sampled per world.
+    /// Tour waypoints sampled per batch (a new batch follows when one is
+    /// done before `duration_s`).
     pub waypoints: usize,
     /// A keyframe is recorded after this much driving, metres.
     pub keyframe_spacing_m: f64,
@@ -105,24 +106,37 @@ pub fn teach_traversal(
 ) -> Result<Experience, EvalError> {
     let t = &cfg.teach;
     let mut rng = ChaCha8Rng::seed_from_u64(seed ^ TEACH_SEED_XOR);
-    let pairs = sample_pairs(world, &cfg.sim, &mut rng, t.waypoints.div_ceil(2))?;
-    let mut pts: Vec<Vec2> = pairs
-        .iter()
-        .flat_map(|p| [p.start.position(), p.goal])
-        .collect();
-    pts.truncate(t.waypoints);
-    let tour = tour_order(pts);
-    let theta0 = pairs.first().map_or(0.0, |p| p.start.theta);
+    let mut batch = |rng: &mut ChaCha8Rng, from: Option<Vec2>| -> Result<_, EvalError> {
+        let pairs = sample_pairs(world, &cfg.sim, rng, t.waypoints.div_ceil(2))?;
+        let mut pts: Vec<Vec2> = from.into_iter().collect();
+        pts.extend(pairs.iter().flat_map(|p| [p.start.position(), p.goal]));
+        pts.truncate(t.waypoints + usize::from(from.is_some()));
+        let theta = pairs.first().map_or(0.0, |p| p.start.theta);
+        Ok((tour_order(pts), theta))
+    };
+    let (mut tour, theta0) = batch(&mut rng, None)?;
     let mut pose = Pose2::new(tour[0].x, tour[0].y, theta0);
     let mut env = Env::with_free_mask(world.clone(), cfg.sim.clone(), mask.clone())?;
     env.set_coverage_enabled(false);
     cfg.perception.plug(&mut env, "placenav")?;
     let mut exp = Experience::default();
     let mut last_kf: Option<(Pose2, f64)> = None;
-    for (leg, &goal) in tour.iter().enumerate().skip(1) {
-        if exp.duration_s >= t.duration_s {
-            break;
+    let mut next = 1;
+    let mut leg = 0usize;
+    // Batches of waypoints until the budget is spent (a batch that ends
+    // early is followed by a new one from where the robot is); 1000 legs
+    // at most, so a world where no leg makes progress still ends.
+    while exp.duration_s < t.duration_s && leg < 1000 {
+        if next >= tour.len() {
+            tour = batch(&mut rng, Some(pose.position()))?.0;
+            next = 1;
+            if tour.len() < 2 {
+                break;
+            }
         }
+        let goal = tour[next];
+        next += 1;
+        leg += 1;
         let sg = StartGoal {
             start: pose,
             goal,

@@ -59,8 +59,8 @@ pub struct ExperienceConfig {
     /// `ving`, `ltvn`: temporal-distance horizon of the reachability head,
     /// seconds (predictions are clipped to it; it means "not reachable").
     pub horizon_s: f64,
-    /// `ving`, `ltvn`: negatives for the head are pairs within this
-    /// distance recorded more than `horizon_s` apart, metres.
+    /// `ving`, `ltvn`: negatives for the head are pairs this far to twice
+    /// this far apart recorded more than `horizon_s` apart, metres.
     pub negative_radius_m: f64,
     /// `ving`, `ltvn`: an edge joins two places whose predicted temporal
     /// distance is at most this, seconds (longer ones are pruned as

@@ -240,7 +240,15 @@ impl RouteFollower {
         let mut event = None;
         if let Some(&next) = self.route.first() {
             let p = graph.nodes()[next].pose.position();
-            if map_pose.position().dist(p) <= self.cfg.reach_m {
+            let here = map_pose.position();
+            // Passed: near the place and already closer to the one after
+            // it than the place itself is (no circling back to touch it).
+            let after = self
+                .route
+                .get(1)
+                .map_or(self.goal_map, |&n| graph.nodes()[n].pose.position());
+            let passed = here.dist(p) <= 2.0 * self.cfg.reach_m && here.dist(after) < p.dist(after);
+            if here.dist(p) <= self.cfg.reach_m || passed {
                 event = Some(RouteEvent::Reached {
                     from: self.last_place,
                     to: next,

@@ -10,9 +10,11 @@
 //! distances of [`PlaceDescriptor`] and their products with the distance.
 //! Its targets are the times between keyframes of the traversal: pairs at
 //! most `horizon_s` apart in time are positives with their time as target;
-//! pairs within `negative_radius_m` of each other but recorded more than
-//! `horizon_s` apart are negatives with target `horizon_s` (as ViNG's
-//! negatives from distant parts of the data, clipped at the horizon).
+//! pairs `negative_radius_m` to twice that apart in space and recorded
+//! more than `horizon_s` apart in time are negatives with target
+//! `horizon_s` (as ViNG's negatives from distant parts of the data, clipped
+//! at the horizon); closer pairs far apart in time are the same area
+//! passed again, which is reachable, and are left out.
 
 use super::descriptor::PlaceDescriptor;
 use toponav_core::{normalize_angle, Pose2};
@@ -101,7 +103,14 @@ impl ReachabilityHead {
         for (i, (pa, da, ta)) in places.iter().enumerate() {
             for (pb, db, tb) in places.iter().skip(i + 1) {
                 let dt = tb - ta;
-                let near = pa.position().dist(pb.position()) <= negative_radius_m;
+                let d = pa.position().dist(pb.position());
+                // Negatives: far in time and at least `negative_radius_m`
+                // apart in space. Closer pairs recorded far apart in time
+                // are mostly the same area passed again on the tour, which
+                // is reachable whatever the time between the two passes:
+                // labelling them "far" taught the head that neighbouring
+                // places are 7 s apart (they were driven in 1.3 s).
+                let near = d >= negative_radius_m && d <= 2.0 * negative_radius_m;
                 if dt <= horizon_s {
                     samples.push((features(pa, da, pb, db), dt.max(0.0)));
                 } else if near {
