@@ -29,6 +29,9 @@ const LAMBDA: f64 = 1e-3;
 pub struct ReachabilityHead {
     w: [f64; FEATURES],
     horizon_s: f64,
+    /// Pairs farther apart than this are beyond the training data and
+    /// predicted unreachable, metres.
+    max_range_m: f64,
     /// Training pairs used (positives + negatives).
     pub pairs: usize,
     /// Root-mean-square error on the training pairs, seconds.
@@ -86,6 +89,7 @@ impl ReachabilityHead {
         Self {
             w,
             horizon_s,
+            max_range_m: horizon_s * speed_mps.max(1e-3),
             pairs: 0,
             rmse_s: f64::NAN,
         }
@@ -139,6 +143,7 @@ impl ReachabilityHead {
         let mut head = Self {
             w,
             horizon_s,
+            max_range_m: 2.0 * negative_radius_m,
             pairs: samples.len(),
             rmse_s: 0.0,
         };
@@ -154,6 +159,10 @@ impl ReachabilityHead {
     /// Predicted driving time from place `a` to place `b`, seconds, in
     /// `[0, horizon_s]` (the horizon means "not reachable directly").
     pub fn predict(&self, a: &Pose2, da: &PlaceDescriptor, b: &Pose2, db: &PlaceDescriptor) -> f64 {
+        // The quadratic fit is only trusted where there was data.
+        if a.position().dist(b.position()) > self.max_range_m {
+            return self.horizon_s;
+        }
         let v = self.raw(&features(a, da, b, db));
         if v.is_finite() {
             v.clamp(0.0, self.horizon_s)
