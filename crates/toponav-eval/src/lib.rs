@@ -21,6 +21,7 @@ pub mod report;
 pub mod report_learning;
 pub mod report_perception;
 pub mod report_seeds;
+pub mod report_teach;
 pub mod results;
 pub mod runner;
 pub mod significance;

@@ -186,7 +186,24 @@ pub fn teach_traversal(
     Ok(exp)
 }
 
-static CACHE: Mutex<BTreeMap<String, Arc<Experience>>> = Mutex::new(BTreeMap::new());
+type Cached = (String, u64, Arc<Experience>);
+static CACHE: Mutex<BTreeMap<String, Cached>> = Mutex::new(BTreeMap::new());
+
+/// The traversals recorded in this process so far, in key order.
+pub fn taught_worlds() -> Vec<crate::report_teach::TaughtWorld> {
+    let Ok(c) = CACHE.lock() else {
+        return Vec::new();
+    };
+    c.values()
+        .map(|(world, seed, e)| crate::report_teach::TaughtWorld {
+            world: world.clone(),
+            seed: *seed,
+            duration_s: e.duration_s,
+            length_m: e.length_m,
+            keyframes: e.keyframes.len(),
+        })
+        .collect()
+}
 
 /// The teach traversal of `world` (seed `seed`), recorded once per process
 /// for a given world, seed and configuration.
@@ -204,14 +221,18 @@ pub fn experience_for(
         serde_json::to_string(&cfg.frontier).unwrap_or_default(),
         serde_json::to_string(&cfg.perception).unwrap_or_default(),
     );
-    if let Some(e) = CACHE.lock().ok().and_then(|c| c.get(&key).cloned()) {
+    if let Some(e) = CACHE
+        .lock()
+        .ok()
+        .and_then(|c| c.get(&key).map(|v| v.2.clone()))
+    {
         return Ok(e);
     }
     // Recorded outside the lock (worlds are taught in parallel); the
     // traversal is deterministic, so a duplicate is identical.
     let e = Arc::new(teach_traversal(world, mask, cfg, seed)?);
     if let Ok(mut c) = CACHE.lock() {
-        c.insert(key, e.clone());
+        c.insert(key, (world.name.clone(), seed, e.clone()));
     }
     Ok(e)
 }

@@ -102,7 +102,7 @@ impl Default for ExperienceConfig {
             negative_radius_m: 5.0,
             edge_max_s: 6.0,
             edge_candidate_m: 4.0,
-            sparsify_s: 3.0,
+            sparsify_s: 2.0,
             max_samples: 400,
             add_place_s: 4.0,
         }

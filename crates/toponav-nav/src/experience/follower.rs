@@ -11,6 +11,13 @@ use crate::error::NavError;
 use crate::topomap::{Driver, Watchdog};
 use toponav_core::{EpisodeStart, Observation, Pose2, Twist, Vec2};
 
+/// The controller aims at the farthest of this many next places that is
+/// within [`LOOKAHEAD_M`].
+const LOOKAHEAD_PLACES: usize = 4;
+/// Look-ahead radius, metres; a place within it that the robot has passed
+/// (it is closer to the place after) counts as reached.
+const LOOKAHEAD_M: f64 = 2.0;
+
 /// Something the method may learn from (edges are `from - to`).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum RouteEvent {
@@ -187,10 +194,13 @@ impl RouteFollower {
     }
 
     /// Skips the route ahead to just after place `n` when `n` is on it
-    /// (localisation says the robot is already there); returns whether it
-    /// was.
+    /// beyond the next place (localisation says the robot is already
+    /// there); returns whether `n` is on the route.
     pub fn skip_to(&mut self, n: usize, now_s: f64) -> bool {
         match self.route.iter().position(|&m| m == n) {
+            // The next place itself is left to the reach test (which
+            // reports the traversal); localisation only skips further.
+            Some(0) => true,
             Some(k) => {
                 self.route.drain(..=k);
                 self.set_last_place(n, now_s);
@@ -247,7 +257,7 @@ impl RouteFollower {
                 .route
                 .get(1)
                 .map_or(self.goal_map, |&n| graph.nodes()[n].pose.position());
-            let passed = here.dist(p) <= 2.0 * self.cfg.reach_m && here.dist(after) < p.dist(after);
+            let passed = here.dist(p) <= LOOKAHEAD_M && here.dist(after) < p.dist(after);
             if here.dist(p) <= self.cfg.reach_m || passed {
                 event = Some(RouteEvent::Reached {
                     from: self.last_place,
@@ -277,10 +287,24 @@ impl RouteFollower {
                 self.route.clear();
             }
         }
-        let target_map = match self.route.first() {
+        // Look ahead: the farthest of the next few places still within
+        // `LOOKAHEAD_M` (1 m apart, they zigzag; aiming at each in turn
+        // made the robot circle them).
+        let here = map_pose.position();
+        let mut target_map = match self.route.first() {
             Some(&n) => graph.nodes()[n].pose.position(),
             None => self.goal_map,
         };
+        for &n in self.route.iter().take(LOOKAHEAD_PLACES).skip(1) {
+            let p = graph.nodes()[n].pose.position();
+            if here.dist(p) > LOOKAHEAD_M {
+                break;
+            }
+            target_map = p;
+        }
+        if self.route.len() < LOOKAHEAD_PLACES && here.dist(self.goal_map) <= LOOKAHEAD_M {
+            target_map = self.goal_map;
+        }
         let target = self.start_in_map.inverse_transform(target_map);
         (self.driver.drive_to(obs, pose, target), event)
     }

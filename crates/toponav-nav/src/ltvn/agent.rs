@@ -10,6 +10,9 @@ use crate::experience::{
 };
 use toponav_core::{Agent, AgentSummary, EpisodeStart, Experience, Observation, Pose2, Twist};
 
+/// Failures (without a success in between) after which an edge is removed.
+const MAX_FAILURES: u32 = 2;
+
 /// Contract method name of this agent.
 pub const LTVN_AGENT_NAME: &str = "ltvn";
 
@@ -18,6 +21,7 @@ pub const LTVN_AGENT_NAME: &str = "ltvn";
 struct Lifelong {
     episodes: u64,
     edges_removed: u64,
+    edges_penalised: u64,
     edges_confirmed: u64,
     places_added: u64,
 }
@@ -29,6 +33,8 @@ pub struct LtvnAgent {
     speed_mps: f64,
     graph: PlaceGraph,
     head: Option<ReachabilityHead>,
+    /// Failures per edge `(min, max)` since its last success.
+    failures: std::collections::BTreeMap<(usize, usize), u32>,
     follow: RouteFollower,
     dt: f64,
     steps: u64,
@@ -60,6 +66,7 @@ impl LtvnAgent {
             follow: RouteFollower::new(&cfg, dwa)?,
             graph: PlaceGraph::new(),
             head: None,
+            failures: std::collections::BTreeMap::new(),
             steps: 0,
             last_decision_s: f64::NEG_INFINITY,
             life: Lifelong::default(),
@@ -154,6 +161,7 @@ impl Agent for LtvnAgent {
         let places = places_from(experience, self.cfg.node_spacing_m);
         let head = fit_head(&places, &self.cfg, self.speed_mps);
         self.graph = Self::sample_graph(&places, &head, &self.cfg);
+        self.failures.clear();
         self.head = Some(head);
         self.life = Lifelong::default();
         Ok(())
@@ -186,8 +194,20 @@ impl Agent for LtvnAgent {
         let (cmd, event) = self.follow.step(&self.graph, obs, now);
         match event {
             Some(RouteEvent::Failed { from: Some(a), to }) => {
-                if self.graph.remove_edge(a, to) {
-                    self.life.edges_removed += 1;
+                // Less confidence in the edge: it costs `horizon_s` more;
+                // after `MAX_FAILURES` failures without a success it goes.
+                let key = (a.min(to), a.max(to));
+                let n = self.failures.entry(key).or_insert(0);
+                *n += 1;
+                if *n >= MAX_FAILURES {
+                    if self.graph.remove_edge(a, to) {
+                        self.life.edges_removed += 1;
+                    }
+                    self.failures.remove(&key);
+                } else if let Some(w) = self.graph.edge(a, to) {
+                    let penalty = self.head.as_ref().map_or(15.0, |h| h.horizon_s());
+                    self.graph.set_edge(a, to, w + penalty);
+                    self.life.edges_penalised += 1;
                 }
                 self.follow.plan(&self.graph, a, now);
             }
@@ -199,6 +219,7 @@ impl Agent for LtvnAgent {
                 // A successful traversal: the edge now carries the time it
                 // really took (added if the head had pruned it).
                 self.graph.set_edge(a, to, elapsed_s.max(0.0));
+                self.failures.remove(&(a.min(to), a.max(to)));
                 self.life.edges_confirmed += 1;
             }
             _ => {}
@@ -216,6 +237,7 @@ impl Agent for LtvnAgent {
                 ("edges", self.graph.edge_count() as f64),
                 ("lifelong_episodes", self.life.episodes as f64),
                 ("edges_removed", self.life.edges_removed as f64),
+                ("edges_penalised", self.life.edges_penalised as f64),
                 ("edges_confirmed", self.life.edges_confirmed as f64),
                 ("places_added", self.life.places_added as f64),
             ],

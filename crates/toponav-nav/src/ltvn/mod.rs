@@ -19,7 +19,8 @@
 //!
 //! Lifelong refinement (kept across episodes):
 //! - an edge the robot fails to traverse (no progress for
-//!   `progress_timeout_s`) is removed;
+//!   `progress_timeout_s`) loses confidence: it costs `horizon_s` more, and
+//!   a second failure without a success in between removes it;
 //! - an edge it traverses gets the time it really took as its weight (and
 //!   is added if the head had pruned it);
 //! - where the robot is farther than `add_place_s` (predicted) from every
@@ -38,9 +39,9 @@
 //! - **The reachability estimator** is the ridge regression head of
 //!   [`crate::experience::ReachabilityHead`] (pose differences, range ring
 //!   keys, TopoNav's `f_ROI` features) trained on the one traversal given,
-//!   not a CNN trained offline; LTVN's confidence-weighted edge updates are
-//!   reduced to "remove on failure, overwrite with the measured time on
-//!   success".
+//!   not a CNN trained offline; LTVN's edge confidences are reduced to a
+//!   failure count (a penalty on the first failure, removal on the second)
+//!   and the measured driving time replacing the prediction on success.
 //! - **Waypoints from poses** through the initial pose the harness gives
 //!   each episode (as `placenav` and `ving`); **goals are positions**.
 //! - Sampling takes the traversal's places in a fixed hashed order rather

@@ -1,0 +1,149 @@
+//! The REPORT.md section on prior experience: the budget of the teach
+//! traversal that `placenav`, `ving` and `ltvn` get, with the figures of
+//! the traversals actually recorded in this run.
+
+use crate::config::TopoNavConfig;
+use crate::methods::make_agent;
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+
+/// What one recorded traversal amounted to.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TaughtWorld {
+    /// Name of the world (`"<scenario> seed <n>"` for the built-in ones).
+    pub world: String,
+    /// Seed it was taught with.
+    pub seed: u64,
+    /// Duration, seconds.
+    pub duration_s: f64,
+    /// Distance driven, metres.
+    pub length_m: f64,
+    /// Keyframes recorded.
+    pub keyframes: usize,
+}
+
+/// The scenario part of a world name (`"open seed 5"` -> `"open"`).
+fn scenario_of(world: &str) -> &str {
+    world.split(" seed ").next().unwrap_or(world)
+}
+
+/// The section, or an empty string when no method of `methods` uses prior
+/// experience. `taught` lists the traversals recorded in this process
+/// ([`crate::teach::taught_worlds`]).
+pub fn teach_section(methods: &[String], cfg: &TopoNavConfig, taught: &[TaughtWorld]) -> String {
+    let users: Vec<&str> = methods
+        .iter()
+        .filter(|m| make_agent(m, cfg).is_ok_and(|a| a.needs_experience()))
+        .map(|m| m.as_str())
+        .collect();
+    if users.is_empty() {
+        return String::new();
+    }
+    let lifelong: Vec<&str> = methods
+        .iter()
+        .filter(|m| make_agent(m, cfg).is_ok_and(|a| a.lifelong()))
+        .map(|m| m.as_str())
+        .collect();
+    let t = &cfg.teach;
+    let mut s = String::from("\n## Prior experience\n\n");
+    let _ = writeln!(
+        s,
+        "{} need a prior traversal of the environment, as their papers do. Each is \
+         given the same one per world before its timed episodes: a tour of waypoints \
+         sampled in the world's free space (with a seed of its own, not the evaluation \
+         pairs; batches of {} visited nearest first), driven by the `frontier` agent \
+         for {:.0} s of simulated time, a keyframe (pose, scan, the CNN+CBAM detector's \
+         detections with `f_ROI`) every {} m or {} rad of turning. Odometry is \
+         registered at the start of each leg, and each episode's initial pose on that \
+         map is given, as an operator sets it on a robot.",
+        users
+            .iter()
+            .map(|m| format!("`{m}`"))
+            .collect::<Vec<_>>()
+            .join(", "),
+        t.waypoints,
+        t.duration_s,
+        t.keyframe_spacing_m,
+        t.keyframe_turn_rad
+    );
+    if !lifelong.is_empty() {
+        let _ = writeln!(
+            s,
+            "\n{} run the episodes of each world in order with one agent and keep what \
+             they learned (lifelong navigation); every other method starts each episode \
+             afresh.",
+            lifelong
+                .iter()
+                .map(|m| format!("`{m}`"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        );
+    }
+    let _ = writeln!(
+        s,
+        "\nNo other method gets prior experience: TopoNav, `topomap`, `frontier` and \
+         `dwa` see each world for the first time, so this budget favours the methods \
+         above.\n"
+    );
+    let mut by: BTreeMap<&str, Vec<&TaughtWorld>> = BTreeMap::new();
+    for w in taught {
+        by.entry(scenario_of(&w.world)).or_default().push(w);
+    }
+    if by.is_empty() {
+        return s;
+    }
+    s.push_str(
+        "| worlds of | traversals | time (mean) | driven, mean (min-max) | keyframes (mean) |\n",
+    );
+    s.push_str("|---|---|---|---|---|\n");
+    for (sc, ws) in by {
+        let n = ws.len() as f64;
+        let mean = |f: &dyn Fn(&TaughtWorld) -> f64| ws.iter().map(|w| f(w)).sum::<f64>() / n;
+        let lo = ws.iter().map(|w| w.length_m).fold(f64::INFINITY, f64::min);
+        let hi = ws
+            .iter()
+            .map(|w| w.length_m)
+            .fold(f64::NEG_INFINITY, f64::max);
+        let _ = writeln!(
+            s,
+            "| {sc} | {} | {:.0} s | {:.0} m ({:.0}-{:.0}) | {:.0} |",
+            ws.len(),
+            mean(&|w| w.duration_s),
+            mean(&|w| w.length_m),
+            lo,
+            hi,
+            mean(&|w| w.keyframes as f64)
+        );
+    }
+    s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_section_names_the_budget_and_its_users() {
+        let cfg = TopoNavConfig::default();
+        let none = teach_section(&["dwa".into()], &cfg, &[]);
+        assert!(none.is_empty());
+        let w = |name: &str, len: f64| TaughtWorld {
+            world: name.into(),
+            seed: 1,
+            duration_s: 300.0,
+            length_m: len,
+            keyframes: 500,
+        };
+        let s = teach_section(
+            &["ltvn".into(), "dwa".into()],
+            &cfg,
+            &[w("open seed 1", 240.0), w("open seed 2", 260.0)],
+        );
+        assert!(s.contains("`ltvn` need a prior traversal"), "{s}");
+        assert!(s.contains("lifelong"));
+        assert!(
+            s.contains("| open | 2 | 300 s | 250 m (240-260) | 500 |"),
+            "{s}"
+        );
+    }
+}

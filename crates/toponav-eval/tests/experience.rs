@@ -1,0 +1,173 @@
+//! The experience-based baselines (`placenav`, `ving`, `ltvn`) in the
+//! harness: the teach traversal, that each method navigates with it, that
+//! `ltvn` learns across the episodes of a world, and that results do not
+//! depend on the number of threads. Training seeds only.
+
+use std::sync::Arc;
+use toponav_core::Agent;
+use toponav_eval::evaluate::{run_plan, EvalPlan, ScenarioSource};
+use toponav_eval::methods::make_agent;
+use toponav_eval::runner::{episode_seed, run_episode, EpisodeId};
+use toponav_eval::teach::{prepare_agent, teach_traversal};
+use toponav_eval::TopoNavConfig;
+use toponav_sim::coverage::FreeMask;
+use toponav_sim::{Env, Scenario};
+
+const SEED: u64 = 4242; // a training seed
+
+fn cfg() -> TopoNavConfig {
+    let mut c = TopoNavConfig::default();
+    c.teach.duration_s = 150.0; // a shorter budget keeps the test fast
+    c
+}
+
+#[test]
+fn the_teach_traversal_spends_its_budget_and_is_deterministic() {
+    let cfg = cfg();
+    let world = Arc::new(Scenario::Open.generate(SEED, &cfg.sim).unwrap());
+    let mask = Arc::new(FreeMask::new(&world, cfg.sim.coverage.resolution));
+    let a = teach_traversal(&world, &mask, &cfg, SEED).unwrap();
+    let b = teach_traversal(&world, &mask, &cfg, SEED).unwrap();
+    assert_eq!(a, b);
+    assert!(
+        a.duration_s >= cfg.teach.duration_s - 1.0 && a.duration_s <= cfg.teach.duration_s + 0.2,
+        "{}",
+        a.duration_s
+    );
+    assert!(a.length_m > 50.0, "drove {} m", a.length_m);
+    // Keyframes every 0.5 m (or turn): at least one per metre driven.
+    assert!(
+        a.keyframes.len() as f64 >= a.length_m,
+        "{}",
+        a.keyframes.len()
+    );
+    // Keyframes carry the CNN detector's features somewhere on the tour.
+    assert!(a.keyframes.iter().any(|k| !k.detections.is_empty()));
+    // Map-frame poses lie in the arena.
+    for k in &a.keyframes {
+        let p = k.pose.position();
+        assert!(
+            p.x >= world.min.x - 1.0 && p.x <= world.max.x + 1.0,
+            "{p:?}"
+        );
+    }
+    // Another seed is another tour.
+    let c = teach_traversal(&world, &mask, &cfg, SEED + 1).unwrap();
+    assert_ne!(a.keyframes.len(), 0);
+    assert_ne!(a, c);
+}
+
+#[test]
+fn each_experience_method_reaches_most_goals_of_a_training_world() {
+    let cfg = cfg();
+    let world = Arc::new(Scenario::Open.generate(SEED, &cfg.sim).unwrap());
+    let mask = Arc::new(FreeMask::new(&world, cfg.sim.coverage.resolution));
+    for m in ["placenav", "ving", "ltvn"] {
+        let mut agent = make_agent(m, &cfg).unwrap();
+        assert!(agent.needs_experience(), "{m}");
+        assert_eq!(agent.lifelong(), m == "ltvn");
+        let mut env = Env::with_free_mask(world.clone(), cfg.sim.clone(), mask.clone()).unwrap();
+        cfg.perception.plug(&mut env, m).unwrap();
+        let mut given = false;
+        let mut ok = 0;
+        for pair in 0..4 {
+            if m != "ltvn" {
+                agent = make_agent(m, &cfg).unwrap();
+                given = false;
+            }
+            prepare_agent(
+                agent.as_mut(),
+                &world,
+                &mask,
+                &cfg,
+                SEED,
+                world.pairs[pair].start,
+                &mut given,
+            )
+            .unwrap();
+            let id = EpisodeId {
+                scenario: "open".into(),
+                world_seed: SEED,
+                pair,
+                episode_seed: episode_seed(SEED, pair),
+            };
+            let r = run_episode(&mut env, agent.as_mut(), &id).unwrap();
+            ok += usize::from(r.success);
+            let s = agent.summary();
+            assert!(s.nodes.len() > 30, "{m}: {} places", s.nodes.len());
+            assert!(!s.edges.is_empty(), "{m}");
+            // (Later ltvn episodes may find the graph cut where edges failed
+            // and drive straight at the goal.)
+            if pair == 0 || m != "ltvn" {
+                assert!(
+                    !s.subgoals.is_empty(),
+                    "{m} chose no subgoal in pair {pair}"
+                );
+            }
+        }
+        assert!(ok >= 3, "{m} reached {ok} of 4 goals");
+    }
+}
+
+#[test]
+fn ltvn_keeps_learning_across_the_episodes_of_a_world() {
+    let cfg = cfg();
+    let world = Arc::new(Scenario::Features.generate(SEED, &cfg.sim).unwrap());
+    let mask = Arc::new(FreeMask::new(&world, cfg.sim.coverage.resolution));
+    let mut agent = make_agent("ltvn", &cfg).unwrap();
+    let mut env = Env::with_free_mask(world.clone(), cfg.sim.clone(), mask.clone()).unwrap();
+    cfg.perception.plug(&mut env, "ltvn").unwrap();
+    let mut given = false;
+    let counter = |a: &dyn Agent, k: &str| {
+        a.summary()
+            .counters
+            .iter()
+            .find(|c| c.0 == k)
+            .map(|c| c.1)
+            .unwrap()
+    };
+    let mut confirmed = Vec::new();
+    for pair in 0..3 {
+        prepare_agent(
+            agent.as_mut(),
+            &world,
+            &mask,
+            &cfg,
+            SEED,
+            world.pairs[pair].start,
+            &mut given,
+        )
+        .unwrap();
+        let id = EpisodeId {
+            scenario: "features".into(),
+            world_seed: SEED,
+            pair,
+            episode_seed: episode_seed(SEED, pair),
+        };
+        run_episode(&mut env, agent.as_mut(), &id).unwrap();
+        assert_eq!(
+            counter(agent.as_ref(), "lifelong_episodes"),
+            (pair + 1) as f64
+        );
+        confirmed.push(counter(agent.as_ref(), "edges_confirmed"));
+    }
+    // Traversed edges accumulate over the episodes: the graph carries what
+    // the robot drove.
+    assert!(confirmed[0] > 0.0, "{confirmed:?}");
+    assert!(confirmed[2] > confirmed[0], "{confirmed:?}");
+}
+
+#[test]
+fn lifelong_results_do_not_depend_on_the_number_of_threads() {
+    let cfg = cfg();
+    let plan = EvalPlan {
+        scenarios: vec![ScenarioSource::Builtin(Scenario::Open)],
+        methods: vec!["ltvn".into(), "ving".into()],
+        episodes: 3,
+        seed: SEED,
+    };
+    let a = run_plan(&plan, &cfg, 1, &|_, _| {}).unwrap();
+    let b = run_plan(&plan, &cfg, 2, &|_, _| {}).unwrap();
+    assert_eq!(a.len(), 6);
+    assert_eq!(format!("{a:?}"), format!("{b:?}"));
+}
