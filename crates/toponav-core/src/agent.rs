@@ -39,6 +39,17 @@ pub struct AgentSummary {
 ///
 /// Agents never see the simulator: only observations in core's types, so the
 /// same code runs on a robot.
+///
+/// To evaluate a method of your own, implement this trait (only
+/// [`Agent::name`], [`Agent::reset`] and [`Agent::act`] are required),
+/// register a factory for it in `toponav_eval::MethodRegistry` under the
+/// name `name` returns, and pass the registry to
+/// `toponav_eval::run_plan_with`: it runs on the same episodes, seeds,
+/// robot limits and time limits as the built-in methods, and its rows go
+/// into the same `results.json` and `REPORT.md`. A complete, runnable
+/// example (a potential-field controller against `dwa`):
+/// `cargo run --release -p toponav-eval --example custom_method`
+/// (`crates/toponav-eval/examples/custom_method.rs`).
 pub trait Agent: Send {
     /// Contract name of the method (for example `"dwa"`).
     fn name(&self) -> &str;

@@ -3,7 +3,8 @@
 
 use crate::config::TopoNavConfig;
 use crate::error::EvalError;
-use crate::methods::make_agent;
+use crate::journal::Journal;
+use crate::methods::MethodRegistry;
 use crate::metrics::EpisodeRecord;
 use crate::runner::{episode_seed, run_episode, EpisodeId};
 use rayon::prelude::*;
@@ -87,6 +88,23 @@ struct Task {
     method: String,
     world_seed: u64,
     pairs: Vec<usize>,
+    /// Index of each episode (0-based, plan order) within (scenario, method).
+    episodes: Vec<usize>,
+}
+
+/// Optional parts of a run ([`run_plan_with`]); the default is what
+/// [`run_plan`] does: built-in methods only, no journal.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct RunOptions<'a> {
+    /// Builds each method's agent: registered methods of your own, then the
+    /// built-in ones (`None`: built-in only).
+    pub methods: Option<&'a MethodRegistry>,
+    /// Finished episodes to take instead of running them, and where each
+    /// newly finished one is recorded (`None`: run everything, record
+    /// nothing). A lifelong method's world (all its episodes, one agent, in
+    /// order) is taken only if all of it is there, else it runs again whole,
+    /// so its agent learns as in an uninterrupted run.
+    pub journal: Option<&'a Journal>,
 }
 
 /// Runs the plan on `jobs` threads, calling `progress(done, total)` after each
@@ -98,6 +116,22 @@ pub fn run_plan(
     jobs: usize,
     progress: &(dyn Fn(usize, usize) + Sync),
 ) -> Result<Vec<EpisodeRecord>, EvalError> {
+    run_plan_with(plan, cfg, jobs, progress, RunOptions::default())
+}
+
+/// [`run_plan`] with methods of your own and/or a journal ([`RunOptions`]).
+/// Episodes taken from the journal count as done from the first
+/// `progress` call on; the records are the same as an uninterrupted run's.
+pub fn run_plan_with(
+    plan: &EvalPlan,
+    cfg: &TopoNavConfig,
+    jobs: usize,
+    progress: &(dyn Fn(usize, usize) + Sync),
+    opts: RunOptions<'_>,
+) -> Result<Vec<EpisodeRecord>, EvalError> {
+    let builtin = MethodRegistry::new();
+    let registry = opts.methods.unwrap_or(&builtin);
+    let make_agent = |m: &str, cfg: &TopoNavConfig| registry.make(m, cfg);
     cfg.validate()?;
     // Fail fast on unknown methods; note which need a teach traversal and
     // which learn across the episodes of a world.
@@ -171,6 +205,7 @@ pub fn run_plan(
                             t.method == *m && t.scenario == label && t.world_seed == w.1
                         }) {
                             t.pairs.push(pair);
+                            t.episodes.push(k);
                             continue;
                         }
                     }
@@ -181,23 +216,36 @@ pub fn run_plan(
                         method: m.clone(),
                         world_seed: w.1,
                         pairs: vec![pair],
+                        episodes: vec![k],
                     });
                 }
             }
         }
         let total: usize = tasks.iter().map(|t| t.pairs.len()).sum();
-        let done = AtomicUsize::new(0);
-        progress(0, total);
+        let taken = match opts.journal {
+            Some(j) => tasks
+                .iter()
+                .map(|t| finished_task(j, t))
+                .collect::<Result<Vec<_>, _>>()?,
+            None => tasks.iter().map(|_| None).collect(),
+        };
+        let skipped: usize = taken.iter().flatten().map(Vec::len).sum();
+        let done = AtomicUsize::new(skipped);
+        progress(skipped, total);
         let mut records = tasks
             .into_par_iter()
-            .map(|t| -> Result<Vec<EpisodeRecord>, EvalError> {
+            .zip(taken)
+            .map(|(t, taken)| -> Result<Vec<EpisodeRecord>, EvalError> {
+                if let Some(recs) = taken {
+                    return Ok(recs);
+                }
                 let mut env =
                     Env::with_free_mask(t.world.clone(), cfg.sim.clone(), t.mask.clone())?;
                 let mut agent = make_agent(&t.method, cfg)?;
                 cfg.perception.plug(&mut env, &t.method)?;
                 let mut given = false;
                 let mut out = Vec::with_capacity(t.pairs.len());
-                for &pair in &t.pairs {
+                for (&pair, &k) in t.pairs.iter().zip(&t.episodes) {
                     let start = t.world.pairs.get(pair).map(|p| p.start).unwrap_or_default();
                     crate::teach::prepare_agent(
                         agent.as_mut(),
@@ -214,7 +262,11 @@ pub fn run_plan(
                         pair,
                         episode_seed: episode_seed(t.world_seed, pair),
                     };
-                    out.push(run_episode(&mut env, agent.as_mut(), &id)?);
+                    let rec = run_episode(&mut env, agent.as_mut(), &id)?;
+                    if let Some(j) = opts.journal {
+                        j.record(k, &rec)?;
+                    }
+                    out.push(rec);
                     progress(done.fetch_add(1, Ordering::Relaxed) + 1, total);
                 }
                 Ok(out)
@@ -241,4 +293,27 @@ pub fn run_plan(
         });
         Ok(records)
     })
+}
+
+/// A task's records from the journal if all its episodes are there (and are
+/// the episodes the plan expects), else `None`: the task runs.
+fn finished_task(j: &Journal, t: &Task) -> Result<Option<Vec<EpisodeRecord>>, EvalError> {
+    let mut out = Vec::with_capacity(t.pairs.len());
+    for (&pair, &k) in t.pairs.iter().zip(&t.episodes) {
+        let Some(r) = j.finished(&t.scenario, &t.method, k) else {
+            return Ok(None);
+        };
+        if r.world_seed != t.world_seed || r.pair != pair {
+            return Err(EvalError::Input {
+                path: j.path().to_path_buf(),
+                message: format!(
+                    "episode {k} of `{}` on `{}` is world {} pair {} there, but world {} \
+                     pair {} in this plan",
+                    t.method, t.scenario, r.world_seed, r.pair, t.world_seed, pair
+                ),
+            });
+        }
+        out.push(r);
+    }
+    Ok(Some(out))
 }

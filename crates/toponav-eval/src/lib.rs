@@ -9,6 +9,7 @@ pub mod detection_picture;
 pub mod error;
 pub mod evaluate;
 pub mod io;
+pub mod journal;
 pub mod learned;
 pub mod learners;
 pub mod methods;
@@ -31,6 +32,8 @@ pub mod train;
 
 pub use config::TopoNavConfig;
 pub use error::EvalError;
-pub use evaluate::{run_plan, EvalPlan, ScenarioSource};
+pub use evaluate::{run_plan, run_plan_with, EvalPlan, RunOptions, ScenarioSource};
+pub use journal::Journal;
+pub use methods::MethodRegistry;
 pub use metrics::EpisodeRecord;
 pub use results::{aggregate_all, ResultRow, ResultsFile};

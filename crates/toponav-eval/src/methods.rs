@@ -86,3 +86,115 @@ pub fn make_agent(name: &str, cfg: &TopoNavConfig) -> Result<Box<dyn Agent>, Eva
         ))),
     }
 }
+
+/// Builds one method's agent from the resolved configuration.
+pub type AgentFactory = dyn Fn(&TopoNavConfig) -> Result<Box<dyn Agent>, EvalError> + Send + Sync;
+
+/// The methods a run can evaluate: the built-in ones ([`make_agent`]) plus
+/// any a user registers, so that a method of your own runs through the same
+/// harness ([`crate::evaluate::run_plan_with`]), the same episodes, seeds
+/// and metrics, and lands in the same `results.json` / `REPORT.md`
+/// ([`crate::aggregate_all`], [`crate::report::render_report`]) beside the
+/// built-in rows.
+///
+/// ```no_run
+/// use toponav_eval::evaluate::{run_plan_with, EvalPlan, RunOptions, ScenarioSource};
+/// use toponav_eval::{MethodRegistry, TopoNavConfig};
+/// # fn my_agent() -> Box<dyn toponav_core::Agent> { unimplemented!() }
+/// # fn main() -> Result<(), toponav_eval::EvalError> {
+/// let mut methods = MethodRegistry::new();
+/// // The agent's `Agent::name` returns "mine".
+/// methods.register("mine", |_cfg| Ok(my_agent()))?;
+/// let plan = EvalPlan {
+///     scenarios: vec![ScenarioSource::Builtin(toponav_sim::Scenario::Open)],
+///     methods: vec!["mine".into(), "dwa".into()],
+///     episodes: 10,
+///     seed: 2_000_000,
+/// };
+/// let opts = RunOptions { methods: Some(&methods), ..RunOptions::default() };
+/// let records = run_plan_with(&plan, &TopoNavConfig::default(), 2, &|_, _| {}, opts)?;
+/// # Ok(()) }
+/// ```
+///
+/// A complete example: `cargo run --release -p toponav-eval --example
+/// custom_method`. Registered methods get the simulator's oracle landmark
+/// detector in `Observation::detections` (the learned detector is plugged
+/// only for the methods [`crate::perception::detector_for`] names), and a
+/// teach traversal and lifelong episodes if their agent asks for them
+/// ([`Agent::needs_experience`], [`Agent::lifelong`]).
+#[derive(Default)]
+pub struct MethodRegistry {
+    custom: Vec<(String, Box<AgentFactory>)>,
+}
+
+impl std::fmt::Debug for MethodRegistry {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("MethodRegistry")
+            .field("custom", &self.custom_names())
+            .finish()
+    }
+}
+
+impl MethodRegistry {
+    /// The built-in methods only.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Adds method `name`, built by `factory` for each task of a run (one
+    /// agent per episode, or per world for a lifelong agent). The name is
+    /// the method's row in the results and must be what the agent's
+    /// [`Agent::name`] returns; it may not be a contract name
+    /// ([`CONTRACT_METHODS`]) or one registered already, and is made of
+    /// ASCII letters, digits, `-`, `_` and `.` (it goes into CSV lines and
+    /// file names).
+    pub fn register<F>(&mut self, name: impl Into<String>, factory: F) -> Result<(), EvalError>
+    where
+        F: Fn(&TopoNavConfig) -> Result<Box<dyn Agent>, EvalError> + Send + Sync + 'static,
+    {
+        let name = name.into();
+        if name.is_empty()
+            || !name
+                .chars()
+                .all(|c| c.is_ascii_alphanumeric() || "-_.".contains(c))
+        {
+            return Err(EvalError::Invalid(format!(
+                "method name `{name}`: use ASCII letters, digits, `-`, `_` and `.`"
+            )));
+        }
+        if CONTRACT_METHODS.contains(&name.as_str()) || self.is_custom(&name) {
+            return Err(EvalError::Invalid(format!(
+                "method name `{name}` is taken; pick another"
+            )));
+        }
+        self.custom.push((name, Box::new(factory)));
+        Ok(())
+    }
+
+    /// Whether `name` was registered here.
+    pub fn is_custom(&self, name: &str) -> bool {
+        self.custom.iter().any(|(n, _)| n == name)
+    }
+
+    /// The registered names, in registration order.
+    pub fn custom_names(&self) -> Vec<&str> {
+        self.custom.iter().map(|(n, _)| n.as_str()).collect()
+    }
+
+    /// Builds the agent for `name`: a registered method, else a built-in
+    /// one ([`make_agent`]).
+    pub fn make(&self, name: &str, cfg: &TopoNavConfig) -> Result<Box<dyn Agent>, EvalError> {
+        let Some((_, factory)) = self.custom.iter().find(|(n, _)| n == name) else {
+            return make_agent(name, cfg);
+        };
+        let agent = factory(cfg)?;
+        if agent.name() != name {
+            return Err(EvalError::Invalid(format!(
+                "method `{name}`: its agent calls itself `{}`; `Agent::name` must return the \
+                 registered name",
+                agent.name()
+            )));
+        }
+        Ok(agent)
+    }
+}

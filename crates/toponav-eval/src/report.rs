@@ -163,7 +163,7 @@ pub fn render_report(
     } else {
         let _ = writeln!(
             s,
-            "Not run here (not implemented in this build): {}. The paper's figures for them are \
+            "Not run in this evaluation: {}. The paper's figures for them are \
              shown for reference only; no comparison with them is claimed.\n",
             missing.join(", ")
         );

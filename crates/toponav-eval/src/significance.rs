@@ -233,7 +233,8 @@ fn fmt_diff(d: Option<f64>, p: Option<f64>) -> String {
     d.map_or("—".into(), |d| format!("{d:+.1} [{}]", fmt_p(p)))
 }
 
-/// The Markdown section "## Is TopoNav different? Paired tests": one table
+/// The Markdown section "## Is TopoNav different? Paired tests" (another
+/// reference: "## Is `NAME` different?"): one table
 /// of the comparisons and two sentences on the tests; an empty string when
 /// there are no comparisons.
 pub fn significance_section(comparisons: &[Comparison]) -> String {
@@ -246,7 +247,12 @@ pub fn significance_section(comparisons: &[Comparison]) -> String {
         .map(|c| 1 + c.time_p.is_some() as usize + c.length_p.is_some() as usize)
         .sum();
     let mut s = String::new();
-    let _ = writeln!(s, "## Is TopoNav different? Paired tests\n");
+    let who = if reference == "toponav" {
+        "TopoNav".to_string()
+    } else {
+        format!("`{reference}`")
+    };
+    let _ = writeln!(s, "## Is {who} different? Paired tests\n");
     let _ = writeln!(
         s,
         "Episodes are paired by scenario, world seed and start/goal pair: success is compared \

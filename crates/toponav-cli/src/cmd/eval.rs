@@ -1,5 +1,7 @@
 //! `toponav eval`: every method on every scenario, in parallel; results.json,
-//! episodes.csv, REPORT.md, pictures and run_info.json.
+//! episodes.csv, REPORT.md, pictures and run_info.json. Every finished
+//! episode goes to the journal `episodes.jsonl` as it finishes, so
+//! `--resume DIR` continues an interrupted run without rerunning them.
 
 use super::common::{
     commit, load_config, machine, out_dir, sources, warn_seed, write_config, DEFAULT_SEED,
@@ -12,30 +14,32 @@ use serde_json::json;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::time::Instant;
-use toponav_eval::evaluate::{run_plan, EvalPlan, ScenarioSource};
+use toponav_eval::evaluate::{run_plan_with, EvalPlan, RunOptions, ScenarioSource};
 use toponav_eval::io::{write_atomic, write_json};
+use toponav_eval::journal::{fingerprint, Journal, JOURNAL_FILE};
 use toponav_eval::methods::{available_methods, make_agent};
 use toponav_eval::picture::save_episode_png;
 use toponav_eval::report::render_report;
 use toponav_eval::runner::{episode_seed, run_episode, EpisodeId};
-use toponav_eval::{aggregate_all, EpisodeRecord, ResultsFile, TopoNavConfig};
+use toponav_eval::{aggregate_all, EpisodeRecord, EvalError, ResultsFile, TopoNavConfig};
 use toponav_sim::Env;
 
 /// Arguments of `toponav eval`.
 #[derive(Args, Debug)]
 pub struct EvalArgs {
-    /// Comma-separated scenarios (open, features, terrain).
-    #[arg(long, value_delimiter = ',', default_value = "open,features,terrain")]
-    scenarios: Vec<String>,
+    /// Comma-separated scenarios (open, features, terrain) [default:
+    /// open,features,terrain].
+    #[arg(long, value_delimiter = ',')]
+    scenarios: Option<Vec<String>>,
     /// Comma-separated methods (default: every method this build implements).
     #[arg(long, value_delimiter = ',')]
     methods: Option<Vec<String>>,
     /// Episodes per scenario and method (10 worlds x 10 start/goal pairs = 100).
     #[arg(long)]
     episodes: Option<usize>,
-    /// First world seed (evaluation seeds: 2000000..2999999).
-    #[arg(long, default_value_t = DEFAULT_SEED)]
-    seed: u64,
+    /// First world seed (evaluation seeds: 2000000..2999999) [default: 2000000].
+    #[arg(long)]
+    seed: Option<u64>,
     /// Worker threads (default: all cores). Results do not depend on it.
     #[arg(long)]
     jobs: Option<usize>,
@@ -57,29 +61,87 @@ pub struct EvalArgs {
     /// Output folder (default: runs/eval-<seed>[-quick]).
     #[arg(long)]
     out: Option<PathBuf>,
+    /// Continues the interrupted evaluation in DIR (its journal
+    /// `episodes.jsonl` and `config.toml`), running only the episodes it
+    /// had not finished. Flags left out are taken from DIR; flags given
+    /// must agree with it.
+    #[arg(long, value_name = "DIR")]
+    resume: Option<PathBuf>,
+}
+
+/// How the plan was built, kept in the journal's header so that `--resume`
+/// rebuilds it without the original flags.
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Invocation {
+    scenarios: Vec<String>,
+    map: Option<PathBuf>,
+    world: Option<PathBuf>,
+    methods: Vec<String>,
+    episodes: usize,
+    seed: u64,
 }
 
 /// Runs the command.
 pub fn run(a: EvalArgs) -> Result<()> {
-    let mut cfg = load_config(a.config.as_deref(), a.size)?;
-    warn_seed(a.seed, "eval");
-    let episodes = match (a.episodes, a.quick) {
-        (Some(0), _) => return Err(bad("--episodes: must be at least 1")),
-        (Some(n), _) => n,
-        (None, true) => 10,
-        (None, false) => 100,
+    // `--resume DIR`: what the command leaves unset comes from DIR.
+    let saved = match &a.resume {
+        Some(dir) => {
+            if a.out.as_ref().is_some_and(|o| o != dir) {
+                return Err(bad("--resume DIR writes into DIR; drop --out"));
+            }
+            let path = dir.join(JOURNAL_FILE);
+            let header = Journal::read_header(&path)?;
+            let inv: Invocation =
+                serde_json::from_value(header.invocation).map_err(|e| EvalError::Input {
+                    path: path.clone(),
+                    message: format!("line 1: invocation: {e}"),
+                })?;
+            Some(inv)
+        }
+        None => None,
     };
-    if a.map.is_some() {
+    let config_path = a
+        .config
+        .clone()
+        .or_else(|| a.resume.as_ref().map(|d| d.join("config.toml")));
+    let mut cfg = load_config(config_path.as_deref(), a.size)?;
+    let seed = a
+        .seed
+        .or(saved.as_ref().map(|s| s.seed))
+        .unwrap_or(DEFAULT_SEED);
+    warn_seed(seed, "eval");
+    let episodes = match (a.episodes, a.quick, &saved) {
+        (Some(0), _, _) => return Err(bad("--episodes: must be at least 1")),
+        (Some(n), _, _) => n,
+        (None, true, _) => 10,
+        (None, false, Some(s)) => s.episodes,
+        (None, false, None) => 100,
+    };
+    // Where the worlds come from: the flags, else the resumed run's.
+    let explicit = a.scenarios.is_some() || a.map.is_some() || a.world.is_some();
+    let (scenario_names, map, world) = match saved.as_ref().filter(|_| !explicit) {
+        Some(s) => (s.scenarios.clone(), s.map.clone(), s.world.clone()),
+        None => (
+            a.scenarios
+                .clone()
+                .unwrap_or_else(|| vec!["open".into(), "features".into(), "terrain".into()]),
+            a.map.clone(),
+            a.world.clone(),
+        ),
+    };
+    if map.is_some() {
         // A map is one world: sample as many start/goal pairs as episodes.
         cfg.sim.scenario.pairs_per_world = episodes.min(1000);
     }
-    let methods: Vec<String> = match a.methods {
-        Some(m) => m
+    let methods: Vec<String> = match (a.methods, &saved) {
+        (Some(m), _) => m
             .into_iter()
             .map(|s| s.trim().to_string())
             .filter(|s| !s.is_empty())
             .collect(),
-        None => available_methods().into_iter().map(String::from).collect(),
+        (None, Some(s)) => s.methods.clone(),
+        (None, None) => available_methods().into_iter().map(String::from).collect(),
     };
     if methods.is_empty() {
         return Err(bad("--methods: give at least one method"));
@@ -93,30 +155,63 @@ pub fn run(a: EvalArgs) -> Result<()> {
         return Err(bad("--jobs: must be between 1 and 1024"));
     }
     let scenarios = sources(
-        &a.scenarios,
-        a.map.as_deref(),
-        a.world.as_deref(),
+        &scenario_names,
+        map.as_deref(),
+        world.as_deref(),
         None,
         None,
         &cfg,
-        a.seed,
+        seed,
     )?;
+    let invocation = Invocation {
+        scenarios: scenario_names,
+        // Absolute, so that a resume from another folder finds them.
+        map: map.map(|p| std::fs::canonicalize(&p).unwrap_or(p)),
+        world: world.map(|p| std::fs::canonicalize(&p).unwrap_or(p)),
+        methods: methods.clone(),
+        episodes,
+        seed,
+    };
     let plan = EvalPlan {
         scenarios,
         methods,
         episodes,
-        seed: a.seed,
+        seed,
     };
-    let dir = out_dir(
-        a.out,
-        &format!("eval-{}{}", a.seed, if a.quick { "-quick" } else { "" }),
-    );
+    let dir = match &a.resume {
+        Some(d) => d.clone(),
+        None => out_dir(
+            a.out,
+            &format!("eval-{}{}", seed, if a.quick { "-quick" } else { "" }),
+        ),
+    };
     std::fs::create_dir_all(&dir).map_err(|e| {
         bad(format!(
             "{}: cannot create output folder: {e}",
             dir.display()
         ))
     })?;
+    // config.toml and the journal first, so that the run can be resumed
+    // (a resumed run's config.toml is rewritten only once it matches).
+    let journal_path = dir.join(JOURNAL_FILE);
+    let fp = fingerprint(&plan, &cfg)?;
+    let journal = if a.resume.is_some() {
+        let j = Journal::resume(&journal_path, &fp)?;
+        for w in j.warnings() {
+            eprintln!("warning: {w}");
+        }
+        eprintln!(
+            "resuming {}: {} finished episodes in {}",
+            dir.display(),
+            j.len(),
+            journal_path.display()
+        );
+        write_config(&dir, &cfg)?;
+        j
+    } else {
+        write_config(&dir, &cfg)?;
+        Journal::create(&journal_path, fp, serde_json::to_value(&invocation)?)?
+    };
 
     let started = Instant::now();
     let bar = ProgressBar::new(0);
@@ -130,7 +225,11 @@ pub fn run(a: EvalArgs) -> Result<()> {
         bar.set_length(total as u64);
         bar.set_position(done as u64);
     };
-    let records = run_plan(&plan, &cfg, jobs, &progress)?;
+    let opts = RunOptions {
+        journal: Some(&journal),
+        ..RunOptions::default()
+    };
+    let records = run_plan_with(&plan, &cfg, jobs, &progress, opts)?;
     bar.finish_and_clear();
     let wall = started.elapsed().as_secs_f64();
 
@@ -190,6 +289,11 @@ pub fn run(a: EvalArgs) -> Result<()> {
         &seed_progress,
     )?);
     bar.finish_and_clear();
+    report.push_str(&toponav_eval::report_teach::teach_section(
+        &plan.methods,
+        &cfg,
+        &toponav_eval::teach::taught_worlds(),
+    ));
     report.push_str(&toponav_eval::report_learning::learning_section(
         &plan.methods,
         &cfg,

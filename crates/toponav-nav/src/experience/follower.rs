@@ -56,13 +56,16 @@ pub struct RouteFollower {
     left_at_s: f64,
     /// Subgoals chosen, odom frame (for the summary).
     pub subgoals: Vec<Vec2>,
+    dt: f64,
+    steps: u64,
+    last_decision_s: f64,
 }
 
 impl RouteFollower {
     /// A follower driving with a DWA of `dwa`.
     pub fn new(cfg: &ExperienceConfig, dwa: DwaConfig) -> Result<Self, NavError> {
         Ok(Self {
-            driver: Driver::new(dwa, cfg.rotate_in_place_rad)?,
+            driver: Driver::new(dwa.clone(), cfg.rotate_in_place_rad)?,
             watchdog: Watchdog::new(cfg.progress_m, cfg.progress_timeout_s, cfg.stuck_box_m),
             start_in_map: Pose2::default(),
             goal_map: Vec2::default(),
@@ -72,6 +75,9 @@ impl RouteFollower {
             last_place: None,
             left_at_s: 0.0,
             subgoals: Vec::new(),
+            dt: dwa.dt,
+            steps: 0,
+            last_decision_s: f64::NEG_INFINITY,
             cfg: cfg.clone(),
         })
     }
@@ -86,6 +92,9 @@ impl RouteFollower {
     /// Starts an episode.
     pub fn reset(&mut self, start: &EpisodeStart) -> Result<(), NavError> {
         self.driver.set_control_period(start.dt)?;
+        self.dt = start.dt;
+        self.steps = 0;
+        self.last_decision_s = f64::NEG_INFINITY;
         self.goal_odom = start.goal;
         self.goal_map = self.start_in_map.transform(start.goal);
         self.goal_radius = crate::agent_parts::goal_radius(start.goal_radius);
@@ -99,6 +108,23 @@ impl RouteFollower {
             self.cfg.stuck_box_m,
         );
         Ok(())
+    }
+
+    /// Starts a control step: `None` for an observation that cannot be
+    /// acted on (a non-finite pose or goal: the agent stops); else the time
+    /// (seconds) and whether localisation and re-planning are due (every
+    /// `decision_period_s`).
+    pub fn begin_step(&mut self, obs: &Observation) -> Option<(f64, bool)> {
+        if !(obs.odom.pose.is_finite() && obs.goal.is_finite()) {
+            return None;
+        }
+        let now = crate::agent_parts::observation_time(obs, self.steps, self.dt);
+        self.steps += 1;
+        let due = now - self.last_decision_s >= self.cfg.decision_period_s;
+        if due {
+            self.last_decision_s = now;
+        }
+        Some((now, due))
     }
 
     /// The robot's pose in the map frame.

@@ -1,7 +1,6 @@
 //! The `ltvn` agent: a sparse graph sampled from the traversal, refined
 //! over the episodes of one world (failed edges removed, traversals added).
 
-use crate::agent_parts::observation_time;
 use crate::dwa::DwaConfig;
 use crate::error::NavError;
 use crate::experience::{
@@ -36,9 +35,6 @@ pub struct LtvnAgent {
     /// Failures per edge `(min, max)` since its last success.
     failures: std::collections::BTreeMap<(usize, usize), u32>,
     follow: RouteFollower,
-    dt: f64,
-    steps: u64,
-    last_decision_s: f64,
     life: Lifelong,
 }
 
@@ -61,14 +57,11 @@ impl LtvnAgent {
     pub fn new(cfg: ExperienceConfig, dwa: DwaConfig) -> Result<Self, NavError> {
         cfg.validate()?;
         Ok(Self {
-            dt: dwa.dt,
             speed_mps: dwa.v_max,
             follow: RouteFollower::new(&cfg, dwa)?,
             graph: PlaceGraph::new(),
             head: None,
             failures: std::collections::BTreeMap::new(),
-            steps: 0,
-            last_decision_s: f64::NEG_INFINITY,
             life: Lifelong::default(),
             cfg,
         })
@@ -173,22 +166,16 @@ impl Agent for LtvnAgent {
 
     fn reset(&mut self, start: &EpisodeStart) {
         // The graph is kept: that is the lifelong part.
-        if self.follow.reset(start).is_ok() {
-            self.dt = start.dt;
-        }
-        self.steps = 0;
-        self.last_decision_s = f64::NEG_INFINITY;
+        // A bad control period keeps the last one.
+        let _ = self.follow.reset(start);
         self.life.episodes += 1;
     }
 
     fn act(&mut self, obs: &Observation) -> Twist {
-        if !(obs.odom.pose.is_finite() && obs.goal.is_finite()) {
+        let Some((now, due)) = self.follow.begin_step(obs) else {
             return Twist::ZERO;
-        }
-        let now = observation_time(obs, self.steps, self.dt);
-        self.steps += 1;
-        if now - self.last_decision_s >= self.cfg.decision_period_s {
-            self.last_decision_s = now;
+        };
+        if due {
             self.decide(obs, now);
         }
         let (cmd, event) = self.follow.step(&self.graph, obs, now);

@@ -2,7 +2,6 @@
 //! place filter, the next place on the route as subgoal.
 
 use super::filter::PlaceFilter;
-use crate::agent_parts::observation_time;
 use crate::dwa::DwaConfig;
 use crate::error::NavError;
 use crate::experience::{
@@ -23,9 +22,6 @@ pub struct PlaceNavAgent {
     removed: Vec<(usize, usize, f64)>,
     filter: Option<PlaceFilter>,
     follow: RouteFollower,
-    dt: f64,
-    steps: u64,
-    last_decision_s: f64,
     started: bool,
     relocalisations: u64,
     failed_edges: u64,
@@ -37,13 +33,10 @@ impl PlaceNavAgent {
     pub fn new(cfg: ExperienceConfig, dwa: DwaConfig) -> Result<Self, NavError> {
         cfg.validate()?;
         Ok(Self {
-            dt: dwa.dt,
             follow: RouteFollower::new(&cfg, dwa)?,
             graph: PlaceGraph::new(),
             removed: Vec::new(),
             filter: None,
-            steps: 0,
-            last_decision_s: f64::NEG_INFINITY,
             started: false,
             relocalisations: 0,
             failed_edges: 0,
@@ -136,24 +129,18 @@ impl Agent for PlaceNavAgent {
                 self.cfg.filter_temperature,
             )
         });
-        if self.follow.reset(start).is_ok() {
-            self.dt = start.dt;
-        }
-        self.steps = 0;
-        self.last_decision_s = f64::NEG_INFINITY;
+        // A bad control period keeps the last one.
+        let _ = self.follow.reset(start);
         self.started = false;
         self.relocalisations = 0;
         self.failed_edges = 0;
     }
 
     fn act(&mut self, obs: &Observation) -> Twist {
-        if !(obs.odom.pose.is_finite() && obs.goal.is_finite()) {
+        let Some((now, due)) = self.follow.begin_step(obs) else {
             return Twist::ZERO;
-        }
-        let now = observation_time(obs, self.steps, self.dt);
-        self.steps += 1;
-        if now - self.last_decision_s >= self.cfg.decision_period_s {
-            self.last_decision_s = now;
+        };
+        if due {
             self.decide(obs, now);
         }
         let (cmd, event) = self.follow.step(&self.graph, obs, now);

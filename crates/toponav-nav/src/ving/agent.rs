@@ -1,7 +1,6 @@
 //! The `ving` agent: reachability-weighted graph from the traversal,
 //! pruned, Dijkstra, waypoint following; failed edges are removed.
 
-use crate::agent_parts::observation_time;
 use crate::dwa::DwaConfig;
 use crate::error::NavError;
 use crate::experience::{
@@ -24,9 +23,6 @@ pub struct VingAgent {
     graph: PlaceGraph,
     head: Option<ReachabilityHead>,
     follow: RouteFollower,
-    dt: f64,
-    steps: u64,
-    last_decision_s: f64,
     failed_edges: u64,
     replans: u64,
 }
@@ -37,14 +33,11 @@ impl VingAgent {
     pub fn new(cfg: ExperienceConfig, dwa: DwaConfig) -> Result<Self, NavError> {
         cfg.validate()?;
         Ok(Self {
-            dt: dwa.dt,
             speed_mps: dwa.v_max,
             follow: RouteFollower::new(&cfg, dwa)?,
             base: PlaceGraph::new(),
             graph: PlaceGraph::new(),
             head: None,
-            steps: 0,
-            last_decision_s: f64::NEG_INFINITY,
             failed_edges: 0,
             replans: 0,
             cfg,
@@ -110,23 +103,17 @@ impl Agent for VingAgent {
 
     fn reset(&mut self, start: &EpisodeStart) {
         self.graph = self.base.clone();
-        if self.follow.reset(start).is_ok() {
-            self.dt = start.dt;
-        }
-        self.steps = 0;
-        self.last_decision_s = f64::NEG_INFINITY;
+        // A bad control period keeps the last one.
+        let _ = self.follow.reset(start);
         self.failed_edges = 0;
         self.replans = 0;
     }
 
     fn act(&mut self, obs: &Observation) -> Twist {
-        if !(obs.odom.pose.is_finite() && obs.goal.is_finite()) {
+        let Some((now, due)) = self.follow.begin_step(obs) else {
             return Twist::ZERO;
-        }
-        let now = observation_time(obs, self.steps, self.dt);
-        self.steps += 1;
-        if now - self.last_decision_s >= self.cfg.decision_period_s {
-            self.last_decision_s = now;
+        };
+        if due {
             self.decide(obs, now);
         }
         let (cmd, event) = self.follow.step(&self.graph, obs, now);

@@ -1,0 +1,352 @@
+//! The episode journal of an evaluation (`episodes.jsonl` in the output
+//! folder), so that an interrupted `toponav eval` can be resumed
+//! (`--resume DIR`) without rerunning the episodes it finished.
+//!
+//! Format: JSON lines. The first line is a [`JournalHeader`]: the
+//! fingerprint of the plan and configuration (exactly the `config` value of
+//! `results.json`, see [`fingerprint`]) and, opaque to this crate, how the
+//! caller built the plan (the CLI keeps its flags there). Every further line
+//! is one finished episode, `{"episode": K, "record": {...}}`, where `K` is
+//! the episode's index (0-based, plan order) within its (scenario, method)
+//! and `record` the [`EpisodeRecord`] (if an episode appears twice, as when
+//! a lifelong method's world runs again whole, the later line counts). Each line is written with one
+//! `write` and synced before the run goes on, so a run killed at any moment
+//! loses at most the episodes in flight; a last line cut short by the kill
+//! is ignored with a warning (and cut off before new lines are appended).
+//! Floats are written in shortest round-trip form and parsed exactly
+//! (`serde_json`'s `float_roundtrip`), so a record read back equals the one
+//! written and a resumed run's `results.json` is byte-identical to an
+//! uninterrupted one.
+//!
+//! The journal is kept when the run completes: resuming a finished run
+//! reruns nothing and rewrites the same outputs.
+
+use crate::config::TopoNavConfig;
+use crate::error::EvalError;
+use crate::evaluate::EvalPlan;
+use crate::metrics::EpisodeRecord;
+use serde::{Deserialize, Serialize};
+use serde_json::Value;
+use std::collections::BTreeMap;
+use std::fs::{File, OpenOptions};
+use std::io::{BufRead, Write};
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+
+/// File name of the journal inside an evaluation's output folder.
+pub const JOURNAL_FILE: &str = "episodes.jsonl";
+
+/// Value of [`JournalHeader::journal`].
+const KIND: &str = "toponav-eval-journal";
+
+/// The fingerprint of a plan and configuration: the `config` value of
+/// `results.json`, `{"toponav": <config>, "plan": <plan record>}`.
+pub fn fingerprint(plan: &EvalPlan, cfg: &TopoNavConfig) -> Result<Value, EvalError> {
+    let toponav = serde_json::to_value(cfg).map_err(|e| EvalError::Invalid(e.to_string()))?;
+    let plan =
+        serde_json::to_value(plan.record()).map_err(|e| EvalError::Invalid(e.to_string()))?;
+    Ok(serde_json::json!({ "toponav": toponav, "plan": plan }))
+}
+
+/// The first line of a journal.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct JournalHeader {
+    /// Always `"toponav-eval-journal"`.
+    pub journal: String,
+    /// Format version (1).
+    pub schema: u32,
+    /// [`fingerprint`] of the plan and configuration the episodes belong to.
+    pub fingerprint: Value,
+    /// How the caller built the plan (free-form; the CLI keeps its flags).
+    #[serde(default)]
+    pub invocation: Value,
+}
+
+/// One finished episode, a line after the header.
+#[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Entry {
+    episode: usize,
+    record: EpisodeRecord,
+}
+
+/// (scenario, method, episode index within them).
+type Key = (String, String, usize);
+
+/// An open journal: the episodes finished so far, and the file each newly
+/// finished one is appended to. Shared by the harness's threads.
+pub struct Journal {
+    path: PathBuf,
+    header: JournalHeader,
+    file: Mutex<File>,
+    finished: Mutex<BTreeMap<Key, EpisodeRecord>>,
+    warnings: Vec<String>,
+}
+
+impl std::fmt::Debug for Journal {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Journal")
+            .field("path", &self.path)
+            .field("finished", &self.len())
+            .finish()
+    }
+}
+
+fn input(path: &Path, message: impl Into<String>) -> EvalError {
+    EvalError::Input {
+        path: path.to_path_buf(),
+        message: message.into(),
+    }
+}
+
+fn io(path: &Path, source: std::io::Error) -> EvalError {
+    EvalError::Io {
+        path: path.to_path_buf(),
+        source,
+    }
+}
+
+fn parse_header(path: &Path, line: &[u8]) -> Result<JournalHeader, EvalError> {
+    let h: JournalHeader = serde_json::from_slice(line)
+        .map_err(|e| input(path, format!("line 1: not an eval journal header: {e}")))?;
+    if h.journal != KIND || h.schema != 1 {
+        return Err(input(
+            path,
+            format!(
+                "line 1: `{}` schema {}, expected `{KIND}` schema 1",
+                h.journal, h.schema
+            ),
+        ));
+    }
+    Ok(h)
+}
+
+/// Where two JSON values first differ, as `field: A there, B here`.
+fn first_difference(there: &Value, here: &Value, at: &str) -> Option<String> {
+    let name = if at.is_empty() { "(top level)" } else { at };
+    match (there, here) {
+        (Value::Object(a), Value::Object(b)) => {
+            let keys: std::collections::BTreeSet<&String> = a.keys().chain(b.keys()).collect();
+            keys.into_iter().find_map(|k| {
+                let sub = if at.is_empty() {
+                    k.clone()
+                } else {
+                    format!("{at}.{k}")
+                };
+                match (a.get(k), b.get(k)) {
+                    (Some(x), Some(y)) => first_difference(x, y, &sub),
+                    (x, y) => Some(format!(
+                        "{sub}: {} in the journal, {} in this command",
+                        x.map_or("absent".into(), Value::to_string),
+                        y.map_or("absent".into(), Value::to_string)
+                    )),
+                }
+            })
+        }
+        (Value::Array(a), Value::Array(b)) if a.len() == b.len() => a
+            .iter()
+            .zip(b)
+            .enumerate()
+            .find_map(|(i, (x, y))| first_difference(x, y, &format!("{at}[{i}]"))),
+        (a, b) if a == b => None,
+        (a, b) => Some(format!("{name}: {a} in the journal, {b} in this command")),
+    }
+}
+
+impl Journal {
+    /// Starts a new journal at `path` (replacing any file there) for the
+    /// plan and configuration with [`fingerprint`] `fingerprint`.
+    pub fn create(path: &Path, fingerprint: Value, invocation: Value) -> Result<Self, EvalError> {
+        let header = JournalHeader {
+            journal: KIND.into(),
+            schema: 1,
+            fingerprint,
+            invocation,
+        };
+        let mut line = serde_json::to_string(&header).map_err(|e| input(path, e.to_string()))?;
+        line.push('\n');
+        // Atomically: a journal on disk always has its whole header.
+        crate::io::write_atomic(path, line.as_bytes())?;
+        let file = OpenOptions::new()
+            .append(true)
+            .open(path)
+            .map_err(|e| io(path, e))?;
+        Ok(Journal {
+            path: path.to_path_buf(),
+            header,
+            file: Mutex::new(file),
+            finished: Mutex::new(BTreeMap::new()),
+            warnings: Vec::new(),
+        })
+    }
+
+    /// Reads only the header of the journal at `path` (to learn how its
+    /// plan was built before building it). Errors name the file.
+    pub fn read_header(path: &Path) -> Result<JournalHeader, EvalError> {
+        let f = File::open(path).map_err(|e| {
+            input(
+                path,
+                format!("cannot read the journal ({e}); nothing to resume here"),
+            )
+        })?;
+        let mut line = Vec::new();
+        std::io::BufReader::new(f)
+            .read_until(b'\n', &mut line)
+            .map_err(|e| input(path, format!("cannot read: {e}")))?;
+        parse_header(path, &line)
+    }
+
+    /// Opens the journal at `path` to resume the run whose plan and
+    /// configuration have [`fingerprint`] `fingerprint`: refuses (an
+    /// [`EvalError::Input`] naming the file) a missing or corrupt journal
+    /// or one of another plan or configuration (naming the first field that
+    /// differs). A last line cut short is dropped with a warning
+    /// ([`Journal::warnings`]).
+    pub fn resume(path: &Path, fingerprint: &Value) -> Result<Self, EvalError> {
+        let header = Journal::read_header(path)?;
+        if let Some(d) = first_difference(&header.fingerprint, fingerprint, "") {
+            return Err(input(
+                path,
+                format!(
+                    "the journal was written by a different evaluation ({d}); resume with \
+                     the original settings, or start afresh without --resume"
+                ),
+            ));
+        }
+        let bytes = std::fs::read(path).map_err(|e| input(path, format!("cannot read: {e}")))?;
+        let mut finished = BTreeMap::new();
+        let mut warnings = Vec::new();
+        let mut keep = bytes.len();
+        let mut start = bytes
+            .iter()
+            .position(|&b| b == b'\n')
+            .map_or(bytes.len(), |i| i + 1);
+        let mut line_no = 1;
+        while start < bytes.len() {
+            line_no += 1;
+            let end = bytes[start..]
+                .iter()
+                .position(|&b| b == b'\n')
+                .map_or(bytes.len(), |i| start + i);
+            let line = &bytes[start..end];
+            if !line.iter().all(u8::is_ascii_whitespace) {
+                match serde_json::from_slice::<Entry>(line) {
+                    Ok(e) => {
+                        let key = (
+                            e.record.scenario.clone(),
+                            e.record.method.clone(),
+                            e.episode,
+                        );
+                        finished.insert(key, e.record);
+                    }
+                    Err(_) if bytes[end..].iter().all(u8::is_ascii_whitespace) => {
+                        warnings.push(format!(
+                            "{}: line {line_no} is cut short (the run was stopped while \
+                             writing it); ignored, that episode runs again",
+                            path.display()
+                        ));
+                        keep = start;
+                    }
+                    Err(e) => return Err(input(path, format!("line {line_no}: corrupt: {e}"))),
+                }
+            }
+            start = end + 1;
+        }
+        let file = OpenOptions::new()
+            .append(true)
+            .open(path)
+            .map_err(|e| io(path, e))?;
+        if keep < bytes.len() {
+            file.set_len(keep as u64).map_err(|e| io(path, e))?;
+            file.sync_data().map_err(|e| io(path, e))?;
+        }
+        Ok(Journal {
+            path: path.to_path_buf(),
+            header,
+            file: Mutex::new(file),
+            finished: Mutex::new(finished),
+            warnings,
+        })
+    }
+
+    /// The journal's file.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// Its header.
+    pub fn header(&self) -> &JournalHeader {
+        &self.header
+    }
+
+    /// What [`Journal::resume`] had to ignore (a truncated last line).
+    pub fn warnings(&self) -> &[String] {
+        &self.warnings
+    }
+
+    /// Episodes finished so far.
+    pub fn len(&self) -> usize {
+        self.finished.lock().map_or(0, |f| f.len())
+    }
+
+    /// Whether no episode is finished yet.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// The record of episode `episode` (0-based, plan order) of `method` on
+    /// `scenario`, if it finished.
+    pub fn finished(&self, scenario: &str, method: &str, episode: usize) -> Option<EpisodeRecord> {
+        let f = self.finished.lock().ok()?;
+        f.get(&(scenario.to_string(), method.to_string(), episode))
+            .cloned()
+    }
+
+    /// Appends a finished episode (one line, synced). An episode that is
+    /// there already (a lifelong method's world run again whole) is
+    /// appended again; the last line of an episode is the one that counts.
+    pub fn record(&self, episode: usize, rec: &EpisodeRecord) -> Result<(), EvalError> {
+        let key = (rec.scenario.clone(), rec.method.clone(), episode);
+        let mut line = serde_json::to_string(&Entry {
+            episode,
+            record: rec.clone(),
+        })
+        .map_err(|e| EvalError::Invalid(e.to_string()))?;
+        line.push('\n');
+        {
+            let mut f = self
+                .file
+                .lock()
+                .map_err(|_| EvalError::Invalid("journal lock poisoned".into()))?;
+            f.write_all(line.as_bytes())
+                .and_then(|_| f.sync_data())
+                .map_err(|e| io(&self.path, e))?;
+        }
+        if let Ok(mut f) = self.finished.lock() {
+            f.insert(key, rec.clone());
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use serde_json::json;
+
+    #[test]
+    fn the_first_difference_is_named() {
+        let a = json!({"plan": {"episodes": 10, "methods": ["dwa"]}, "toponav": {"x": 1.5}});
+        let b = json!({"plan": {"episodes": 2, "methods": ["dwa"]}, "toponav": {"x": 1.5}});
+        assert_eq!(
+            first_difference(&a, &b, "").unwrap(),
+            "plan.episodes: 10 in the journal, 2 in this command"
+        );
+        let c = json!({"plan": {"episodes": 10, "methods": ["dwa", "frontier"]}, "toponav": {"x": 1.5}});
+        assert!(first_difference(&a, &c, "")
+            .unwrap()
+            .starts_with("plan.methods: [\"dwa\"] in the journal"));
+        assert_eq!(first_difference(&a, &a.clone(), ""), None);
+    }
+}
