@@ -19,6 +19,7 @@ pub mod picture;
 pub mod plot;
 pub mod render;
 pub mod report;
+pub mod report_agreement;
 pub mod report_learning;
 pub mod report_perception;
 pub mod report_seeds;

@@ -151,21 +151,19 @@ pub fn render_report(
         }
         let _ = writeln!(s);
     }
-    let paper_methods = ["toponav", "placenav", "topomap", "ving", "ltvn"];
-    let missing: Vec<&str> = paper_methods
-        .iter()
-        .copied()
-        .filter(|m| !methods.iter().any(|x| x == m))
-        .collect();
-    let _ = writeln!(s, "## Where we agree with the paper and where we do not\n");
-    if missing.is_empty() {
-        let _ = writeln!(s, "All of the paper's Table I methods were run.\n");
-    } else {
+    s.push_str(&crate::report_agreement::table2_section(
+        rows, scenarios, &paper,
+    ));
+    s.push_str(&crate::report_agreement::agreement_section(
+        rows, scenarios, &paper,
+    ));
+    if !images.is_empty() {
+        let _ = writeln!(s, "## Example episodes\n");
         let _ = writeln!(
             s,
-            "Not run in this evaluation: {}. The paper's figures for them are \
-             shown for reference only; no comparison with them is claimed.\n",
-            missing.join(", ")
+            "The first episode of every method in every scenario (world seed, pair 0): \
+             trajectory, and for map-based methods the graph (dots nodes, lines edges, crosses \
+             subgoals), like the paper's Fig. 2.\n"
         );
     }
     for (caption, path) in images {

@@ -48,7 +48,7 @@ pub fn teach_section(methods: &[String], cfg: &TopoNavConfig, taught: &[TaughtWo
     let mut s = String::from("\n## Prior experience\n\n");
     let _ = writeln!(
         s,
-        "{} need a prior traversal of the environment, as their papers do. Each is \
+        "{} {} a prior traversal of the environment, as their papers do. Each is \
          given the same one per world before its timed episodes: a tour of waypoints \
          sampled in the world's free space (with a seed of its own, not the evaluation \
          pairs; batches of {} visited nearest first), driven by the `frontier` agent \
@@ -61,6 +61,7 @@ pub fn teach_section(methods: &[String], cfg: &TopoNavConfig, taught: &[TaughtWo
             .map(|m| format!("`{m}`"))
             .collect::<Vec<_>>()
             .join(", "),
+        if users.len() == 1 { "needs" } else { "need" },
         t.waypoints,
         t.duration_s,
         t.keyframe_spacing_m,
@@ -115,6 +116,7 @@ pub fn teach_section(methods: &[String], cfg: &TopoNavConfig, taught: &[TaughtWo
             mean(&|w| w.keyframes as f64)
         );
     }
+    s.push('\n');
     s
 }
 
@@ -139,7 +141,7 @@ mod tests {
             &cfg,
             &[w("open seed 1", 240.0), w("open seed 2", 260.0)],
         );
-        assert!(s.contains("`ltvn` need a prior traversal"), "{s}");
+        assert!(s.contains("`ltvn` needs a prior traversal"), "{s}");
         assert!(s.contains("lifelong"));
         assert!(
             s.contains("| open | 2 | 300 s | 250 m (240-260) | 500 |"),

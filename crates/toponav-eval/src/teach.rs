@@ -106,7 +106,7 @@ pub fn teach_traversal(
 ) -> Result<Experience, EvalError> {
     let t = &cfg.teach;
     let mut rng = ChaCha8Rng::seed_from_u64(seed ^ TEACH_SEED_XOR);
-    let mut batch = |rng: &mut ChaCha8Rng, from: Option<Vec2>| -> Result<_, EvalError> {
+    let batch = |rng: &mut ChaCha8Rng, from: Option<Vec2>| -> Result<_, EvalError> {
         let pairs = sample_pairs(world, &cfg.sim, rng, t.waypoints.div_ceil(2))?;
         let mut pts: Vec<Vec2> = from.into_iter().collect();
         pts.extend(pairs.iter().flat_map(|p| [p.start.position(), p.goal]));
