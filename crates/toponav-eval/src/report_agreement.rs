@@ -180,15 +180,21 @@ pub fn agreement_section(rows: &[ResultRow], scenarios: &[String], paper: &Value
                 }
             }
         }
-        let verdict = if pos == 1 {
-            "agrees: TopoNav has the highest success rate of the Table I methods"
-        } else {
+        let best = ours.iter().map(|o| o.1).fold(f64::NEG_INFINITY, f64::max);
+        let mine = ours.iter().find(|o| o.0 == "toponav").map_or(0.0, |o| o.1);
+        let tied = ours.iter().filter(|o| o.1 == best).count();
+        let verdict = if mine < best {
             "does not agree: TopoNav is not the most successful Table I method here"
+        } else if tied > 1 {
+            "agrees only in part: TopoNav ties for the highest success rate"
+        } else {
+            "agrees: TopoNav has the highest success rate of the Table I methods"
         };
         let _ = writeln!(
             s,
-            "- **{sc}** ({verdict}). Ours, by success: {}. Paper: {}. TopoNav ranks {pos} of {}; \
-             {agree} of {pairs} pairwise orders agree with the paper's.",
+            "- **{sc}** ({verdict}). Ours, by success: {}. Paper: {}. TopoNav ranks {pos} of {} \
+             (ties broken by SPL); {agree} of {pairs} pairwise orders (ties left out) agree with \
+             the paper's.",
             list(&ours, &|x| pct(x)),
             list(&paper_rank, &|x| format!("{x:.0} %")),
             ours.len()
