@@ -221,7 +221,11 @@ pub fn run(a: EvalArgs) -> Result<()> {
         )
         .unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
+    // The first call reports the episodes taken from the journal (a
+    // resumed run); run_info.json counts only those run now.
+    let taken = std::sync::OnceLock::<usize>::new();
     let progress = |done: usize, total: usize| {
+        taken.get_or_init(|| done);
         bar.set_length(total as u64);
         bar.set_position(done as u64);
     };
@@ -300,12 +304,14 @@ pub fn run(a: EvalArgs) -> Result<()> {
         &dir,
     ));
     write_atomic(&dir.join("REPORT.md"), report.as_bytes())?;
+    let run_now = records.len() - taken.get().copied().unwrap_or(0).min(records.len());
     let info = json!({
         "schema": 1,
         "jobs": jobs,
         "wall_time_s": wall,
-        "episodes_run": records.len(),
-        "episodes_per_s": records.len() as f64 / wall.max(1e-9),
+        "episodes_run": run_now,
+        "episodes_resumed": records.len() - run_now,
+        "episodes_per_s": run_now as f64 / wall.max(1e-9),
         "commit": commit(),
         "machine": machine(),
         "toponav_version": env!("CARGO_PKG_VERSION"),
@@ -328,10 +334,11 @@ pub fn run(a: EvalArgs) -> Result<()> {
         );
     }
     println!(
-        "{} episodes in {:.1} s on {} threads",
-        records.len(),
+        "{} episodes in {:.1} s on {} threads ({} taken from the journal)",
+        run_now,
         wall,
-        jobs
+        jobs,
+        records.len() - run_now
     );
     println!("wrote {}", dir.display());
     Ok(())
