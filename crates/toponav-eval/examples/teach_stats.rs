@@ -3,6 +3,7 @@
 //! teach_stats -- SEED WORLDS` (default: training seed 100, 3 worlds).
 
 use std::sync::Arc;
+use toponav_eval::perception::detector_for;
 use toponav_eval::teach::teach_traversal;
 use toponav_eval::TopoNavConfig;
 use toponav_sim::coverage::FreeMask;
@@ -17,7 +18,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         for w in 0..worlds {
             let world = Arc::new(sc.generate(seed + w, &cfg.sim)?);
             let mask = Arc::new(FreeMask::new(&world, cfg.sim.coverage.resolution));
-            let e = teach_traversal(&world, &mask, &cfg, seed + w)?;
+            let e = teach_traversal(&world, &mask, &cfg, seed + w, detector_for("placenav"))?;
             let ecfg = &cfg.experience;
             let places = toponav_nav::experience::places_from(&e, ecfg.node_spacing_m);
             let head = toponav_nav::experience::fit_head(&places, ecfg, cfg.sim.robot.v_max);

@@ -135,11 +135,14 @@ pub fn run_plan_with(
     cfg.validate()?;
     // Fail fast on unknown methods; note which need a teach traversal and
     // which learn across the episodes of a world.
-    let mut needs_experience = false;
+    let mut teach_detectors = Vec::new();
     let mut lifelong = Vec::new();
     for m in &plan.methods {
         let a = make_agent(m, cfg)?;
-        needs_experience |= a.needs_experience();
+        let d = crate::perception::detector_for(a.name());
+        if a.needs_experience() && !teach_detectors.contains(&d) {
+            teach_detectors.push(d);
+        }
         if a.lifelong() {
             lifelong.push(m.clone());
         }
@@ -178,15 +181,15 @@ pub fn run_plan_with(
                 Ok((label, seed, w, mask))
             })
             .collect::<Result<_, _>>()?;
-        if needs_experience {
-            // One teach traversal per world, recorded before any episode.
-            worlds
-                .par_iter()
-                .map(|(_, seed, w, mask)| {
-                    crate::teach::experience_for(w, mask, cfg, *seed).map(|_| ())
-                })
-                .collect::<Result<Vec<()>, _>>()?;
-        }
+        // One teach traversal per world (and detector), recorded before
+        // any episode.
+        worlds
+            .par_iter()
+            .flat_map(|w| teach_detectors.par_iter().map(move |d| (w, *d)))
+            .map(|((_, seed, w, mask), d)| {
+                crate::teach::experience_for(w, mask, cfg, *seed, d).map(|_| ())
+            })
+            .collect::<Result<Vec<()>, _>>()?;
         let mut tasks: Vec<Task> = Vec::new();
         for s in &plan.scenarios {
             let label = s.label();

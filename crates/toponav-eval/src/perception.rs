@@ -107,7 +107,12 @@ pub fn shared_model(path: &str) -> Result<Arc<DetectorModel>, EvalError> {
 impl PerceptionConfig {
     /// Plugs the detector `method` uses into `env` (nothing for the oracle).
     pub fn plug(&self, env: &mut Env, method: &str) -> Result<(), EvalError> {
-        let path = match detector_for(method) {
+        self.plug_choice(env, detector_for(method))
+    }
+
+    /// Plugs the detector `choice` into `env` (nothing for the oracle).
+    pub fn plug_choice(&self, env: &mut Env, choice: DetectorChoice) -> Result<(), EvalError> {
+        let path = match choice {
             DetectorChoice::Oracle => {
                 env.clear_detector();
                 return Ok(());

@@ -33,6 +33,81 @@ fn fmt_ci(v: Option<[f64; 2]>, scale: f64, digits: usize) -> String {
     })
 }
 
+/// The metrics of the tables: title, `ResultRow` field, display scale,
+/// digits, and the key of the paper's figure (`""`: the paper has none).
+pub(crate) const METRICS: [(&str, &str, f64, usize, &str); 7] = [
+    (
+        "Success rate (%)",
+        "success_rate",
+        100.0,
+        0,
+        "success_rate_pct",
+    ),
+    ("Navigation time (s)", "nav_time_s", 1.0, 1, "nav_time_s"),
+    (
+        "Trajectory length (m)",
+        "trajectory_length_m",
+        1.0,
+        1,
+        "trajectory_length_m",
+    ),
+    (
+        "Exploration coverage (%)",
+        "coverage",
+        100.0,
+        0,
+        "coverage_pct",
+    ),
+    ("SPL", "spl", 1.0, 3, ""),
+    (
+        "Collisions per episode",
+        "collisions_per_episode",
+        1.0,
+        2,
+        "",
+    ),
+    (
+        "Topological map size (nodes at the end)",
+        "map_nodes",
+        1.0,
+        1,
+        "",
+    ),
+];
+
+/// The cell of metric `key` of `r`: the value and its 95 % interval.
+pub(crate) fn cell(r: &ResultRow, key: &str, scale: f64, digits: usize) -> String {
+    let (v, c) = match key {
+        "success_rate" => (Some(r.success_rate), Some(r.success_rate_ci95)),
+        "nav_time_s" => (r.nav_time_s, r.nav_time_s_ci95),
+        "trajectory_length_m" => (r.trajectory_length_m, r.trajectory_length_m_ci95),
+        "coverage" => (Some(r.coverage), r.coverage_ci95),
+        "spl" => (Some(r.spl), r.spl_ci95),
+        "map_nodes" => (r.map_nodes, None),
+        _ => (
+            Some(r.collisions_per_episode),
+            r.collisions_per_episode_ci95,
+        ),
+    };
+    format!("{}{}", fmt_opt(v, scale, digits), fmt_ci(c, scale, digits))
+}
+
+/// The header and separator rows of a table with a column per scenario,
+/// and a *paper* column after each scenario for which `paper_col` holds.
+pub(crate) fn table_head(scenarios: &[String], paper_col: impl Fn(&str) -> bool) -> String {
+    let mut header = String::from("| Method |");
+    let mut sep = String::from("|---|");
+    for sc in scenarios {
+        let _ = write!(header, " {sc} |");
+        sep.push_str("---|");
+        if paper_col(sc) {
+            let _ = write!(header, " {sc} (*paper*) |");
+            sep.push_str("---|");
+        }
+    }
+    format!("{header}\n{sep}")
+}
+
 /// Renders the report. `images` are relative paths of PNGs to embed.
 pub fn render_report(
     rows: &[ResultRow],
@@ -67,81 +142,16 @@ pub fn render_report(
              oracle detector.\n"
         );
     }
-    let metrics: [(&str, &str, f64, usize, &str); 7] = [
-        (
-            "Success rate (%)",
-            "success_rate",
-            100.0,
-            0,
-            "success_rate_pct",
-        ),
-        ("Navigation time (s)", "nav_time_s", 1.0, 1, "nav_time_s"),
-        (
-            "Trajectory length (m)",
-            "trajectory_length_m",
-            1.0,
-            1,
-            "trajectory_length_m",
-        ),
-        (
-            "Exploration coverage (%)",
-            "coverage",
-            100.0,
-            0,
-            "coverage_pct",
-        ),
-        ("SPL", "spl", 1.0, 3, ""),
-        (
-            "Collisions per episode",
-            "collisions_per_episode",
-            1.0,
-            2,
-            "",
-        ),
-        (
-            "Topological map size (nodes at the end)",
-            "map_nodes",
-            1.0,
-            1,
-            "",
-        ),
-    ];
     let _ = writeln!(s, "## Table I layout: methods across scenarios\n");
-    for (title, key, scale, digits, paper_key) in metrics {
+    for (title, key, scale, digits, paper_key) in METRICS {
         let _ = writeln!(s, "### {title}\n");
-        let mut header = String::from("| Method |");
-        let mut sep = String::from("|---|");
-        for sc in scenarios {
-            let _ = write!(header, " {sc} |");
-            sep.push_str("---|");
-            if !paper_key.is_empty() {
-                let _ = write!(header, " {sc} (*paper*) |");
-                sep.push_str("---|");
-            }
-        }
-        let _ = writeln!(s, "{header}\n{sep}");
+        let _ = writeln!(s, "{}", table_head(scenarios, |_| !paper_key.is_empty()));
         for m in methods {
             let mut line = format!("| {m} |");
             for sc in scenarios {
                 let row = rows.iter().find(|r| &r.scenario == sc && &r.method == m);
-                let cell = row.map_or("not run".to_string(), |r| {
-                    let (v, c) = match key {
-                        "success_rate" => (Some(r.success_rate), Some(r.success_rate_ci95)),
-                        "nav_time_s" => (r.nav_time_s, r.nav_time_s_ci95),
-                        "trajectory_length_m" => {
-                            (r.trajectory_length_m, r.trajectory_length_m_ci95)
-                        }
-                        "coverage" => (Some(r.coverage), r.coverage_ci95),
-                        "spl" => (Some(r.spl), r.spl_ci95),
-                        "map_nodes" => (r.map_nodes, None),
-                        _ => (
-                            Some(r.collisions_per_episode),
-                            r.collisions_per_episode_ci95,
-                        ),
-                    };
-                    format!("{}{}", fmt_opt(v, scale, digits), fmt_ci(c, scale, digits))
-                });
-                let _ = write!(line, " {cell} |");
+                let text = row.map_or("not run".to_string(), |r| cell(r, key, scale, digits));
+                let _ = write!(line, " {text} |");
                 if !paper_key.is_empty() {
                     let p = paper_value(&paper, paper_key, m, sc);
                     let _ = write!(line, " {} |", p.map_or("—".into(), |v| format!("{v}")));

@@ -3,6 +3,7 @@
 //! beside ours) and a plain statement of where we agree and where we do not,
 //! generated from the results (no number typed in).
 
+use crate::report::{cell, table_head, METRICS};
 use crate::results::ResultRow;
 use serde_json::Value;
 use std::fmt::Write as _;
@@ -42,59 +43,21 @@ pub fn table2_section(rows: &[ResultRow], scenarios: &[String], paper: &Value) -
          ablations in every scenario. Success in percent, time and length over successful \
          episodes.\n\n",
     );
-    let metrics: [(&str, &str); 4] = [
-        ("Success rate (%)", "success_rate_pct"),
-        ("Navigation time (s)", "nav_time_s"),
-        ("Trajectory length (m)", "trajectory_length_m"),
-        ("Exploration coverage (%)", "coverage_pct"),
-    ];
-    for (title, key) in metrics {
+    // The Table I metrics the paper's Table II also has.
+    for (title, key, scale, digits, paper_key) in METRICS.iter().filter(|m| !m.4.is_empty()) {
         let _ = writeln!(s, "### {title}\n");
-        let mut header = String::from("| Method |");
-        let mut sep = String::from("|---|");
-        for sc in scenarios {
-            let _ = write!(header, " {sc} |");
-            sep.push_str("---|");
-            if sc == "open" {
-                header.push_str(" open (*paper*) |");
-                sep.push_str("---|");
-            }
-        }
-        let _ = writeln!(s, "{header}\n{sep}");
+        let _ = writeln!(s, "{}", table_head(scenarios, |sc| sc == "open"));
         for m in &present {
             let mut line = format!("| {m} |");
             for sc in scenarios {
-                let cell = row(rows, sc, m).map_or("not run".into(), |r| {
-                    let (v, ci, scale, d) = match key {
-                        "success_rate_pct" => {
-                            (Some(r.success_rate), Some(r.success_rate_ci95), 100.0, 0)
-                        }
-                        "nav_time_s" => (r.nav_time_s, r.nav_time_s_ci95, 1.0, 1),
-                        "trajectory_length_m" => {
-                            (r.trajectory_length_m, r.trajectory_length_m_ci95, 1.0, 1)
-                        }
-                        _ => (Some(r.coverage), r.coverage_ci95, 100.0, 0),
-                    };
-                    match (v, ci) {
-                        (Some(v), Some([a, b])) => format!(
-                            "{:.*} [{:.*}, {:.*}]",
-                            d,
-                            v * scale,
-                            d,
-                            a * scale,
-                            d,
-                            b * scale
-                        ),
-                        (Some(v), None) => format!("{:.*}", d, v * scale),
-                        _ => "—".into(),
-                    }
-                });
-                let _ = write!(line, " {cell} |");
+                let text =
+                    row(rows, sc, m).map_or("not run".into(), |r| cell(r, key, *scale, *digits));
+                let _ = write!(line, " {text} |");
                 if sc == "open" {
                     let p = paper
                         .get("table2_scenario1")
                         .and_then(|t| t.get(m))
-                        .and_then(|t| t.get(key))
+                        .and_then(|t| t.get(paper_key))
                         .and_then(Value::as_f64);
                     let _ = write!(line, " {} |", p.map_or("—".into(), |v| format!("{v}")));
                 }

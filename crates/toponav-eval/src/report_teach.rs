@@ -31,19 +31,19 @@ fn scenario_of(world: &str) -> &str {
 /// experience. `taught` lists the traversals recorded in this process
 /// ([`crate::teach::taught_worlds`]).
 pub fn teach_section(methods: &[String], cfg: &TopoNavConfig, taught: &[TaughtWorld]) -> String {
-    let users: Vec<&str> = methods
+    // One agent per method tells both flags.
+    let flags: Vec<(&str, bool, bool)> = methods
         .iter()
-        .filter(|m| make_agent(m, cfg).is_ok_and(|a| a.needs_experience()))
-        .map(|m| m.as_str())
+        .filter_map(|m| {
+            let a = make_agent(m, cfg).ok()?;
+            Some((m.as_str(), a.needs_experience(), a.lifelong()))
+        })
         .collect();
+    let users: Vec<&str> = flags.iter().filter(|f| f.1).map(|f| f.0).collect();
     if users.is_empty() {
         return String::new();
     }
-    let lifelong: Vec<&str> = methods
-        .iter()
-        .filter(|m| make_agent(m, cfg).is_ok_and(|a| a.lifelong()))
-        .map(|m| m.as_str())
-        .collect();
+    let lifelong: Vec<&str> = flags.iter().filter(|f| f.2).map(|f| f.0).collect();
     let t = &cfg.teach;
     let mut s = String::from("\n## Prior experience\n\n");
     let _ = writeln!(

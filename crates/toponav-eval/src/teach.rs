@@ -15,6 +15,7 @@
 
 use crate::config::TopoNavConfig;
 use crate::error::EvalError;
+use crate::perception::{detector_for, DetectorChoice};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
@@ -97,12 +98,15 @@ fn tour_order(mut pts: Vec<Vec2>) -> Vec<Vec2> {
 }
 
 /// Records the teach traversal of `world` (seeded by `seed`, the world's
-/// seed) with the detector the experience-based methods use.
+/// seed) with `detector`, the one the method that will use it sees
+/// ([`crate::perception::detector_for`]), so that its keyframes' `f_ROI`
+/// match what the method observes in its episodes.
 pub fn teach_traversal(
     world: &Arc<World>,
     mask: &Arc<FreeMask>,
     cfg: &TopoNavConfig,
     seed: u64,
+    detector: DetectorChoice,
 ) -> Result<Experience, EvalError> {
     let t = &cfg.teach;
     let mut rng = ChaCha8Rng::seed_from_u64(seed ^ TEACH_SEED_XOR);
@@ -118,7 +122,7 @@ pub fn teach_traversal(
     let mut pose = Pose2::new(tour[0].x, tour[0].y, theta0);
     let mut env = Env::with_free_mask(world.clone(), cfg.sim.clone(), mask.clone())?;
     env.set_coverage_enabled(false);
-    cfg.perception.plug(&mut env, "placenav")?;
+    cfg.perception.plug_choice(&mut env, detector)?;
     let mut exp = Experience::default();
     let mut last_kf: Option<(Pose2, f64)> = None;
     let mut next = 1;
@@ -205,16 +209,17 @@ pub fn taught_worlds() -> Vec<crate::report_teach::TaughtWorld> {
         .collect()
 }
 
-/// The teach traversal of `world` (seed `seed`), recorded once per process
-/// for a given world, seed and configuration.
+/// The teach traversal of `world` (seed `seed`) with `detector`, recorded
+/// once per process for a given world, seed, detector and configuration.
 pub fn experience_for(
     world: &Arc<World>,
     mask: &Arc<FreeMask>,
     cfg: &TopoNavConfig,
     seed: u64,
+    detector: DetectorChoice,
 ) -> Result<Arc<Experience>, EvalError> {
     let key = format!(
-        "{}|{seed}|{}|{}|{}|{}",
+        "{}|{seed}|{detector:?}|{}|{}|{}|{}",
         world.name,
         serde_json::to_string(&cfg.teach).unwrap_or_default(),
         serde_json::to_string(&cfg.sim).unwrap_or_default(),
@@ -230,7 +235,7 @@ pub fn experience_for(
     }
     // Recorded outside the lock (worlds are taught in parallel); the
     // traversal is deterministic, so a duplicate is identical.
-    let e = Arc::new(teach_traversal(world, mask, cfg, seed)?);
+    let e = Arc::new(teach_traversal(world, mask, cfg, seed, detector)?);
     if let Ok(mut c) = CACHE.lock() {
         c.insert(key, (world.name.clone(), seed, e.clone()));
     }
@@ -239,8 +244,8 @@ pub fn experience_for(
 
 /// Prepares `agent` for an episode of `world` starting at `start` (world
 /// frame = the map frame of the traversal): gives it the world's teach
-/// traversal if it needs one (once: `given` tracks it) and the initial
-/// pose.
+/// traversal (recorded with the detector of its method) if it needs one
+/// (once: `given` tracks it) and the initial pose.
 pub fn prepare_agent(
     agent: &mut dyn Agent,
     world: &Arc<World>,
@@ -254,7 +259,7 @@ pub fn prepare_agent(
         return Ok(());
     }
     if !*given {
-        let exp = experience_for(world, mask, cfg, seed)?;
+        let exp = experience_for(world, mask, cfg, seed, detector_for(agent.name()))?;
         agent
             .set_experience(&exp)
             .map_err(|e| EvalError::Invalid(format!("{}: {e}", world.name)))?;

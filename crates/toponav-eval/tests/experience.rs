@@ -7,10 +7,13 @@ use std::sync::Arc;
 use toponav_core::Agent;
 use toponav_eval::evaluate::{run_plan, EvalPlan, ScenarioSource};
 use toponav_eval::methods::make_agent;
+use toponav_eval::perception::detector_for;
 use toponav_eval::runner::{episode_seed, run_episode, EpisodeId};
 use toponav_eval::teach::{prepare_agent, teach_traversal};
+use toponav_eval::EpisodeRecord;
 use toponav_eval::TopoNavConfig;
 use toponav_sim::coverage::FreeMask;
+use toponav_sim::world::World;
 use toponav_sim::{Env, Scenario};
 
 const SEED: u64 = 4242; // a training seed
@@ -21,13 +24,56 @@ fn cfg() -> TopoNavConfig {
     c
 }
 
+/// A world of `scenario` with its free mask, and an env for `method` on it.
+fn setup(
+    scenario: Scenario,
+    method: &str,
+    cfg: &TopoNavConfig,
+) -> (Arc<World>, Arc<FreeMask>, Env) {
+    let world = Arc::new(scenario.generate(SEED, &cfg.sim).unwrap());
+    let mask = Arc::new(FreeMask::new(&world, cfg.sim.coverage.resolution));
+    let mut env = Env::with_free_mask(world.clone(), cfg.sim.clone(), mask.clone()).unwrap();
+    cfg.perception.plug(&mut env, method).unwrap();
+    (world, mask, env)
+}
+
+/// Runs pair `pair` of the env's world with `agent`, prepared as the
+/// harness does (teach traversal once, the initial pose every episode).
+fn episode(
+    env: &mut Env,
+    agent: &mut dyn Agent,
+    mask: &Arc<FreeMask>,
+    cfg: &TopoNavConfig,
+    pair: usize,
+    given: &mut bool,
+) -> EpisodeRecord {
+    let world = env.world().clone();
+    prepare_agent(
+        agent,
+        &world,
+        mask,
+        cfg,
+        SEED,
+        world.pairs[pair].start,
+        given,
+    )
+    .unwrap();
+    let id = EpisodeId {
+        scenario: world.name.clone(),
+        world_seed: SEED,
+        pair,
+        episode_seed: episode_seed(SEED, pair),
+    };
+    run_episode(env, agent, &id).unwrap()
+}
+
 #[test]
 fn the_teach_traversal_spends_its_budget_and_is_deterministic() {
     let cfg = cfg();
     let world = Arc::new(Scenario::Open.generate(SEED, &cfg.sim).unwrap());
     let mask = Arc::new(FreeMask::new(&world, cfg.sim.coverage.resolution));
-    let a = teach_traversal(&world, &mask, &cfg, SEED).unwrap();
-    let b = teach_traversal(&world, &mask, &cfg, SEED).unwrap();
+    let a = teach_traversal(&world, &mask, &cfg, SEED, detector_for("placenav")).unwrap();
+    let b = teach_traversal(&world, &mask, &cfg, SEED, detector_for("placenav")).unwrap();
     assert_eq!(a, b);
     assert!(
         a.duration_s >= cfg.teach.duration_s - 1.0 && a.duration_s <= cfg.teach.duration_s + 0.2,
@@ -52,7 +98,7 @@ fn the_teach_traversal_spends_its_budget_and_is_deterministic() {
         );
     }
     // Another seed is another tour.
-    let c = teach_traversal(&world, &mask, &cfg, SEED + 1).unwrap();
+    let c = teach_traversal(&world, &mask, &cfg, SEED + 1, detector_for("placenav")).unwrap();
     assert_ne!(a.keyframes.len(), 0);
     assert_ne!(a, c);
 }
@@ -60,14 +106,11 @@ fn the_teach_traversal_spends_its_budget_and_is_deterministic() {
 #[test]
 fn each_experience_method_reaches_most_goals_of_a_training_world() {
     let cfg = cfg();
-    let world = Arc::new(Scenario::Open.generate(SEED, &cfg.sim).unwrap());
-    let mask = Arc::new(FreeMask::new(&world, cfg.sim.coverage.resolution));
     for m in ["placenav", "ving", "ltvn"] {
+        let (_, mask, mut env) = setup(Scenario::Open, m, &cfg);
         let mut agent = make_agent(m, &cfg).unwrap();
         assert!(agent.needs_experience(), "{m}");
         assert_eq!(agent.lifelong(), m == "ltvn");
-        let mut env = Env::with_free_mask(world.clone(), cfg.sim.clone(), mask.clone()).unwrap();
-        cfg.perception.plug(&mut env, m).unwrap();
         let mut given = false;
         let mut ok = 0;
         for pair in 0..4 {
@@ -75,23 +118,7 @@ fn each_experience_method_reaches_most_goals_of_a_training_world() {
                 agent = make_agent(m, &cfg).unwrap();
                 given = false;
             }
-            prepare_agent(
-                agent.as_mut(),
-                &world,
-                &mask,
-                &cfg,
-                SEED,
-                world.pairs[pair].start,
-                &mut given,
-            )
-            .unwrap();
-            let id = EpisodeId {
-                scenario: "open".into(),
-                world_seed: SEED,
-                pair,
-                episode_seed: episode_seed(SEED, pair),
-            };
-            let r = run_episode(&mut env, agent.as_mut(), &id).unwrap();
+            let r = episode(&mut env, agent.as_mut(), &mask, &cfg, pair, &mut given);
             ok += usize::from(r.success);
             let s = agent.summary();
             assert!(s.nodes.len() > 30, "{m}: {} places", s.nodes.len());
@@ -112,11 +139,8 @@ fn each_experience_method_reaches_most_goals_of_a_training_world() {
 #[test]
 fn ltvn_keeps_learning_across_the_episodes_of_a_world() {
     let cfg = cfg();
-    let world = Arc::new(Scenario::Features.generate(SEED, &cfg.sim).unwrap());
-    let mask = Arc::new(FreeMask::new(&world, cfg.sim.coverage.resolution));
+    let (_, mask, mut env) = setup(Scenario::Features, "ltvn", &cfg);
     let mut agent = make_agent("ltvn", &cfg).unwrap();
-    let mut env = Env::with_free_mask(world.clone(), cfg.sim.clone(), mask.clone()).unwrap();
-    cfg.perception.plug(&mut env, "ltvn").unwrap();
     let mut given = false;
     let counter = |a: &dyn Agent, k: &str| {
         a.summary()
@@ -128,23 +152,7 @@ fn ltvn_keeps_learning_across_the_episodes_of_a_world() {
     };
     let mut confirmed = Vec::new();
     for pair in 0..3 {
-        prepare_agent(
-            agent.as_mut(),
-            &world,
-            &mask,
-            &cfg,
-            SEED,
-            world.pairs[pair].start,
-            &mut given,
-        )
-        .unwrap();
-        let id = EpisodeId {
-            scenario: "features".into(),
-            world_seed: SEED,
-            pair,
-            episode_seed: episode_seed(SEED, pair),
-        };
-        run_episode(&mut env, agent.as_mut(), &id).unwrap();
+        episode(&mut env, agent.as_mut(), &mask, &cfg, pair, &mut given);
         assert_eq!(
             counter(agent.as_ref(), "lifelong_episodes"),
             (pair + 1) as f64

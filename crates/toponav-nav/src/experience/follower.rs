@@ -137,11 +137,6 @@ impl RouteFollower {
         self.start_in_map
     }
 
-    /// The goal, map frame.
-    pub fn goal_map(&self) -> Vec2 {
-        self.goal_map
-    }
-
     /// Places still to visit, the next first.
     pub fn route(&self) -> &[usize] {
         &self.route
@@ -173,16 +168,7 @@ impl RouteFollower {
                 if self.route.first().copied() != old_next {
                     self.watchdog
                         .new_route(self.remaining_guess(graph), now_s, old_next.is_none());
-                    if let Some(&n) = self.route.first() {
-                        self.subgoals.push(
-                            self.start_in_map
-                                .inverse_transform(graph.nodes()[n].pose.position()),
-                        );
-                    }
-                }
-                if self.last_place != Some(from) && self.last_place.is_none() {
-                    self.last_place = Some(from);
-                    self.left_at_s = now_s;
+                    self.push_subgoal(graph);
                 }
                 true
             }
@@ -190,6 +176,14 @@ impl RouteFollower {
                 self.route.clear();
                 false
             }
+        }
+    }
+
+    /// Records the route's next place as a subgoal (odom frame), if any.
+    fn push_subgoal(&mut self, graph: &PlaceGraph) {
+        if let Some(&n) = self.route.first() {
+            let p = graph.nodes()[n].pose.position();
+            self.subgoals.push(self.start_in_map.inverse_transform(p));
         }
     }
 
@@ -256,11 +250,6 @@ impl RouteFollower {
         true
     }
 
-    /// Drops the route (the next [`RouteFollower::plan`] starts afresh).
-    pub fn clear_route(&mut self) {
-        self.route.clear();
-    }
-
     /// One control step: the command and what happened on the route.
     pub fn step(
         &mut self,
@@ -272,11 +261,10 @@ impl RouteFollower {
         if pose.position().dist(self.goal_odom) <= self.goal_radius * self.cfg.goal_stop_fraction {
             return (Twist::ZERO, None);
         }
-        let map_pose = self.map_pose(obs);
+        let here = self.map_pose(obs).position();
         let mut event = None;
         if let Some(&next) = self.route.first() {
             let p = graph.nodes()[next].pose.position();
-            let here = map_pose.position();
             // Passed: near the place and already closer to the one after
             // it than the place itself is (no circling back to touch it).
             let after = self
@@ -295,15 +283,10 @@ impl RouteFollower {
                 self.route.remove(0);
                 let remaining = self.remaining_guess(graph);
                 self.watchdog.new_route(remaining, now_s, false);
-                if let Some(&n) = self.route.first() {
-                    self.subgoals.push(
-                        self.start_in_map
-                            .inverse_transform(graph.nodes()[n].pose.position()),
-                    );
-                }
+                self.push_subgoal(graph);
             } else if self
                 .watchdog
-                .stalled(self.remaining_guess(graph), map_pose.position(), now_s)
+                .stalled(self.remaining_guess(graph), here, now_s)
             {
                 event = Some(RouteEvent::Failed {
                     from: self.last_place,
@@ -316,7 +299,6 @@ impl RouteFollower {
         // Look ahead: the farthest of the next few places still within
         // `LOOKAHEAD_M` (1 m apart, they zigzag; aiming at each in turn
         // made the robot circle them).
-        let here = map_pose.position();
         let mut target_map = match self.route.first() {
             Some(&n) => graph.nodes()[n].pose.position(),
             None => self.goal_map,

@@ -108,7 +108,11 @@ impl LtvnAgent {
         let Some((here, t)) = localise(&self.graph, head, &self.cfg, pose, &desc) else {
             return;
         };
-        if t > self.cfg.add_place_s && self.follow.last_place().is_some() {
+        if let Some(from) = self
+            .follow
+            .last_place()
+            .filter(|_| t > self.cfg.add_place_s)
+        {
             // Nowhere the graph knows: the robot's place joins the graph,
             // linked to the place it came from by the time it took.
             let node = PlaceNode {
@@ -117,15 +121,13 @@ impl LtvnAgent {
                 time_s: f64::NAN,
             };
             let n = self.graph.add_node(node);
-            if let Some(from) = self.follow.last_place() {
-                let dt = self.follow.since_last_place(now).max(0.0);
-                self.graph.set_edge(from, n, dt);
-            }
+            let dt = self.follow.since_last_place(now).max(0.0);
+            self.graph.set_edge(from, n, dt);
             connect_place(&mut self.graph, head, &self.cfg, n);
             self.life.places_added += 1;
-            let route = self.follow.route().to_vec();
+            let had_route = !self.follow.route().is_empty();
             self.follow.set_last_place(n, now);
-            if !route.is_empty() {
+            if had_route {
                 self.follow.plan(&self.graph, n, now);
             }
             return;
@@ -192,8 +194,7 @@ impl Agent for LtvnAgent {
                     }
                     self.failures.remove(&key);
                 } else if let Some(w) = self.graph.edge(a, to) {
-                    let penalty = self.head.as_ref().map_or(15.0, |h| h.horizon_s());
-                    self.graph.set_edge(a, to, w + penalty);
+                    self.graph.set_edge(a, to, w + self.cfg.horizon_s);
                     self.life.edges_penalised += 1;
                 }
                 self.follow.plan(&self.graph, a, now);

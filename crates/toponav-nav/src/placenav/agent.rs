@@ -80,12 +80,11 @@ impl PlaceNavAgent {
             return;
         };
         let desc = PlaceDescriptor::new(&obs.scan, &obs.detections.items);
+        let p = self.follow.map_pose(obs).position();
         if !self.started {
-            let p = self.follow.map_pose(obs).position();
             filter.init_at(&self.graph, p, self.cfg.initial_sigma_m);
             self.started = true;
         }
-        let p = self.follow.map_pose(obs).position();
         filter.update(&self.graph, &desc, Some((p, self.cfg.odometry_sigma_m)));
         let Some(here) = filter.best() else { return };
         if self.follow.localised(&self.graph, here, now) {
