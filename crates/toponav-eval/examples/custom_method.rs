@@ -16,11 +16,8 @@
 use std::path::PathBuf;
 use toponav_core::{Agent, EpisodeStart, Observation, Twist, Vec2};
 use toponav_eval::evaluate::{run_plan_with, EvalPlan, RunOptions, ScenarioSource};
-use toponav_eval::io::{write_atomic, write_json};
-use toponav_eval::journal::fingerprint;
-use toponav_eval::report::render_report;
-use toponav_eval::significance::{compare_all, significance_section};
-use toponav_eval::{aggregate_all, EpisodeRecord, MethodRegistry, ResultsFile, TopoNavConfig};
+use toponav_eval::user_run::write_run_files;
+use toponav_eval::{MethodRegistry, TopoNavConfig};
 use toponav_sim::Scenario;
 
 /// A potential-field controller: the goal pulls with unit strength, every
@@ -121,26 +118,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     };
     let records = run_plan_with(&plan, &cfg, 2, &|_, _| {}, opts)?;
 
-    // The same files as `toponav eval`.
-    let labels: Vec<String> = plan.scenarios.iter().map(|s| s.label()).collect();
-    let rows = aggregate_all(&records, &labels, &plan.methods);
-    let results = ResultsFile {
-        schema: 1,
-        rows: rows.clone(),
-        config: fingerprint(&plan, &cfg)?,
-    };
-    write_json(&out.join("results.json"), &results)?;
-    let mut csv = String::from(EpisodeRecord::CSV_HEADER);
-    for r in &records {
-        csv.push('\n');
-        csv.push_str(&r.csv_line());
-    }
-    csv.push('\n');
-    write_atomic(&out.join("episodes.csv"), csv.as_bytes())?;
-    let mut report = render_report(&rows, &labels, &plan.methods, episodes, &[]);
-    let comparisons = compare_all(&records, "potential-field", 20_000, 1);
-    report.push_str(&significance_section(&comparisons));
-    write_atomic(&out.join("REPORT.md"), report.as_bytes())?;
+    // The same files as `toponav eval` (tables, significance against
+    // the first method), without its pictures.
+    let rows = write_run_files(&out, &plan, &cfg, &records, "potential-field")?;
 
     println!("| method | scenario | episodes | success % | SPL | time s | collisions/ep |");
     println!("|---|---|---|---|---|---|---|");

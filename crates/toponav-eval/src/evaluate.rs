@@ -139,7 +139,7 @@ pub fn run_plan_with(
     let mut lifelong = Vec::new();
     for m in &plan.methods {
         let a = make_agent(m, cfg)?;
-        let d = crate::perception::detector_for(a.name());
+        let d = registry.detector(a.name());
         if a.needs_experience() && !teach_detectors.contains(&d) {
             teach_detectors.push(d);
         }
@@ -245,12 +245,13 @@ pub fn run_plan_with(
                 let mut env =
                     Env::with_free_mask(t.world.clone(), cfg.sim.clone(), t.mask.clone())?;
                 let mut agent = make_agent(&t.method, cfg)?;
-                cfg.perception.plug(&mut env, &t.method)?;
+                cfg.perception
+                    .plug_choice(&mut env, registry.detector(&t.method))?;
                 let mut given = false;
                 let mut out = Vec::with_capacity(t.pairs.len());
                 for (&pair, &k) in t.pairs.iter().zip(&t.episodes) {
                     let start = t.world.pairs.get(pair).map(|p| p.start).unwrap_or_default();
-                    crate::teach::prepare_agent(
+                    crate::teach::prepare_agent_with(
                         agent.as_mut(),
                         &t.world,
                         &t.mask,
@@ -258,6 +259,7 @@ pub fn run_plan_with(
                         t.world_seed,
                         start,
                         &mut given,
+                        registry.detector(&t.method),
                     )?;
                     let id = EpisodeId {
                         scenario: t.scenario.clone(),

@@ -30,6 +30,7 @@ pub mod significance;
 pub mod stats;
 pub mod teach;
 pub mod train;
+pub mod user_run;
 
 pub use config::TopoNavConfig;
 pub use error::EvalError;

@@ -2,6 +2,7 @@
 
 use crate::config::TopoNavConfig;
 use crate::error::EvalError;
+use crate::perception::{detector_for, DetectorChoice};
 use toponav_core::Agent;
 use toponav_nav::{
     DwaAgent, FrontierAgent, LtvnAgent, PlaceNavAgent, TopoNavAgent, TopomapAgent, VingAgent,
@@ -118,13 +119,14 @@ pub type AgentFactory = dyn Fn(&TopoNavConfig) -> Result<Box<dyn Agent>, EvalErr
 ///
 /// A complete example: `cargo run --release -p toponav-eval --example
 /// custom_method`. Registered methods get the simulator's oracle landmark
-/// detector in `Observation::detections` (the learned detector is plugged
-/// only for the methods [`crate::perception::detector_for`] names), and a
+/// detector in `Observation::detections` unless registered with another
+/// ([`MethodRegistry::register_with_detector`]; built-in methods use the
+/// one [`crate::perception::detector_for`] names), and a
 /// teach traversal and lifelong episodes if their agent asks for them
 /// ([`Agent::needs_experience`], [`Agent::lifelong`]).
 #[derive(Default)]
 pub struct MethodRegistry {
-    custom: Vec<(String, Box<AgentFactory>)>,
+    custom: Vec<(String, DetectorChoice, Box<AgentFactory>)>,
 }
 
 impl std::fmt::Debug for MethodRegistry {
@@ -152,6 +154,22 @@ impl MethodRegistry {
     where
         F: Fn(&TopoNavConfig) -> Result<Box<dyn Agent>, EvalError> + Send + Sync + 'static,
     {
+        self.register_with_detector(name, DetectorChoice::Oracle, factory)
+    }
+
+    /// [`MethodRegistry::register`] with the landmark detector plugged into
+    /// the method's environment (for example [`DetectorChoice::Cnn`] for a
+    /// policy that replaces one level of `toponav`, so it sees the same
+    /// detections as `toponav`).
+    pub fn register_with_detector<F>(
+        &mut self,
+        name: impl Into<String>,
+        detector: DetectorChoice,
+        factory: F,
+    ) -> Result<(), EvalError>
+    where
+        F: Fn(&TopoNavConfig) -> Result<Box<dyn Agent>, EvalError> + Send + Sync + 'static,
+    {
         let name = name.into();
         if name.is_empty()
             || !name
@@ -167,24 +185,33 @@ impl MethodRegistry {
                 "method name `{name}` is taken; pick another"
             )));
         }
-        self.custom.push((name, Box::new(factory)));
+        self.custom.push((name, detector, Box::new(factory)));
         Ok(())
     }
 
     /// Whether `name` was registered here.
     pub fn is_custom(&self, name: &str) -> bool {
-        self.custom.iter().any(|(n, _)| n == name)
+        self.custom.iter().any(|(n, _, _)| n == name)
     }
 
     /// The registered names, in registration order.
     pub fn custom_names(&self) -> Vec<&str> {
-        self.custom.iter().map(|(n, _)| n.as_str()).collect()
+        self.custom.iter().map(|(n, _, _)| n.as_str()).collect()
+    }
+
+    /// The detector plugged for `name`: a registered method's own, else
+    /// the built-in choice ([`crate::perception::detector_for`]).
+    pub fn detector(&self, name: &str) -> DetectorChoice {
+        self.custom
+            .iter()
+            .find(|(n, _, _)| n == name)
+            .map_or_else(|| detector_for(name), |(_, d, _)| *d)
     }
 
     /// Builds the agent for `name`: a registered method, else a built-in
     /// one ([`make_agent`]).
     pub fn make(&self, name: &str, cfg: &TopoNavConfig) -> Result<Box<dyn Agent>, EvalError> {
-        let Some((_, factory)) = self.custom.iter().find(|(n, _)| n == name) else {
+        let Some((_, _, factory)) = self.custom.iter().find(|(n, _, _)| n == name) else {
             return make_agent(name, cfg);
         };
         let agent = factory(cfg)?;

@@ -255,11 +255,28 @@ pub fn prepare_agent(
     start: Pose2,
     given: &mut bool,
 ) -> Result<(), EvalError> {
+    let detector = detector_for(agent.name());
+    prepare_agent_with(agent, world, mask, cfg, seed, start, given, detector)
+}
+
+/// [`prepare_agent`] with the traversal recorded by `detector` (a
+/// registered method's own, see `MethodRegistry::register_with_detector`).
+#[allow(clippy::too_many_arguments)]
+pub fn prepare_agent_with(
+    agent: &mut dyn Agent,
+    world: &Arc<World>,
+    mask: &Arc<FreeMask>,
+    cfg: &TopoNavConfig,
+    seed: u64,
+    start: Pose2,
+    given: &mut bool,
+    detector: DetectorChoice,
+) -> Result<(), EvalError> {
     if !agent.needs_experience() {
         return Ok(());
     }
     if !*given {
-        let exp = experience_for(world, mask, cfg, seed, detector_for(agent.name()))?;
+        let exp = experience_for(world, mask, cfg, seed, detector)?;
         agent
             .set_experience(&exp)
             .map_err(|e| EvalError::Invalid(format!("{}: {e}", world.name)))?;

@@ -42,6 +42,7 @@
 
 use super::config::HdqnConfig;
 use super::episode::Episode;
+use super::external::{Level, SharedPolicy};
 use super::features::{meta_global_dim, meta_slot_dim, sub_state_dim, Category, N_CATEGORIES};
 use super::meta_state::Projection;
 use super::shield::Shield;
@@ -88,6 +89,8 @@ pub struct HdqnAgent {
     pub(super) prior: Option<TopoMap>,
     pub(super) ep: Episode,
     pub(super) scratch: Scratch,
+    /// A caller's policy replacing one level ([`super::external`]).
+    pub(super) external: Option<(Level, SharedPolicy)>,
 }
 
 /// SplitMix64 finaliser, to derive independent seeds.
@@ -164,6 +167,7 @@ impl HdqnAgent {
             prior: None,
             ep: Episode::new(map, RewardShaper::new(toponav.reward.clone())),
             scratch: Scratch::default(),
+            external: None,
             meta,
             sub,
             cfg,

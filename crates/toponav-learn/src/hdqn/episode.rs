@@ -4,6 +4,7 @@
 
 use super::agent::{mix, HdqnAgent};
 use super::candidates::Candidate;
+use super::external::PendingRewards;
 use crate::rl::OptionRun;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -86,6 +87,8 @@ pub(super) struct Episode {
     pub generated: u32,
     pub landmark_subgoals: u32,
     pub shield_masked: u64,
+    /// Rewards for an external policy since its last decision.
+    pub ext: PendingRewards,
 }
 
 impl Episode {
@@ -128,6 +131,7 @@ impl Episode {
             generated: 0,
             landmark_subgoals: 0,
             shield_masked: 0,
+            ext: PendingRewards::default(),
         }
     }
 }

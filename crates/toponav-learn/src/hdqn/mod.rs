@@ -59,6 +59,7 @@
 pub mod agent;
 mod episode;
 mod episode_end;
+pub mod external;
 mod options;
 mod step;
 // Subgoal candidates: one candidate, and the pool of a decision.
@@ -77,5 +78,6 @@ pub mod stats;
 
 pub use agent::HdqnAgent;
 pub use config::{default_primitives, HdqnConfig, IntrinsicConfig, SubEpsilonConfig};
+pub use external::{ExternalPolicy, Level, MetaQuery, PendingRewards, SharedPolicy, SubQuery};
 pub use features::Category;
 pub use stats::{CategoryStats, HdqnStats};

@@ -114,7 +114,11 @@ impl HdqnAgent {
                     .observe(&run.finish(state.clone(), false, Some(mask.clone())));
             }
         }
-        let slot = if self.training {
+        let ext = self.external_meta(&mask, &cands, success, pose, t);
+        let state = &self.scratch.meta_state;
+        let slot = if let Some(s) = ext {
+            Some(s)
+        } else if self.training {
             self.meta.act(state, Some(&mask), &mut self.explore_rng)
         } else {
             self.meta.greedy(state, Some(&mask))

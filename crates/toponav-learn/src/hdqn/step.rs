@@ -257,10 +257,13 @@ impl HdqnAgent {
             self.dwa.w_max,
             &mut self.scratch.sub_state,
         );
+        let fallback = verdict.allowed.iter().position(|&a| a).unwrap_or(0);
+        let ext = self.external_sub(&verdict.allowed, rel, category, pose, t);
         let mask = &verdict.allowed;
-        let fallback = mask.iter().position(|&a| a).unwrap_or(0);
         let state = &self.scratch.sub_state;
-        let a = if self.training {
+        let a = if let Some(a) = ext {
+            Some(a)
+        } else if self.training {
             let eps = if self.cfg.hierarchy {
                 self.goal_eps.epsilon(category.index())
             } else {
@@ -344,6 +347,11 @@ impl HdqnAgent {
         if let Some(run) = opt.run.as_mut() {
             run.add(acc as f32);
         }
+        let ext = &mut self.ep.ext;
+        ext.sub += r;
+        ext.meta += acc;
+        ext.decisions += 1;
+        ext.subgoal_reached = reached;
         opt.decisions += 1;
         if self.training {
             sub_features(
