@@ -67,6 +67,7 @@ impl TopoMap {
             if !self.is_frontier_at(self.pos[s as usize]) {
                 let n = &mut self.nodes[s as usize];
                 n.frontier = false;
+                self.frontier_nodes -= 1;
                 reached.push(n.id);
             }
         }
@@ -74,9 +75,13 @@ impl TopoMap {
         Ok(reached)
     }
 
-    /// How many nodes are frontier nodes (no allocation).
+    /// How many nodes are frontier nodes (kept up to date, O(1)).
     pub fn frontier_count(&self) -> usize {
-        self.nodes.iter().filter(|n| n.frontier).count()
+        debug_assert_eq!(
+            self.frontier_nodes,
+            self.nodes.iter().filter(|n| n.frontier).count()
+        );
+        self.frontier_nodes
     }
 
     /// Ids of the frontier nodes, ascending.
@@ -152,6 +157,35 @@ mod tests {
         assert!(m.is_explored(Vec2::new(1.0, 1.0)));
         assert!(!m.is_explored(Vec2::new(50.0, 0.0)));
         assert!(m.explored_area_m2() > 70.0);
+    }
+
+    #[test]
+    fn frontier_count_follows_adds_marks_removals_and_loads() {
+        let mut m = TopoMap::new(TopoMapConfig {
+            feature_len: 2,
+            ..Default::default()
+        })
+        .unwrap();
+        let counted = |m: &TopoMap| m.frontiers().len();
+        let mut ids = Vec::new();
+        for i in 0..40 {
+            let p = Vec2::new(3.0 * (i % 8) as f64, 3.0 * (i / 8) as f64);
+            ids.push(m.add_node(NodeKind::Subgoal, p, vec![], 0.0, None).unwrap());
+        }
+        assert_eq!(m.frontier_count(), 40);
+        m.mark_explored(Vec2::new(0.0, 0.0), 6.0).unwrap();
+        assert_eq!(m.frontier_count(), counted(&m));
+        assert!(m.frontier_count() < 40);
+        // Removing a frontier node and a non-frontier node.
+        let frontier = *m.frontiers().last().unwrap();
+        let inner = ids[0];
+        assert!(!m.node(inner).unwrap().frontier);
+        m.remove_node(frontier).unwrap();
+        m.remove_node(inner).unwrap();
+        assert_eq!(m.frontier_count(), counted(&m));
+        let back = TopoMap::from_json(&m.to_json(), "test").unwrap();
+        assert_eq!(back.frontier_count(), m.frontier_count());
+        assert_eq!(m.clone().frontier_count(), m.frontier_count());
     }
 
     #[test]

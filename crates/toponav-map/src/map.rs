@@ -43,8 +43,15 @@ pub struct TopoMap {
     pub(crate) grid: SpatialHash,
     pub(crate) explored: ExploredGrid,
     pub(crate) next_id: u32,
+    /// Nodes whose `frontier` flag is set (kept by every change of a
+    /// flag, so counting frontiers costs nothing on a large map).
+    pub(crate) frontier_nodes: usize,
     pub(crate) scratch: ScratchCell,
 }
+
+/// Nodes an episode may add to a prior map before any of its arrays is
+/// reallocated ([`TopoMap::clone_for_episode`]).
+pub const EPISODE_GROWTH_NODES: usize = 4096;
 
 #[inline]
 pub(crate) fn edge_key(a: u32, b: u32) -> (u32, u32) {
@@ -80,8 +87,33 @@ impl TopoMap {
             edges: Vec::new(),
             edge_of: FastMap::default(),
             next_id: 0,
+            frontier_nodes: 0,
             scratch: ScratchCell::default(),
         }
+    }
+
+    /// Reserves room for `nodes` more nodes and `edges` more edges, so that
+    /// growing the map by that much never reallocates (a clone has no spare
+    /// capacity: the first node or edge added to a cloned 100,000-node map
+    /// would copy every array, milliseconds inside one control step).
+    pub fn reserve(&mut self, nodes: usize, edges: usize) {
+        self.nodes.reserve(nodes);
+        self.pos.reserve(nodes);
+        self.adj.reserve(nodes);
+        self.slot_of.reserve(nodes);
+        self.grid.reserve(nodes);
+        self.edges.reserve(edges);
+        self.edge_of.reserve(edges);
+    }
+
+    /// A copy of this map with room for one episode's growth
+    /// ([`EPISODE_GROWTH_NODES`] nodes, twice as many edges; see
+    /// [`TopoMap::reserve`]): what an agent starts an episode from when it
+    /// has a prior map.
+    pub fn clone_for_episode(&self) -> TopoMap {
+        let mut m = self.clone();
+        m.reserve(EPISODE_GROWTH_NODES, 2 * EPISODE_GROWTH_NODES);
+        m
     }
 
     /// The configuration in force.
@@ -206,6 +238,7 @@ impl TopoMap {
         self.grid.insert(slot, node.position);
         self.pos.push(node.position);
         self.adj.push(Vec::new());
+        self.frontier_nodes += node.frontier as usize;
         self.nodes.push(node);
         slot
     }
@@ -226,6 +259,7 @@ impl TopoMap {
         self.slot_of.remove(&id);
         let last = (self.nodes.len() - 1) as u32;
         let node = self.nodes.swap_remove(su);
+        self.frontier_nodes -= node.frontier as usize;
         self.pos.swap_remove(su);
         self.adj.swap_remove(su);
         if s != last {

@@ -84,6 +84,11 @@ impl SpatialHash {
         }
     }
 
+    /// Room for `cells` more occupied cells without rehashing.
+    pub(crate) fn reserve(&mut self, cells: usize) {
+        self.cells.reserve(cells);
+    }
+
     /// Adds `slot` at position `p`.
     pub(crate) fn insert(&mut self, slot: u32, p: Vec2) {
         self.cells

@@ -28,7 +28,17 @@ pub struct BenchArgs {
     /// Fewer repetitions (a smoke test, noisier figures).
     #[arg(long)]
     quick: bool,
+    /// Only these groups, comma-separated: sim, lidar, coverage, map, learn,
+    /// decision, detector (default: all). bench.json then holds only their
+    /// figures.
+    #[arg(long, value_delimiter = ',')]
+    only: Vec<String>,
 }
+
+/// The groups of figures `--only` selects from.
+const GROUPS: [&str; 7] = [
+    "sim", "lidar", "coverage", "map", "learn", "decision", "detector",
+];
 
 struct Fig {
     name: String,
@@ -107,144 +117,166 @@ fn rays_per_s(world: &World, cfg: &SimConfig, scans: usize, repeats: usize) -> f
 
 /// Runs the command.
 pub fn run(a: BenchArgs) -> Result<()> {
+    if let Some(g) = a.only.iter().find(|g| !GROUPS.contains(&g.as_str())) {
+        return Err(crate::exit::bad(format!(
+            "--only: unknown group `{g}`; groups: {}",
+            GROUPS.join(", ")
+        )));
+    }
+    let want = |g: &str| a.only.is_empty() || a.only.iter().any(|x| x == g);
     let (steps, repeats) = if a.quick { (3_000, 3) } else { (30_000, 5) };
     let cfg = SimConfig::default();
     let mut figs = Vec::new();
-    eprintln!("bench: simulator reference world (40 m, 200 obstacles, 360-beam 30 m LiDAR)...");
-    let v = steps_per_s(random_circles(40.0, 200, 1), &cfg, steps, repeats)?;
-    figs.push(Fig {
-        name: "sim.steps_per_s.reference".into(),
-        value: v,
-        unit: "steps/s",
-        note: "40 m x 40 m, 200 circles, 360 beams, 30 m, one core".into(),
-    });
-    for n in [50usize, 5000] {
-        eprintln!("bench: simulator 200 m world with {n} obstacles...");
-        let v = steps_per_s(random_circles(200.0, n, 2), &cfg, steps, repeats)?;
+    if want("sim") {
+        eprintln!("bench: simulator reference world (40 m, 200 obstacles, 360-beam 30 m LiDAR)...");
+        let v = steps_per_s(random_circles(40.0, 200, 1), &cfg, steps, repeats)?;
         figs.push(Fig {
-            name: format!("sim.steps_per_s.obstacles_{n}"),
+            name: "sim.steps_per_s.reference".into(),
             value: v,
             unit: "steps/s",
-            note: "200 m x 200 m, 360 beams, 30 m, one core".into(),
+            note: "40 m x 40 m, 200 circles, 360 beams, 30 m, one core".into(),
         });
-    }
-    eprintln!("bench: LiDAR rays in a 200 m world with 5000 obstacles...");
-    let w5000 = random_circles(200.0, 5000, 2);
-    let v = rays_per_s(&w5000, &cfg, if a.quick { 2_000 } else { 20_000 }, repeats);
-    figs.push(Fig {
-        name: "lidar.rays_per_s.obstacles_5000".into(),
-        value: v,
-        unit: "rays/s",
-        note: "200 m x 200 m, 5000 circles, 30 m range, one core".into(),
-    });
-    let w20k = random_circles(200.0, 20_000, 3);
-    let v = rays_per_s(&w20k, &cfg, if a.quick { 2_000 } else { 20_000 }, repeats);
-    figs.push(Fig {
-        name: "lidar.rays_per_s.obstacles_20000".into(),
-        value: v,
-        unit: "rays/s",
-        note: "200 m x 200 m, 20000 circles, 30 m range, one core".into(),
-    });
-    eprintln!("bench: coverage update...");
-    let wref = random_circles(40.0, 200, 1);
-    let mask = FreeMask::new(&wref, cfg.coverage.resolution);
-    let start = free_start(&wref, 0.3, 0.3);
-    let mut cov = Coverage::new(&mask, &cfg.coverage, start.position());
-    let n = if a.quick { 200 } else { 2000 };
-    let t0 = Instant::now();
-    for i in 0..n {
-        cov.observe(
-            &wref,
-            &mask,
-            Pose2::new(start.x + (i % 7) as f64 * 0.1, start.y, 0.0),
-        );
-    }
-    figs.push(Fig {
-        name: "coverage.update_us.reference".into(),
-        value: t0.elapsed().as_secs_f64() / n as f64 * 1e6,
-        unit: "us",
-        note: "360 rays, 10 m range, 0.25 m grid".into(),
-    });
-
-    eprintln!("bench: topological map update and planning...");
-    for n in [1_000usize, 100_000] {
-        let mut map = toponav_map::bench_graph(n, 7);
-        let side = (n as f64).sqrt().ceil() * 2.0;
-        let mut rng = toponav_map::SplitMix64::new(11);
-        let reps = if a.quick { 2_000 } else { 20_000 };
-        // One update = one detection through IsNewNode (merge or new node).
-        let dets: Vec<(Vec2, Vec<f32>)> = (0..reps)
-            .map(|_| {
-                (
-                    Vec2::new(rng.next_f64() * side, rng.next_f64() * side),
-                    rng.feature(64),
-                )
-            })
-            .collect();
-        let t0 = Instant::now();
-        for (k, (p, f)) in dets.iter().enumerate() {
-            // New nodes are removed again, so the map keeps its size (the
-            // removal is part of the measured time, a slight overestimate).
-            if let Ok(toponav_map::Observation::New(id)) =
-                map.observe_landmark(*p, f, k as f64, None)
-            {
-                let _ = map.remove_node(id);
-            }
-        }
-        figs.push(Fig {
-            name: format!("map.update_us.nodes_{n}"),
-            value: t0.elapsed().as_secs_f64() / reps as f64 * 1e6,
-            unit: "us",
-            note: "observe_landmark (IsNewNode + merge/add) on a grid-like map".into(),
-        });
-        {
-            let plans = if a.quick { 20 } else { 200 };
-            let mut times = Vec::new();
-            for _ in 0..plans {
-                let (s, g) = (rng.below(n as u64) as u32, rng.below(n as u64) as u32);
-                let t0 = Instant::now();
-                let _ = map.shortest_path(s, g);
-                times.push(t0.elapsed().as_secs_f64() * 1e3);
-            }
+        for n in [50usize, 5000] {
+            eprintln!("bench: simulator 200 m world with {n} obstacles...");
+            let v = steps_per_s(random_circles(200.0, n, 2), &cfg, steps, repeats)?;
             figs.push(Fig {
-                name: format!("map.plan_ms.nodes_{n}"),
-                value: median(times),
-                unit: "ms",
-                note: "A* between random nodes, median".into(),
+                name: format!("sim.steps_per_s.obstacles_{n}"),
+                value: v,
+                unit: "steps/s",
+                note: "200 m x 200 m, 360 beams, 30 m, one core".into(),
             });
         }
     }
-    eprintln!("bench: reference Q-network updates...");
-    let ups = toponav_learn::rl::bench::reference_update_rate(if a.quick { 20 } else { 300 });
-    figs.push(Fig {
-        name: "learn.updates_per_s.reference_mlp".into(),
-        value: ups,
-        unit: "updates/s",
-        note: "MLP 64-256-256-7, batch 128, Adam, Huber, target forward; one thread".into(),
-    });
-    eprintln!("bench: one TopoNav decision with a 1000- and a 100000-node prior map...");
-    for (name, value, unit, note) in super::bench_decision::figures(a.quick)? {
+    if want("lidar") {
+        eprintln!("bench: LiDAR rays in a 200 m world with 5000 obstacles...");
+        let w5000 = random_circles(200.0, 5000, 2);
+        let v = rays_per_s(&w5000, &cfg, if a.quick { 2_000 } else { 20_000 }, repeats);
         figs.push(Fig {
-            name,
-            value,
-            unit,
-            note,
+            name: "lidar.rays_per_s.obstacles_5000".into(),
+            value: v,
+            unit: "rays/s",
+            note: "200 m x 200 m, 5000 circles, 30 m range, one core".into(),
+        });
+        let w20k = random_circles(200.0, 20_000, 3);
+        let v = rays_per_s(&w20k, &cfg, if a.quick { 2_000 } else { 20_000 }, repeats);
+        figs.push(Fig {
+            name: "lidar.rays_per_s.obstacles_20000".into(),
+            value: v,
+            unit: "rays/s",
+            note: "200 m x 200 m, 20000 circles, 30 m range, one core".into(),
         });
     }
-    eprintln!("bench: landmark detector...");
-    figs.extend(detector_figures(a.quick)?);
+    if want("coverage") {
+        eprintln!("bench: coverage update...");
+        let wref = random_circles(40.0, 200, 1);
+        let mask = FreeMask::new(&wref, cfg.coverage.resolution);
+        let start = free_start(&wref, 0.3, 0.3);
+        let mut cov = Coverage::new(&mask, &cfg.coverage, start.position());
+        let n = if a.quick { 200 } else { 2000 };
+        let t0 = Instant::now();
+        for i in 0..n {
+            cov.observe(
+                &wref,
+                &mask,
+                Pose2::new(start.x + (i % 7) as f64 * 0.1, start.y, 0.0),
+            );
+        }
+        figs.push(Fig {
+            name: "coverage.update_us.reference".into(),
+            value: t0.elapsed().as_secs_f64() / n as f64 * 1e6,
+            unit: "us",
+            note: "360 rays, 10 m range, 0.25 m grid".into(),
+        });
+    }
+    if want("map") {
+        eprintln!("bench: topological map update and planning...");
+        for n in [1_000usize, 100_000] {
+            let mut map = toponav_map::bench_graph(n, 7);
+            let side = (n as f64).sqrt().ceil() * 2.0;
+            let mut rng = toponav_map::SplitMix64::new(11);
+            let reps = if a.quick { 2_000 } else { 20_000 };
+            // One update = one detection through IsNewNode (merge or new node).
+            let dets: Vec<(Vec2, Vec<f32>)> = (0..reps)
+                .map(|_| {
+                    (
+                        Vec2::new(rng.next_f64() * side, rng.next_f64() * side),
+                        rng.feature(64),
+                    )
+                })
+                .collect();
+            let t0 = Instant::now();
+            for (k, (p, f)) in dets.iter().enumerate() {
+                // New nodes are removed again, so the map keeps its size (the
+                // removal is part of the measured time, a slight overestimate).
+                if let Ok(toponav_map::Observation::New(id)) =
+                    map.observe_landmark(*p, f, k as f64, None)
+                {
+                    let _ = map.remove_node(id);
+                }
+            }
+            figs.push(Fig {
+                name: format!("map.update_us.nodes_{n}"),
+                value: t0.elapsed().as_secs_f64() / reps as f64 * 1e6,
+                unit: "us",
+                note: "observe_landmark (IsNewNode + merge/add) on a grid-like map".into(),
+            });
+            {
+                let plans = if a.quick { 20 } else { 200 };
+                let mut times = Vec::new();
+                for _ in 0..plans {
+                    let (s, g) = (rng.below(n as u64) as u32, rng.below(n as u64) as u32);
+                    let t0 = Instant::now();
+                    let _ = map.shortest_path(s, g);
+                    times.push(t0.elapsed().as_secs_f64() * 1e3);
+                }
+                figs.push(Fig {
+                    name: format!("map.plan_ms.nodes_{n}"),
+                    value: median(times),
+                    unit: "ms",
+                    note: "A* between random nodes, median".into(),
+                });
+            }
+        }
+    }
+    if want("learn") {
+        eprintln!("bench: reference Q-network updates...");
+        let ups = toponav_learn::rl::bench::reference_update_rate(if a.quick { 20 } else { 300 });
+        figs.push(Fig {
+            name: "learn.updates_per_s.reference_mlp".into(),
+            value: ups,
+            unit: "updates/s",
+            note: "MLP 64-256-256-7, batch 128, Adam, Huber, target forward; one thread".into(),
+        });
+    }
+    if want("decision") {
+        eprintln!("bench: one TopoNav decision with a 1000- and a 100000-node prior map...");
+        for (name, value, unit, note) in super::bench_decision::figures(a.quick)? {
+            figs.push(Fig {
+                name,
+                value,
+                unit,
+                note,
+            });
+        }
+    }
+    if want("detector") {
+        eprintln!("bench: landmark detector...");
+        figs.extend(detector_figures(a.quick)?);
+    }
     let at = |name: &str| {
         figs.iter()
             .find(|f| f.name == name)
             .map_or(f64::NAN, |f| f.value)
     };
     let ratio = at("sim.steps_per_s.obstacles_50") / at("sim.steps_per_s.obstacles_5000");
-    figs.push(Fig {
-        name: "sim.step_cost_ratio.obstacles_5000_vs_50".into(),
-        value: ratio,
-        unit: "x",
-        note: "target <= 2 (spatial index)".into(),
-    });
+    if ratio.is_finite() {
+        figs.push(Fig {
+            name: "sim.step_cost_ratio.obstacles_5000_vs_50".into(),
+            value: ratio,
+            unit: "x",
+            note: "target <= 2 (spatial index)".into(),
+        });
+    }
     for f in &figs {
         println!("{:<45} {:>14.1} {:<8} {}", f.name, f.value, f.unit, f.note);
     }
@@ -253,6 +285,7 @@ pub fn run(a: BenchArgs) -> Result<()> {
         "machine": machine(),
         "commit": commit(),
         "quick": a.quick,
+        "only": a.only,
         "figures": figs.iter().map(|f| json!({"name": f.name, "value": f.value, "unit": f.unit, "note": f.note})).collect::<Vec<_>>(),
     });
     write_json(&a.out.join("bench.json"), &out)?;

@@ -141,7 +141,7 @@ impl HdqnAgent {
     /// reset came first).
     pub(super) fn begin_episode(&mut self, start: &EpisodeStart) {
         let map = match &self.prior {
-            Some(m) => m.clone(),
+            Some(m) => m.clone_for_episode(),
             None => TopoMap::new(self.nav.map.clone()).unwrap_or_default(),
         };
         let mut ep = Episode::new(map, RewardShaper::new(self.nav.reward.clone()));

@@ -176,7 +176,7 @@ impl Agent for TopoNavAgent {
     fn reset(&mut self, start: &EpisodeStart) {
         let _ = self.planner.set_control_period(start.dt);
         self.map = match &self.prior {
-            Some(m) => m.clone(),
+            Some(m) => m.clone_for_episode(),
             None => TopoMap::new(self.cfg.map.clone()).unwrap_or_default(),
         };
         self.shaper.reset();
