@@ -31,7 +31,14 @@ def main():
     ap.add_argument("--runners", type=int, default=2)
     args = ap.parse_args()
 
-    ray.init(num_cpus=max(2, args.runners + 1), include_dashboard=False, log_to_driver=False)
+    # A local Ray instance on the loopback interface only (for a cluster,
+    # see Ray's docs: `ray start --head` and `ray.init(address=...)`).
+    ray.init(
+        num_cpus=max(2, args.runners + 1),
+        include_dashboard=False,
+        log_to_driver=False,
+        _node_ip_address="127.0.0.1",
+    )
     register_env("toponav-high", make_env)
     config = (
         PPOConfig()
