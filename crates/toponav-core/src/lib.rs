@@ -22,6 +22,7 @@ pub mod geometry;
 pub mod image;
 pub mod msgs;
 pub mod seeds;
+pub mod stale;
 
 pub use agent::{Agent, AgentSummary, EpisodeStart};
 pub use detection::{Detection, Detections};
@@ -32,6 +33,7 @@ pub use geometry::{normalize_angle, Pose2, Twist, Vec2};
 pub use image::{CameraIntrinsics, Image};
 pub use msgs::{ElevationPatch, Header, LaserScan, Observation, Odometry};
 pub use seeds::SeedRange;
+pub use stale::{SensorEvent, StaleGuard};
 
 /// Everything a user of the core usually needs.
 pub mod prelude {

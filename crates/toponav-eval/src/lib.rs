@@ -20,6 +20,7 @@ pub mod plot;
 pub mod render;
 pub mod report;
 pub mod report_agreement;
+pub mod report_faults;
 pub mod report_learning;
 pub mod report_perception;
 pub mod report_seeds;

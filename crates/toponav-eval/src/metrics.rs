@@ -39,6 +39,10 @@ pub struct EpisodeRecord {
     /// a map: `None`).
     #[serde(default)]
     pub map_nodes: Option<u32>,
+    /// Times the harness stopped the robot because the LiDAR or odometry
+    /// data was stale or frozen (`toponav_core::StaleGuard`).
+    #[serde(default)]
+    pub stale_stops: u32,
 }
 
 impl EpisodeRecord {
@@ -65,12 +69,12 @@ impl EpisodeRecord {
     }
 
     /// Header line of `episodes.csv`.
-    pub const CSV_HEADER: &'static str = "scenario,method,world_seed,pair,episode_seed,success,time_s,path_length_m,coverage,collisions,timed_out,shortest_path_m,start_goal_distance_m,final_goal_distance_m,time_limit_s,spl,soft_spl,map_nodes";
+    pub const CSV_HEADER: &'static str = "scenario,method,world_seed,pair,episode_seed,success,time_s,path_length_m,coverage,collisions,timed_out,shortest_path_m,start_goal_distance_m,final_goal_distance_m,time_limit_s,spl,soft_spl,map_nodes,stale_stops";
 
     /// One CSV line (no newline), fixed precision so files are reproducible.
     pub fn csv_line(&self) -> String {
         format!(
-            "{},{},{},{},{},{},{:.3},{:.4},{:.5},{},{},{:.4},{:.4},{:.4},{:.2},{:.5},{:.5},{}",
+            "{},{},{},{},{},{},{:.3},{:.4},{:.5},{},{},{:.4},{:.4},{:.4},{:.2},{:.5},{:.5},{},{}",
             self.scenario,
             self.method,
             self.world_seed,
@@ -88,7 +92,8 @@ impl EpisodeRecord {
             self.time_limit_s,
             self.spl(),
             self.soft_spl(),
-            self.map_nodes.map(|n| n.to_string()).unwrap_or_default()
+            self.map_nodes.map(|n| n.to_string()).unwrap_or_default(),
+            self.stale_stops
         )
     }
 }
@@ -100,6 +105,7 @@ mod tests {
     fn rec(success: bool, path: f64, final_d: f64) -> EpisodeRecord {
         EpisodeRecord {
             map_nodes: None,
+            stale_stops: 0,
             scenario: "open".into(),
             method: "dwa".into(),
             world_seed: 0,

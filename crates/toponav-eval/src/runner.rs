@@ -2,7 +2,7 @@
 //! the metrics.
 
 use crate::metrics::EpisodeRecord;
-use toponav_core::{Agent, EpisodeStart};
+use toponav_core::{Agent, EpisodeStart, SensorEvent, StaleGuard, Twist};
 use toponav_sim::{Env, SimError};
 
 /// Identifies an episode for the record.
@@ -43,7 +43,21 @@ pub fn run_episode_observed(
     id: &EpisodeId,
     on_step: &mut dyn FnMut(&Env, &dyn Agent, bool),
 ) -> Result<EpisodeRecord, SimError> {
+    run_episode_logged(env, agent, id, on_step).map(|(r, _)| r)
+}
+
+/// [`run_episode_observed`] that also returns the sensor events of the
+/// episode: every time the harness's [`StaleGuard`] stopped the robot on
+/// stale or frozen LiDAR/odometry data (zero velocity, the agent not
+/// called) and every time fresh data let it act again.
+pub fn run_episode_logged(
+    env: &mut Env,
+    agent: &mut dyn Agent,
+    id: &EpisodeId,
+    on_step: &mut dyn FnMut(&Env, &dyn Agent, bool),
+) -> Result<(EpisodeRecord, Vec<SensorEvent>), SimError> {
     let cfg = env.config().clone();
+    let mut guard = StaleGuard::new(cfg.episode.sensor_timeout_s);
     let obs = env.reset(id.pair, id.episode_seed)?.clone();
     agent.reset(&EpisodeStart {
         goal: obs.goal,
@@ -51,7 +65,14 @@ pub fn run_episode_observed(
         dt: cfg.robot.dt,
         seed: id.episode_seed,
     });
-    let mut cmd = agent.act(&obs);
+    let mut act = |agent: &mut dyn Agent, obs: &toponav_core::Observation| {
+        if guard.check(obs) {
+            agent.act(obs)
+        } else {
+            Twist::ZERO
+        }
+    };
+    let mut cmd = act(agent, &obs);
     on_step(env, agent, false);
     loop {
         let out = env.step(cmd);
@@ -60,7 +81,7 @@ pub fn run_episode_observed(
             break;
         }
         let obs = env.observation().expect("episode running");
-        cmd = agent.act(obs);
+        cmd = act(agent, obs);
         on_step(env, agent, false);
     }
     let s = env.stats();
@@ -68,7 +89,7 @@ pub fn run_episode_observed(
     let map_nodes = (summary.topomap_json.is_some() || !summary.nodes.is_empty())
         .then_some(summary.nodes.len() as u32);
     let pair = env.pair().expect("episode ran");
-    Ok(EpisodeRecord {
+    let rec = EpisodeRecord {
         scenario: id.scenario.clone(),
         method: agent.name().to_string(),
         world_seed: id.world_seed,
@@ -85,5 +106,7 @@ pub fn run_episode_observed(
         final_goal_distance_m: s.final_goal_distance_m,
         time_limit_s: s.time_limit_s,
         map_nodes,
-    })
+        stale_stops: guard.stops(),
+    };
+    Ok((rec, guard.events().to_vec()))
 }

@@ -356,6 +356,7 @@ mod tests {
 
     fn rec(s: &str, m: &str, w: u64, p: usize, ok: bool, t: f64) -> EpisodeRecord {
         EpisodeRecord {
+            stale_stops: 0,
             scenario: s.into(),
             method: m.into(),
             world_seed: w,

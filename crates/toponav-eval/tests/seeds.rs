@@ -80,6 +80,7 @@ fn shipped_seed_folders_are_found() {
 
 fn record(method: &str, pair: usize, success: bool, path: f64) -> EpisodeRecord {
     EpisodeRecord {
+        stale_stops: 0,
         scenario: "open".into(),
         method: method.into(),
         world_seed: 11,

@@ -24,6 +24,8 @@ pub struct SimConfig {
     pub scenario: ScenarioConfig,
     /// Oracle landmark detector (the simulator's stand-in for the CNN).
     pub oracle: crate::sensors::OracleConfig,
+    /// Injected sensor faults (all off by default; `--faults`).
+    pub faults: crate::faults::FaultConfig,
 }
 
 /// Differential-drive robot like the paper's Clearpath Jackal.
@@ -187,6 +189,12 @@ pub struct EpisodeConfig {
     pub time_limit_factor: f64,
     /// Lower bound of the time limit, seconds.
     pub min_time_limit_s: f64,
+    /// The harness's rule for every method: when the newest LiDAR scan or
+    /// odometry message is older than this (by its stamp, or its sequence
+    /// number has not advanced for this long), the robot gets zero
+    /// velocity instead of the agent's command until fresh data returns
+    /// (`toponav_core::StaleGuard`), seconds. As the ROS 2 node's default.
+    pub sensor_timeout_s: f64,
 }
 
 impl Default for EpisodeConfig {
@@ -195,6 +203,7 @@ impl Default for EpisodeConfig {
             goal_radius: 0.5,
             time_limit_factor: 6.0,
             min_time_limit_s: 60.0,
+            sensor_timeout_s: 0.5,
         }
     }
 }
@@ -346,6 +355,8 @@ impl SimConfig {
         pos(ep.goal_radius, "sim.episode.goal_radius")?;
         pos(ep.time_limit_factor, "sim.episode.time_limit_factor")?;
         nonneg(ep.min_time_limit_s, "sim.episode.min_time_limit_s")?;
+        pos(ep.sensor_timeout_s, "sim.episode.sensor_timeout_s")?;
+        self.faults.validate()?;
         let s = &self.scenario;
         check(
             s.size.is_finite() && (5.0..=1000.0).contains(&s.size),

@@ -15,6 +15,7 @@ pub use outcome::{EpisodeStats, StepOutcome};
 use crate::config::SimConfig;
 use crate::coverage::{Coverage, FreeMask};
 use crate::error::SimError;
+use crate::faults::FaultState;
 use crate::robot::{integrate, limit_command};
 use crate::sensors::{elevation_into, Lidar, OdometryModel, OracleDetector};
 use crate::world::{StartGoal, World};
@@ -43,6 +44,11 @@ struct Episode {
     done: bool,
     trajectory: Vec<Pose2>,
     collision_points: Vec<(Pose2, bool)>,
+    /// Injected sensor faults (own random stream).
+    faults: FaultState,
+    /// Scratch scan of a silent (frozen or stopped) LiDAR: the scan is
+    /// still taken, so the noise stream advances as without the fault.
+    silent_scan: toponav_core::LaserScan,
 }
 
 /// A simulator instance for one world; episodes are its start/goal pairs.
@@ -172,6 +178,8 @@ impl Env {
             done: false,
             trajectory: vec![sg.start],
             collision_points: Vec::new(),
+            faults: FaultState::new(&self.cfg.faults, seed),
+            silent_scan: Default::default(),
         });
         self.sense(true);
         Ok(&self.ep.as_ref().expect("episode just set").obs)
@@ -185,13 +193,28 @@ impl Env {
             stamp: t,
             seq: step,
         };
-        self.lidar
-            .scan_into(&self.world, ep.pose, header, &mut ep.rng, &mut ep.obs.scan);
-        ep.obs.odom = Odometry {
-            header,
-            pose: ep.odom.pose(),
-            twist: ep.odom.twist(),
-        };
+        let det_seq = ep.obs.detections.header.seq;
+        if first || !ep.faults.lidar_silent(t) {
+            self.lidar
+                .scan_into(&self.world, ep.pose, header, &mut ep.rng, &mut ep.obs.scan);
+            ep.faults.corrupt_scan(&mut ep.obs.scan);
+        } else {
+            // Frozen or stopped: the last scan stays the latest message.
+            self.lidar.scan_into(
+                &self.world,
+                ep.pose,
+                header,
+                &mut ep.rng,
+                &mut ep.silent_scan,
+            );
+        }
+        if first || !ep.faults.odom_silent(t) {
+            ep.obs.odom = Odometry {
+                header,
+                pose: ep.odom.pose(),
+                twist: ep.odom.twist(),
+            };
+        }
         ep.obs.time = t;
         if first || step % self.elevation_every == 0 {
             let h = Header {
@@ -228,6 +251,14 @@ impl Env {
                 &mut ep.camera_rng,
                 &mut ep.obs,
             );
+        }
+        if ep.faults.any() && (first || ep.obs.detections.header.seq != det_seq) {
+            let fov = match &self.plugged {
+                Some(p) => p.fov_deg(),
+                None => self.cfg.oracle.fov_deg,
+            };
+            ep.faults
+                .corrupt_detections(&mut ep.obs.detections, fov, self.cfg.oracle.feature_len);
         }
         if self.coverage_enabled && (first || step % self.coverage_every == 0) {
             ep.coverage.observe(&self.world, &self.mask, ep.pose);
@@ -300,7 +331,8 @@ impl Env {
         ep.stats.path_length_m += pose1.position().dist(pose0.position());
         ep.pose = pose1;
         ep.twist = if collided { Twist::ZERO } else { t };
-        ep.odom.update(actual, dt, pose1, &mut ep.rng);
+        let odom_in = ep.faults.odometry_input(actual);
+        ep.odom.update(odom_in, dt, pose1, &mut ep.rng);
         if collided {
             ep.stats.contact_steps += 1;
             // One collision event per incident: a contact that begins within

@@ -5,6 +5,7 @@ pub mod config;
 pub mod coverage;
 pub mod env;
 pub mod error;
+pub mod faults;
 pub mod planner;
 pub mod robot;
 pub mod scenario;

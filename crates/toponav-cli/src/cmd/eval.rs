@@ -22,6 +22,7 @@ use toponav_eval::picture::save_episode_png;
 use toponav_eval::report::render_report;
 use toponav_eval::runner::{episode_seed, run_episode, EpisodeId};
 use toponav_eval::{aggregate_all, EpisodeRecord, EvalError, ResultsFile, TopoNavConfig};
+use toponav_sim::faults::FaultConfig;
 use toponav_sim::Env;
 
 /// Arguments of `toponav eval`.
@@ -67,6 +68,18 @@ pub struct EvalArgs {
     /// must agree with it.
     #[arg(long, value_name = "DIR")]
     resume: Option<PathBuf>,
+    /// Sensor faults for a robustness table: after the fault-free run,
+    /// every method runs the same episodes again with each fault on its
+    /// own (and all together), e.g. `lidar-dropout=0.3,odom-drift=0.02`.
+    /// Faults: lidar-dropout, lidar-spurious (fractions), lidar-bias,
+    /// lidar-noise (m), lidar-blackout (deg), odom-drift (fraction),
+    /// odom-slip (probability per step), detector-fp (per frame),
+    /// detector-fn (fraction), lidar-freeze, odom-freeze (s, once per
+    /// episode), lidar-stop, odom-stop (s: stops for good then). Writes
+    /// robustness.json and a REPORT.md section; results.json keeps the
+    /// fault-free rows.
+    #[arg(long, value_name = "KIND=VALUE,...")]
+    faults: Option<String>,
 }
 
 /// How the plan was built, kept in the journal's header so that `--resume`
@@ -106,6 +119,10 @@ pub fn run(a: EvalArgs) -> Result<()> {
         .clone()
         .or_else(|| a.resume.as_ref().map(|d| d.join("config.toml")));
     let mut cfg = load_config(config_path.as_deref(), a.size)?;
+    let fault_list = match &a.faults {
+        Some(f) => FaultConfig::parse_list(f).map_err(|e| bad(e.to_string()))?,
+        None => Vec::new(),
+    };
     let seed = a
         .seed
         .or(saved.as_ref().map(|s| s.seed))
@@ -303,6 +320,32 @@ pub fn run(a: EvalArgs) -> Result<()> {
         &cfg,
         &dir,
     ));
+    if !fault_list.is_empty() {
+        let cases = toponav_eval::report_faults::cases(&fault_list)?;
+        let n = cases.len();
+        let fault_progress = |case: usize, done: usize, total: usize| {
+            if done == 0 {
+                bar.reset();
+                bar.set_message(format!("faults {}/{n}: {}", case + 1, cases[case].label));
+            }
+            bar.set_length(total as u64);
+            bar.set_position(done as u64);
+        };
+        let runs =
+            toponav_eval::report_faults::run_cases(&plan, &cfg, jobs, &cases, &fault_progress)?;
+        bar.finish_and_clear();
+        report.push_str(&toponav_eval::report_faults::robustness_section(
+            &rows,
+            &records,
+            &runs,
+            &labels,
+            &plan.methods,
+        ));
+        write_json(
+            &dir.join("robustness.json"),
+            &toponav_eval::report_faults::robustness_json(&runs),
+        )?;
+    }
     write_atomic(&dir.join("REPORT.md"), report.as_bytes())?;
     let run_now = records.len() - taken.get().copied().unwrap_or(0).min(records.len());
     let info = json!({

@@ -14,7 +14,8 @@ use toponav_eval::evaluate::ScenarioSource;
 use toponav_eval::io::{write_atomic, write_json};
 use toponav_eval::methods::make_agent;
 use toponav_eval::picture::save_episode_png;
-use toponav_eval::runner::{episode_seed, run_episode_observed, EpisodeId};
+use toponav_eval::runner::{episode_seed, run_episode_logged, EpisodeId};
+use toponav_sim::faults::FaultConfig;
 use toponav_sim::Env;
 
 /// Arguments of `toponav run`.
@@ -63,11 +64,20 @@ pub struct RunArgs {
     /// the topological map (nodes, edges, subgoals) growing as it drives.
     #[arg(long)]
     animate: bool,
+    /// Sensor faults, e.g. `lidar-dropout=0.3,odom-drift=0.02` (see
+    /// `toponav eval --help` for the list). episode.json then lists the
+    /// faults and every time the robot was stopped on stale or frozen data.
+    #[arg(long, value_name = "KIND=VALUE,...")]
+    faults: Option<String>,
 }
 
 /// Runs the command.
 pub fn run(a: RunArgs) -> Result<()> {
-    let cfg = load_config(a.config.as_deref(), a.size)?;
+    let mut cfg = load_config(a.config.as_deref(), a.size)?;
+    if let Some(f) = &a.faults {
+        let list = FaultConfig::parse_list(f).map_err(|e| bad(e.to_string()))?;
+        cfg.sim.faults = FaultConfig::from_list(&list).map_err(|e| bad(e.to_string()))?;
+    }
     warn_seed(a.seed, "run");
     let srcs = sources(
         std::slice::from_ref(&a.scenario),
@@ -122,11 +132,12 @@ pub fn run(a: RunArgs) -> Result<()> {
     let mut animator = a
         .animate
         .then(|| EpisodeAnimator::new(AnimationOptions::default()));
-    let rec = run_episode_observed(&mut env, agent.as_mut(), &id, &mut |env, agent, done| {
-        if let Some(anim) = animator.as_mut() {
-            anim.observe(env, agent, done);
-        }
-    })?;
+    let (rec, sensor_events) =
+        run_episode_logged(&mut env, agent.as_mut(), &id, &mut |env, agent, done| {
+            if let Some(anim) = animator.as_mut() {
+                anim.observe(env, agent, done);
+            }
+        })?;
     let safe = label.replace([':', '/', ' '], "_");
     let dir = out_dir(
         a.out,
@@ -165,6 +176,9 @@ pub fn run(a: RunArgs) -> Result<()> {
         "collision_events": env.collision_points().iter().map(|(p, steep)| json!({"x": p.x, "y": p.y, "theta": p.theta, "kind": if *steep { "steep_terrain" } else { "obstacle" }})).collect::<Vec<_>>(),
         "spl": rec.spl(),
         "soft_spl": rec.soft_spl(),
+        "faults": cfg.sim.faults,
+        "sensor_events": sensor_events.iter().map(|e| json!({"t_s": e.time_s, "event": e.event, "sensors": e.sensors})).collect::<Vec<_>>(),
+        "stale_stops": rec.stale_stops,
         "spl_inputs": {
             "shortest_path_m": rec.shortest_path_m,
             "path_length_m": rec.path_length_m,

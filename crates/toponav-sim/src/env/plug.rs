@@ -25,6 +25,11 @@ pub(super) struct Plugged {
 
 impl Plugged {
     /// Whether control step `step` takes a frame (always at the first sense).
+    /// Horizontal field of view of the camera, degrees.
+    pub(super) fn fov_deg(&self) -> f64 {
+        self.camera.config().hfov_deg
+    }
+
     pub(super) fn due(&self, first: bool, step: u64) -> bool {
         first || step.is_multiple_of(self.every)
     }
