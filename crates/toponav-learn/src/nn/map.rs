@@ -55,19 +55,17 @@ impl FeatureMap {
 
 /// In-place ReLU.
 pub fn relu(x: &mut [f32]) {
+    // A select with an unconditional store (not a conditional store), so
+    // the loop vectorises; NaN and -0.0 pass through as before.
     for v in x {
-        if *v < 0.0 {
-            *v = 0.0;
-        }
+        *v = if *v < 0.0 { 0.0 } else { *v };
     }
 }
 
 /// Backward of ReLU given its output: zeroes `dy` where the output was 0.
 pub fn relu_backward(y: &[f32], dy: &mut [f32]) {
     for (g, &o) in dy.iter_mut().zip(y) {
-        if o <= 0.0 {
-            *g = 0.0;
-        }
+        *g = if o <= 0.0 { 0.0 } else { *g };
     }
 }
 
