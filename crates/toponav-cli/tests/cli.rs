@@ -147,17 +147,49 @@ fn run_writes_the_contract_files() {
         out2.to_str().unwrap(),
     ]);
     assert!(o.status.success());
-    let a = std::fs::read_to_string(out.join("episode.json")).unwrap();
-    let b = std::fs::read_to_string(out2.join("episode.json")).unwrap();
-    let strip = |s: &str| {
-        s.lines()
-            .filter(|l| !l.contains("\"commit\""))
-            .collect::<Vec<_>>()
-            .join("\n")
-    };
-    assert_eq!(strip(&a), strip(&b));
+    // The same seed gives the same episode and map, byte for byte.
+    for f in ["episode.json", "topomap.json"] {
+        let a = std::fs::read(out.join(f)).unwrap();
+        let b = std::fs::read(out2.join(f)).unwrap();
+        assert!(a == b, "{f} differs between two runs with the same seed");
+    }
 }
 
+/// A learned method's episode and topological map repeat byte for byte
+/// with the same seed (the map is not empty, so the nodes are compared).
+#[test]
+fn a_learned_run_repeats_byte_for_byte() {
+    let dirs = [tmp("learned-run1"), tmp("learned-run2")];
+    for d in &dirs {
+        let o = run(&[
+            "run",
+            "--method",
+            "toponav",
+            "--scenario",
+            "features",
+            "--seed",
+            "2000002",
+            "--out",
+            d.to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{}", stderr(&o));
+    }
+    for f in ["episode.json", "topomap.json"] {
+        let a = std::fs::read(dirs[0].join(f)).unwrap();
+        let b = std::fs::read(dirs[1].join(f)).unwrap();
+        assert!(a == b, "{f} differs between two runs with the same seed");
+    }
+    let tm: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dirs[0].join("topomap.json")).unwrap()).unwrap();
+    assert!(!tm["nodes"].as_array().unwrap().is_empty());
+    for d in dirs {
+        std::fs::remove_dir_all(d).unwrap();
+    }
+}
+
+/// Same seed and config give byte-identical results.json and episodes.csv
+/// on any `--jobs` (two separate runs): a learned method (`toponav`), a
+/// classical one (`dwa`) and a lifelong one with a teach traversal (`ltvn`).
 #[test]
 fn eval_results_do_not_depend_on_jobs() {
     let a = tmp("eval-j1");
@@ -168,7 +200,7 @@ fn eval_results_do_not_depend_on_jobs() {
             "--scenarios",
             "open,terrain",
             "--methods",
-            "toponav,dwa",
+            "toponav,dwa,ltvn",
             "--episodes",
             "4",
             "--jobs",
@@ -188,7 +220,7 @@ fn eval_results_do_not_depend_on_jobs() {
     let v: serde_json::Value = serde_json::from_slice(&ra).unwrap();
     assert_eq!(v["schema"], 1);
     let rows = v["rows"].as_array().unwrap();
-    assert_eq!(rows.len(), 4);
+    assert_eq!(rows.len(), 6);
     for r in rows {
         for k in [
             "scenario",
@@ -217,7 +249,7 @@ fn eval_results_do_not_depend_on_jobs() {
         .unwrap()
         .lines()
         .count();
-    assert_eq!(lines, 1 + 2 * 2 * 4);
+    assert_eq!(lines, 1 + 2 * 3 * 4);
 }
 
 #[test]

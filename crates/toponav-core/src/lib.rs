@@ -23,6 +23,7 @@ pub mod image;
 pub mod msgs;
 pub mod seeds;
 pub mod stale;
+pub mod textpos;
 
 pub use agent::{Agent, AgentSummary, EpisodeStart};
 pub use detection::{Detection, Detections};

@@ -43,7 +43,7 @@ impl TopoNavConfig {
         })?;
         let cfg: TopoNavConfig = toml::from_str(&text).map_err(|e| EvalError::Input {
             path: path.to_path_buf(),
-            message: e.to_string().trim_end().to_string(),
+            message: toponav_core::textpos::toml_error_line(&text, e.span(), e.message()),
         })?;
         cfg.validate().map_err(|e| EvalError::Input {
             path: path.to_path_buf(),

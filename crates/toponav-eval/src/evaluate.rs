@@ -224,6 +224,11 @@ pub fn run_plan_with(
                 }
             }
         }
+        // Longest tasks (a lifelong method's world) first, one task per
+        // rayon job: a world of ten episodes started last would leave the
+        // other threads idle at the end. Records are sorted below, so the
+        // order changes nothing in the results.
+        tasks.sort_by_key(|t| std::cmp::Reverse(t.pairs.len()));
         let total: usize = tasks.iter().map(|t| t.pairs.len()).sum();
         let taken = match opts.journal {
             Some(j) => tasks
@@ -238,6 +243,7 @@ pub fn run_plan_with(
         let mut records = tasks
             .into_par_iter()
             .zip(taken)
+            .with_max_len(1)
             .map(|(t, taken)| -> Result<Vec<EpisodeRecord>, EvalError> {
                 if let Some(recs) = taken {
                     return Ok(recs);

@@ -154,6 +154,33 @@ fn first_difference(there: &Value, here: &Value, at: &str) -> Option<String> {
     }
 }
 
+/// Range checks of a journal record: what no finished episode can hold.
+/// Errors name the field (`record.coverage`) and the expected range.
+fn check_record(r: &EpisodeRecord) -> Result<(), String> {
+    let nonneg = [
+        ("time_s", r.time_s),
+        ("path_length_m", r.path_length_m),
+        ("shortest_path_m", r.shortest_path_m),
+        ("start_goal_distance_m", r.start_goal_distance_m),
+        ("final_goal_distance_m", r.final_goal_distance_m),
+        ("time_limit_s", r.time_limit_s),
+    ];
+    for (f, v) in nonneg {
+        if !(v.is_finite() && v >= 0.0) {
+            return Err(format!(
+                "field `record.{f}`: expected a finite number >= 0, got {v}"
+            ));
+        }
+    }
+    if !(0.0..=1.0).contains(&r.coverage) {
+        return Err(format!(
+            "field `record.coverage`: expected a fraction in [0, 1], got {}",
+            r.coverage
+        ));
+    }
+    Ok(())
+}
+
 impl Journal {
     /// Starts a new journal at `path` (replacing any file there) for the
     /// plan and configuration with [`fingerprint`] `fingerprint`.
@@ -231,7 +258,18 @@ impl Journal {
                 .map_or(bytes.len(), |i| start + i);
             let line = &bytes[start..end];
             if !line.iter().all(u8::is_ascii_whitespace) {
-                match serde_json::from_slice::<Entry>(line) {
+                match serde_json::from_slice::<Entry>(line)
+                    .map_err(|e| {
+                        let text = String::from_utf8_lossy(line);
+                        toponav_core::textpos::json_error_line(
+                            &text,
+                            e.line(),
+                            e.column(),
+                            &e.to_string(),
+                        )
+                    })
+                    .and_then(|e| check_record(&e.record).map(|()| e))
+                {
                     Ok(e) => {
                         let key = (
                             e.record.scenario.clone(),
@@ -240,7 +278,10 @@ impl Journal {
                         );
                         finished.insert(key, e.record);
                     }
-                    Err(_) if bytes[end..].iter().all(u8::is_ascii_whitespace) => {
+                    // Cut short: the last line, without its newline (each
+                    // line is written whole with its newline in one write).
+                    // A complete line that does not parse is corrupt.
+                    Err(_) if end == bytes.len() => {
                         warnings.push(format!(
                             "{}: line {line_no} is cut short (the run was stopped while \
                              writing it); ignored, that episode runs again",
@@ -334,6 +375,24 @@ impl Journal {
 mod tests {
     use super::*;
     use serde_json::json;
+
+    #[test]
+    fn records_out_of_range_are_named() {
+        let r: EpisodeRecord = serde_json::from_value(json!({
+            "scenario": "open", "method": "dwa", "world_seed": 1, "pair": 0,
+            "episode_seed": 1, "success": true, "time_s": 9.3, "path_length_m": 8.8,
+            "coverage": 0.5, "collisions": 0, "timed_out": false, "shortest_path_m": 9.2,
+            "start_goal_distance_m": 9.1, "final_goal_distance_m": 0.4, "time_limit_s": 60.0
+        }))
+        .unwrap();
+        assert_eq!(check_record(&r), Ok(()));
+        let mut bad = r.clone();
+        bad.coverage = 7.5;
+        assert!(check_record(&bad).unwrap_err().contains("record.coverage"));
+        let mut bad = r;
+        bad.time_s = -1.0;
+        assert!(check_record(&bad).unwrap_err().contains("record.time_s"));
+    }
 
     #[test]
     fn the_first_difference_is_named() {

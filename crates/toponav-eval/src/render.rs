@@ -9,7 +9,7 @@
 //! y axis points up in the image. Raster layers are written pixel by pixel;
 //! non-finite points are skipped, so bad data never panics.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use tiny_skia::{PathBuilder, Pixmap, Rect, StrokeDash};
 use toponav_core::{Pose2, Vec2};
 use toponav_sim::coverage::FreeMask;
@@ -143,15 +143,10 @@ pub fn render(p: &EpisodePicture, max_pixels: u32) -> Pixmap {
     d.pm
 }
 
-/// Writes `pixmap` as a PNG to `path` atomically (via `path` + `.tmp`).
+/// Writes `pixmap` as a PNG to `path` atomically
+/// ([`toponav_core::fsutil::write_atomic`]: temporary file, fsync, rename,
+/// fsync of the folder).
 pub fn save_png(pixmap: &Pixmap, path: &Path) -> std::io::Result<()> {
     let bytes = pixmap.encode_png().map_err(std::io::Error::other)?;
-    let mut tmp = path.as_os_str().to_owned();
-    tmp.push(".tmp");
-    let tmp = PathBuf::from(tmp);
-    let res = std::fs::write(&tmp, &bytes).and_then(|()| std::fs::rename(&tmp, path));
-    if res.is_err() {
-        let _ = std::fs::remove_file(&tmp);
-    }
-    res
+    toponav_core::fsutil::write_atomic(path, &bytes)
 }

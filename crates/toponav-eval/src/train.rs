@@ -56,6 +56,7 @@ pub struct TrainPlan {
 
 /// Where the loop stands (saved with every checkpoint).
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct TrainState {
     /// Environment steps so far.
     pub env_steps: u64,
@@ -71,6 +72,41 @@ pub struct TrainState {
     pub best_score: Option<f64>,
     /// Steps at which the best score was reached.
     pub best_at_steps: Option<u64>,
+}
+
+impl TrainState {
+    /// Consistency of a state read back: the step marks lie within the
+    /// steps trained, the best score is a finite fraction in [0, 1] (mean of
+    /// success rate and SPL), and comes with its step count.
+    pub fn check(&self) -> Result<(), String> {
+        for (f, v) in [
+            ("last_validation", self.last_validation),
+            ("last_checkpoint", self.last_checkpoint),
+            ("best_at_steps", self.best_at_steps.unwrap_or(0)),
+        ] {
+            if v > self.env_steps {
+                return Err(format!(
+                    "field `{f}`: {v} is beyond env_steps {}",
+                    self.env_steps
+                ));
+            }
+        }
+        if self.episodes > self.env_steps {
+            return Err(format!(
+                "field `episodes`: {} episodes cannot fit in {} steps",
+                self.episodes, self.env_steps
+            ));
+        }
+        match (self.best_score, self.best_at_steps) {
+            (Some(s), Some(_)) if !(0.0..=1.0).contains(&s) => Err(format!(
+                "field `best_score`: expected a score in [0, 1], got {s}"
+            )),
+            (Some(_), None) | (None, Some(_)) => {
+                Err("field `best_score`: best_score and best_at_steps go together".into())
+            }
+            _ => Ok(()),
+        }
+    }
 }
 
 /// One validation round.
@@ -95,6 +131,10 @@ pub enum TrainEvent<'a> {
     Episode(&'a EpisodeRecord, &'a TrainState, serde_json::Value),
     /// A validation round ended.
     Validated(&'a Validation),
+    /// A checkpoint is about to be written (with this state): files that
+    /// must not fall behind the checkpoint (the logs up to it) are written
+    /// now; a resume drops rows past its checkpoint, never misses one.
+    Checkpointing(&'a TrainState),
     /// A checkpoint was written.
     Checkpoint(&'a TrainState),
 }
@@ -165,43 +205,29 @@ pub fn validate(
     })
 }
 
-/// Writes the agent and the loop state into `out/checkpoint/` as one unit:
-/// both go into `checkpoint.new/`, which then replaces `checkpoint/` by two
+/// Writes the agent and the loop state into `out/checkpoint/` as one unit
+/// ([`crate::io::write_dir_atomic`]): both go into `checkpoint.new/`,
+/// `train_state.json` last, which then replaces `checkpoint/` by two
 /// renames (the old one is kept as `checkpoint.old/` until the swap is
-/// done), so a crash at any point leaves a complete checkpoint.
+/// done), so a crash at any point leaves a complete checkpoint and a
+/// resumed run never mixes files of two checkpoints.
 pub fn write_checkpoint(
     agent: &dyn Learner,
     out: &Path,
     state: &TrainState,
 ) -> Result<(), EvalError> {
-    let io = |path: &Path| {
-        let path = path.to_path_buf();
-        move |source| EvalError::Io { path, source }
-    };
-    let (new, cur, old) = (
-        out.join("checkpoint.new"),
-        out.join("checkpoint"),
-        out.join("checkpoint.old"),
-    );
-    if new.exists() {
-        std::fs::remove_dir_all(&new).map_err(io(&new))?;
-    }
-    agent.save(&new, true).map_err(EvalError::Invalid)?;
-    crate::io::write_json(&new.join("train_state.json"), state)?;
-    if cur.exists() {
-        if old.exists() {
-            std::fs::remove_dir_all(&old).map_err(io(&old))?;
-        }
-        std::fs::rename(&cur, &old).map_err(io(&cur))?;
-    }
-    std::fs::rename(&new, &cur).map_err(io(&new))?;
-    if let Ok(d) = std::fs::File::open(out) {
-        let _ = d.sync_all();
-    }
-    if old.exists() {
-        std::fs::remove_dir_all(&old).map_err(io(&old))?;
-    }
-    Ok(())
+    crate::io::write_dir_atomic(out, "checkpoint", |new| {
+        agent.save(new, true).map_err(EvalError::Invalid)?;
+        crate::io::write_json(&new.join("train_state.json"), state)
+    })
+}
+
+/// Writes the agent's weights (no replay) into `out/best/` as one unit
+/// ([`crate::io::write_dir_atomic`]).
+pub fn write_best(agent: &dyn Learner, out: &Path) -> Result<(), EvalError> {
+    crate::io::write_dir_atomic(out, "best", |new| {
+        agent.save(new, false).map_err(EvalError::Invalid)
+    })
 }
 
 /// The newest complete checkpoint folder in `out` (`checkpoint/`, or
@@ -217,7 +243,16 @@ pub fn find_checkpoint(out: &Path) -> Result<(std::path::PathBuf, TrainState), E
             })?;
             let st: TrainState = serde_json::from_str(&text).map_err(|e| EvalError::Input {
                 path: f.clone(),
-                message: e.to_string(),
+                message: toponav_core::textpos::json_error_line(
+                    &text,
+                    e.line(),
+                    e.column(),
+                    &e.to_string(),
+                ),
+            })?;
+            st.check().map_err(|message| EvalError::Input {
+                path: f.clone(),
+                message,
             })?;
             return Ok((dir, st));
         }
@@ -242,7 +277,6 @@ pub fn train(
         return Err(EvalError::Invalid("--scenarios: give at least one".into()));
     }
     let ppw = cfg.sim.scenario.pairs_per_world.max(1) as u64;
-    let err = |e: String| EvalError::Invalid(e);
     agent.set_training(true);
     let mut current: Option<(u64, Scenario, u64, Arc<World>)> = None;
     while state.env_steps < plan.steps {
@@ -280,15 +314,47 @@ pub fn train(
             if state.best_score.is_none_or(|b| v.score > b) {
                 state.best_score = Some(v.score);
                 state.best_at_steps = Some(state.env_steps);
-                agent.save(&out.join("best"), false).map_err(err)?;
+                write_best(agent, out)?;
             }
             on(TrainEvent::Validated(&v));
         }
         if state.env_steps - state.last_checkpoint >= plan.checkpoint_every || last {
             state.last_checkpoint = state.env_steps;
+            on(TrainEvent::Checkpointing(&state));
             write_checkpoint(agent, out, &state)?;
             on(TrainEvent::Checkpoint(&state));
         }
     }
     Ok(state)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_train_state_read_back_is_checked() {
+        let ok = TrainState {
+            env_steps: 100,
+            episodes: 2,
+            cursor: 2,
+            last_validation: 50,
+            last_checkpoint: 100,
+            best_score: Some(0.5),
+            best_at_steps: Some(50),
+        };
+        assert_eq!(ok.check(), Ok(()));
+        let e = TrainState {
+            last_checkpoint: 5000,
+            ..ok.clone()
+        };
+        assert!(e.check().unwrap_err().contains("last_checkpoint"));
+        let e = TrainState {
+            best_score: Some(7.5),
+            ..ok.clone()
+        };
+        assert!(e.check().unwrap_err().contains("best_score"));
+        let e = serde_json::from_str::<TrainState>(r#"{"env_steps": 1, "colour": 2}"#);
+        assert!(e.unwrap_err().to_string().contains("colour"));
+    }
 }

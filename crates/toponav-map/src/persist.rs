@@ -145,9 +145,15 @@ impl TopoMap {
     /// Parses and validates `topomap.json` text; `origin` names the source
     /// in error messages (a file name, or `<memory>`).
     pub fn from_json(text: &str, origin: &str) -> Result<TopoMap, TopoMapError> {
+        // serde_json says where it stopped, not which field: name it.
         let parse_err = |e: serde_json::Error| TopoMapError::Parse {
             file: origin.to_string(),
-            message: e.to_string(),
+            message: toponav_core::textpos::json_error_line(
+                text,
+                e.line(),
+                e.column(),
+                &e.to_string(),
+            ),
         };
         if !text.trim_start().starts_with('{') {
             return Err(TopoMapError::Parse {

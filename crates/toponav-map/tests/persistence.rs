@@ -281,3 +281,11 @@ fn load_errors_name_the_file() {
     assert_eq!((m.len(), m.next_id(), m.config().feature_len), (1, 5, 2));
     std::fs::remove_dir_all(&d).unwrap();
 }
+
+#[test]
+fn type_errors_name_the_field_path() {
+    let json = edited(|v| v["nodes"][1]["x"] = serde_json::json!("east"));
+    assert_names(&err(&json), &["field `nodes[1].x`", "invalid type"]);
+    let json = edited(|v| v["nodes"][0]["id"] = serde_json::json!(-1));
+    assert_names(&err(&json), &["field `nodes[0].id`", "expected u32"]);
+}

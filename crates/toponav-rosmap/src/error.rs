@@ -54,6 +54,19 @@ pub enum MapError {
         reason: String,
     },
 
+    /// A key map_server does not read (refused by [`crate::MapYaml::deny_unknown_keys`],
+    /// which strict callers such as the `toponav` binary use).
+    #[error(
+        "{}: unknown key `{key}` (expected only image, resolution, origin, negate, occupied_thresh, free_thresh, mode)",
+        path.display()
+    )]
+    UnknownKey {
+        /// The YAML file.
+        path: PathBuf,
+        /// The first unknown key, as written.
+        key: String,
+    },
+
     /// The same key appears twice.
     #[error("{}:{line}: duplicate key `{key}`", path.display())]
     DuplicateKey {
@@ -235,6 +248,7 @@ impl MapError {
             | MapError::ImageIo { path, .. }
             | MapError::Syntax { path, .. }
             | MapError::DuplicateKey { path, .. }
+            | MapError::UnknownKey { path, .. }
             | MapError::MissingKey { path, .. }
             | MapError::WrongType { path, .. }
             | MapError::UnknownMode { path, .. }

@@ -57,6 +57,20 @@ impl OccupancyGrid {
         OccupancyGrid::from_yaml(&yaml, yaml_path)
     }
 
+    /// Builds the map from the bytes of its YAML file and of its PGM image,
+    /// without touching the file system (`yaml_path` only names the YAML
+    /// file in errors; the image is named by the YAML's `image` key). The
+    /// same checks as [`OccupancyGrid::load`]; the fuzz target's entry point.
+    pub fn from_bytes(
+        yaml: &[u8],
+        pgm: &[u8],
+        yaml_path: &Path,
+    ) -> Result<OccupancyGrid, MapError> {
+        let yaml = MapYaml::from_bytes(yaml, yaml_path)?;
+        let image = PgmImage::decode(pgm, &yaml.image)?;
+        Ok(OccupancyGrid::from_image(&yaml, &image))
+    }
+
     /// Reads `yaml.image` and classifies it; `yaml_path` names the YAML file
     /// in the error when the image is missing.
     pub fn from_yaml(yaml: &MapYaml, yaml_path: &Path) -> Result<OccupancyGrid, MapError> {
@@ -213,5 +227,19 @@ mod tests {
         assert_eq!(g.world_to_cell(f64::NAN, 0.0), None);
         assert_eq!(grid(0.0).world_to_cell(0.99, 2.0), None);
         assert_eq!(grid(0.0).world_to_cell(1.0, 2.0), Some((0, 0)));
+    }
+
+    #[test]
+    fn from_bytes_equals_load_and_names_the_files() {
+        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/turtlebot3_world");
+        let yaml_path = dir.join("map.yaml");
+        let yaml = std::fs::read(&yaml_path).unwrap();
+        let pgm = std::fs::read(dir.join("map.pgm")).unwrap();
+        let a = OccupancyGrid::from_bytes(&yaml, &pgm, &yaml_path).unwrap();
+        assert_eq!(a, OccupancyGrid::load(&yaml_path).unwrap());
+        let e = OccupancyGrid::from_bytes(&yaml, &pgm[..pgm.len() / 2], &yaml_path).unwrap_err();
+        assert!(e.to_string().contains("map.pgm"), "{e}");
+        let e = OccupancyGrid::from_bytes(b"\xff: 1", &pgm, &yaml_path).unwrap_err();
+        assert!(e.to_string().contains("map.yaml"), "{e}");
     }
 }

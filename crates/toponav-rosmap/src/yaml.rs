@@ -89,19 +89,40 @@ impl MapYaml {
     /// Reads and validates the YAML file at `path`.
     pub fn load(path: impl AsRef<Path>) -> Result<MapYaml, MapError> {
         let path = path.as_ref();
-        let text = std::fs::read(path).map_err(|source| MapError::YamlIo {
+        let bytes = std::fs::read(path).map_err(|source| MapError::YamlIo {
             path: path.to_path_buf(),
             source,
         })?;
-        let text = String::from_utf8(text).map_err(|e| MapError::Syntax {
+        MapYaml::from_bytes(&bytes, path)
+    }
+
+    /// Refuses a file with keys map_server does not read
+    /// ([`MapError::UnknownKey`] naming the first): a misspelt key such as
+    /// `ocupied_thresh` would otherwise silently give the default. `path`
+    /// names the file in the error.
+    pub fn deny_unknown_keys(&self, path: &Path) -> Result<(), MapError> {
+        match self.unknown_keys.first() {
+            Some(k) => Err(MapError::UnknownKey {
+                path: path.to_path_buf(),
+                key: k.clone(),
+            }),
+            None => Ok(()),
+        }
+    }
+
+    /// Parses the YAML file's `bytes` (UTF-8 checked); `path` is the file
+    /// they came from (used to resolve a relative `image` and to name the
+    /// file in errors).
+    pub fn from_bytes(bytes: &[u8], path: &Path) -> Result<MapYaml, MapError> {
+        let text = std::str::from_utf8(bytes).map_err(|e| MapError::Syntax {
             path: path.to_path_buf(),
-            line: 1 + e.as_bytes()[..e.utf8_error().valid_up_to()]
+            line: 1 + bytes[..e.valid_up_to()]
                 .iter()
                 .filter(|b| **b == b'\n')
                 .count(),
             reason: "not valid UTF-8".to_string(),
         })?;
-        MapYaml::parse(&text, path)
+        MapYaml::parse(text, path)
     }
 
     /// Parses YAML `text`; `path` is the file it came from (used to resolve a
@@ -297,6 +318,16 @@ mod tests {
         let y = parse(&format!("{GOOD}mode: scale\ntrinary: true\nfoo: bar\n")).unwrap();
         assert_eq!(y.mode, Mode::Scale);
         assert_eq!(y.unknown_keys, vec!["trinary", "foo"]);
+        let e = y.deny_unknown_keys(Path::new("maps/m.yaml")).unwrap_err();
+        assert!(
+            e.to_string()
+                .starts_with("maps/m.yaml: unknown key `trinary`"),
+            "{e}"
+        );
+        assert!(parse(GOOD)
+            .unwrap()
+            .deny_unknown_keys(Path::new("m.yaml"))
+            .is_ok());
         assert!(matches!(
             parse(&format!("{GOOD}negate: 2\n")),
             Err(MapError::WrongType { key: "negate", .. })

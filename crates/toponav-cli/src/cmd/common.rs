@@ -79,6 +79,9 @@ pub fn sources(
             )],
             _ => vec![],
         };
+        // The library ignores keys map_server does not read (as map_server
+        // does); the binary refuses them, so a misspelt key is not a silent default.
+        toponav_rosmap::MapYaml::load(m)?.deny_unknown_keys(m)?;
         let w = load_map_world(m, &cfg.sim, seed, &pairs)
             .with_context(|| format!("loading map {}", m.display()))?;
         return Ok(vec![ScenarioSource::Fixed {

@@ -4,7 +4,7 @@ use anyhow::Result;
 use clap::Subcommand;
 use serde_json::json;
 use std::path::PathBuf;
-use toponav_rosmap::OccupancyGrid;
+use toponav_rosmap::{MapYaml, OccupancyGrid};
 
 /// Map subcommands.
 #[derive(Subcommand, Debug)]
@@ -23,7 +23,9 @@ pub enum MapCommand {
 pub fn run(c: MapCommand) -> Result<()> {
     match c {
         MapCommand::Info { file, json } => {
-            let g = OccupancyGrid::load(&file)?;
+            let yaml = MapYaml::load(&file)?;
+            yaml.deny_unknown_keys(&file)?;
+            let g = OccupancyGrid::from_yaml(&yaml, &file)?;
             let (free, occupied, unknown) = g.counts();
             if json {
                 let v = json!({

@@ -256,7 +256,12 @@ fn prior_map_json(path: &std::path::Path, start: toponav_core::Pose2) -> Result<
     if !path.is_dir() {
         return read(path);
     }
-    let text = read(&path.join("topomap.json"))?;
+    let map_path = path.join("topomap.json");
+    let text = read(&map_path)?;
+    // Checked as written (the messages name this file, its field and the
+    // position in it), before it is moved into the new frame.
+    toponav_map::TopoMap::from_json(&text, &map_path.display().to_string())
+        .map_err(|e| bad(format!("--prior-map {}: {e}", path.display())))?;
     let ep_path = path.join("episode.json");
     let ep: serde_json::Value = serde_json::from_str(&read(&ep_path)?)
         .map_err(|e| bad(format!("{}: {e}", ep_path.display())))?;

@@ -127,7 +127,7 @@ pub fn run(a: TrainArgs) -> Result<()> {
         eprintln!("resuming {} at {} steps", dir.display(), st.env_steps);
         st
     } else {
-        if a.out.join("checkpoint").exists() {
+        if toponav_eval::io::find_dir(&a.out, "checkpoint").is_some() {
             return Err(bad(format!(
                 "{}: holds a training run; use --resume or another --out",
                 a.out.display()
@@ -136,6 +136,9 @@ pub fn run(a: TrainArgs) -> Result<()> {
         TrainState::default()
     };
     std::fs::create_dir_all(&a.out).with_context(|| format!("creating {}", a.out.display()))?;
+    if a.resume {
+        remove_stale_temporaries(&a.out);
+    }
     write_config(&a.out, &cfg)?;
     // One line per sitting, so the sidecar can say how the run was made.
     let commands_path = a.out.join("commands.txt");
@@ -261,7 +264,9 @@ pub fn run(a: TrainArgs) -> Result<()> {
                     bar.println(line);
                 }
             }
-            TrainEvent::Checkpoint(_) => {
+            // The logs go first: after a crash they may run ahead of the
+            // checkpoint (a resume drops those rows), never behind it.
+            TrainEvent::Checkpointing(_) => {
                 let r = toponav_eval::io::write_atomic(&log_path, log.as_bytes())
                     .map_err(anyhow::Error::from)
                     .and_then(|_| {
@@ -276,6 +281,7 @@ pub fn run(a: TrainArgs) -> Result<()> {
                     io_error.get_or_insert(e);
                 }
             }
+            TrainEvent::Checkpoint(_) => {}
         };
         train(agent_ref, &cfg, &plan, &a.out, state, &mut on)?
     };
@@ -283,14 +289,9 @@ pub fn run(a: TrainArgs) -> Result<()> {
     if let Some(e) = io_error {
         return Err(e);
     }
-    // The best weights become `weights/`.
-    let best = a.out.join("best");
-    let weights = a.out.join("weights");
-    if best.is_dir() {
-        if weights.exists() {
-            std::fs::remove_dir_all(&weights).with_context(|| format!("{}", weights.display()))?;
-        }
-        copy_dir(&best, &weights)?;
+    // The best weights become `weights/`, swapped in whole.
+    if let Some(best) = toponav_eval::io::find_dir(&a.out, "best") {
+        toponav_eval::io::write_dir_atomic(&a.out, "weights", |to| copy_files(&best, to))?;
     }
     let sidecar = json!({
         "method": a.method,
@@ -367,12 +368,47 @@ fn validation_row(csv: &str, steps: Option<u64>) -> Option<serde_json::Value> {
     Some(serde_json::Value::Object(map))
 }
 
-fn copy_dir(from: &Path, to: &Path) -> Result<()> {
-    std::fs::create_dir_all(to).with_context(|| format!("{}", to.display()))?;
-    for e in std::fs::read_dir(from).with_context(|| format!("{}", from.display()))? {
-        let e = e?;
-        let bytes = std::fs::read(e.path()).with_context(|| format!("{}", e.path().display()))?;
-        toponav_eval::io::write_atomic(&to.join(e.file_name()), &bytes)?;
+/// Removes what a killed sitting left in `out` (one training run owns its
+/// folder): temporary files (`.NAME.PID.N.tmp`), half-written `X.new/`
+/// folders, and `X.old/` folders whose `X/` is in place (without `X/`, the
+/// `X.old/` is the complete copy and stays).
+fn remove_stale_temporaries(out: &Path) {
+    for x in ["checkpoint", "best", "weights"] {
+        let _ = std::fs::remove_dir_all(out.join(format!("{x}.new")));
+        if out.join(x).is_dir() {
+            let _ = std::fs::remove_dir_all(out.join(format!("{x}.old")));
+        }
+    }
+    let Ok(rd) = std::fs::read_dir(out) else {
+        return;
+    };
+    for e in rd.flatten() {
+        let n = e.file_name().to_string_lossy().into_owned();
+        if n.starts_with('.') && n.ends_with(".tmp") && e.file_type().is_ok_and(|t| t.is_file()) {
+            let _ = std::fs::remove_file(e.path());
+        }
+    }
+}
+
+/// Copies the files of folder `from` into `to` (each atomically), leaving
+/// out hidden ones (a temporary file a crash left behind).
+fn copy_files(from: &Path, to: &Path) -> Result<(), toponav_eval::EvalError> {
+    let io = |path: &Path| {
+        let path = path.to_path_buf();
+        move |source| toponav_eval::EvalError::Io { path, source }
+    };
+    let mut names = Vec::new();
+    for e in std::fs::read_dir(from).map_err(io(from))? {
+        let e = e.map_err(io(from))?;
+        let hidden = e.file_name().to_string_lossy().starts_with('.');
+        if !hidden && e.file_type().map_err(io(&e.path()))?.is_file() {
+            names.push(e.file_name());
+        }
+    }
+    names.sort();
+    for n in names {
+        let bytes = std::fs::read(from.join(&n)).map_err(io(&from.join(&n)))?;
+        toponav_eval::io::write_atomic(&to.join(&n), &bytes)?;
     }
     Ok(())
 }

@@ -44,6 +44,24 @@ pub fn save_detector(
     weights::save(path, &model.store, &extra, &meta)
 }
 
+/// A lower bound on the parameter count of the model `cfg` describes
+/// (its convolution kernels and the ROI head's projection), computed
+/// without building it.
+fn min_params(cfg: &DetectorConfig) -> usize {
+    use super::config::Arch;
+    if cfg.arch != Arch::Small {
+        return 0; // a fixed architecture of bounded size
+    }
+    let mut n = 27usize.saturating_mul(cfg.widths.first().copied().unwrap_or(0));
+    let mut cin = cfg.widths.first().copied().unwrap_or(0);
+    for &w in &cfg.widths {
+        n = n.saturating_add(9usize.saturating_mul(cin.saturating_mul(w) + w.saturating_mul(w)));
+        cin = w;
+    }
+    let bins = cfg.roi_bins[0].saturating_mul(cfg.roi_bins[1]);
+    n.saturating_add(cfg.feature_len.saturating_mul(cin.saturating_mul(bins)))
+}
+
 /// A loaded detector file.
 #[derive(Debug, Clone)]
 pub struct LoadedDetector {
@@ -91,6 +109,21 @@ pub fn from_file(file: WeightsFile) -> Result<LoadedDetector, LearnError> {
         serde_json::from_str(cfg_text).map_err(|e| bad("__metadata__.config", e.to_string()))?;
     cfg.validate()
         .map_err(|e| bad("__metadata__.config", e.to_string()))?;
+    // Refuse a config whose model cannot fit the file's tensors before
+    // building (allocating) it: the widths may describe gigabytes.
+    let need = min_params(&cfg);
+    let have: usize = file
+        .tensors
+        .iter()
+        .filter(|(n, _)| !n.starts_with("optim."))
+        .map(|(_, (_, v))| v.len())
+        .sum();
+    if need > have {
+        return Err(bad(
+            "__metadata__.config",
+            format!("describes a model of at least {need} parameters, but the file holds {have}"),
+        ));
+    }
     let mut model = DetectorModel::new(&cfg)?;
     file.fill(&mut model.store, &["optim."])?;
     let adam = match (file.tensors.get("optim.m"), file.metadata.get("adam.t")) {
@@ -99,11 +132,13 @@ pub fn from_file(file: WeightsFile) -> Result<LoadedDetector, LearnError> {
             let t: u64 = t
                 .parse()
                 .map_err(|_| bad("__metadata__.adam.t", format!("{t:?} is not a step count")))?;
-            let acfg = file
-                .metadata
-                .get("adam.config")
-                .and_then(|s| serde_json::from_str(s).ok())
-                .unwrap_or_default();
+            // Absent in older checkpoints: the defaults; present but
+            // malformed: refused (not a silent default).
+            let acfg = match file.metadata.get("adam.config") {
+                Some(s) => serde_json::from_str(s)
+                    .map_err(|e| bad("__metadata__.adam.config", e.to_string()))?,
+                None => Default::default(),
+            };
             Some(Adam {
                 cfg: acfg,
                 t,
@@ -143,5 +178,17 @@ mod tests {
         let e = load_detector(&p).unwrap_err().to_string();
         assert!(e.contains("ck.safetensors"), "{e}");
         std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn the_lower_bound_fits_the_default_model_and_refuses_absurd_widths() {
+        let cfg = DetectorConfig::default();
+        let m = DetectorModel::new(&cfg).unwrap();
+        assert!(min_params(&cfg) <= m.store.len());
+        let huge = DetectorConfig {
+            widths: vec![2048; 6],
+            ..DetectorConfig::default()
+        };
+        assert!(min_params(&huge) > 100 * m.store.len());
     }
 }

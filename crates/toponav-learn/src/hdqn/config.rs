@@ -113,6 +113,7 @@ pub struct HdqnConfig {
     /// at full speed (as fast as the DWA drives; an earlier 0.8 m/s made
     /// every learned run slower than the DWA's), forward arcs left / right,
     /// slow sharp turns left / right, turns in place left / right.
+    #[serde(deserialize_with = "exact_pairs")]
     pub primitives: Vec<[f64; 2]>,
     /// The sub-controller picks a primitive every `decision_period_s` and
     /// holds it (rounded to whole control periods, at least one). Ours: 0.3 s
@@ -195,6 +196,23 @@ pub struct HdqnConfig {
     /// progress, reach, step or collision terms and no shaped terms. This
     /// is the `dqn` method, the paper's starting point. Default `false`.
     pub extrinsic_only: bool,
+}
+
+/// A list of `[a, b]` pairs of exactly two numbers each (TOML's serde
+/// support lets `[1.0, 0.0, 9.0]` through as `[1.0, 0.0]`).
+fn exact_pairs<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Vec<[f64; 2]>, D::Error> {
+    let v: Vec<Vec<f64>> = Vec::deserialize(d)?;
+    v.iter()
+        .enumerate()
+        .map(|(i, p)| {
+            <[f64; 2]>::try_from(p.as_slice()).map_err(|_| {
+                serde::de::Error::custom(format!(
+                    "primitive {i}: expected [v, w] (2 numbers), got {}",
+                    p.len()
+                ))
+            })
+        })
+        .collect()
 }
 
 /// The default primitives (see [`HdqnConfig::primitives`]).

@@ -97,6 +97,9 @@ struct StateFile {
 impl HdqnAgent {
     /// Writes a checkpoint folder `path` (created if needed; see the
     /// module documentation), with the replay buffers when `with_replay`.
+    /// Each file is written atomically, not the set: to replace a folder a
+    /// reader may be loading, save into a fresh folder and swap it in
+    /// (`toponav train` does, `toponav_eval::io::write_dir_atomic`).
     ///
     /// When an episode is still open (the agent is only told at the next
     /// `reset`), what is saved is the state after closing it as `reset`
@@ -211,8 +214,12 @@ impl HdqnAgent {
             field: f.into(),
             message: m,
         };
+        // serde_json says where it stopped; name the field there.
+        let field_err = |e: serde_json::Error| {
+            toponav_core::textpos::json_error_line(&text, e.line(), e.column(), &e.to_string())
+        };
         let v: serde_json::Value =
-            serde_json::from_str(&text).map_err(|e| bad("state.json", e.to_string()))?;
+            serde_json::from_str(&text).map_err(|e| bad("state.json", field_err(e)))?;
         match v.get("format").and_then(|f| f.as_str()) {
             Some(STATE_FORMAT) => {}
             other => {
@@ -222,8 +229,9 @@ impl HdqnAgent {
                 ))
             }
         }
+        // From the text, not the value, so that the error has a position.
         let s: StateFile =
-            serde_json::from_value(v).map_err(|e| bad("state.json", e.to_string()))?;
+            serde_json::from_str(&text).map_err(|e| bad("state.json", field_err(e)))?;
         if s.version != 1 {
             return Err(bad("version", format!("{}, expected 1", s.version)));
         }

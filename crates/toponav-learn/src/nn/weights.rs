@@ -61,7 +61,47 @@ pub fn save(
         .collect::<Result<Vec<_>, _>>()?;
     let meta: HashMap<String, String> = metadata.clone().into_iter().collect();
     let out = safetensors::serialize(views, &Some(meta)).map_err(|e| io(e.to_string()))?;
+    let out = canonical_header(out).map_err(io)?;
     toponav_core::fsutil::write_atomic(path, &out).map_err(|e| io(e.to_string()))
+}
+
+/// Rewrites a serialised safetensors buffer's JSON header with its keys
+/// sorted: `safetensors::serialize` takes the metadata as a `HashMap`, whose
+/// order changes from run to run, and the same weights must give the same
+/// bytes (identical checkpoints, byte-identical resumed training). Data
+/// offsets are relative to the end of the header, so the data is untouched.
+fn canonical_header(out: Vec<u8>) -> Result<Vec<u8>, String> {
+    fn sorted(v: serde_json::Value) -> serde_json::Value {
+        match v {
+            serde_json::Value::Object(m) => {
+                let mut kv: Vec<(String, serde_json::Value)> = m.into_iter().collect();
+                kv.sort_by(|a, b| a.0.cmp(&b.0));
+                serde_json::Value::Object(kv.into_iter().map(|(k, v)| (k, sorted(v))).collect())
+            }
+            serde_json::Value::Array(a) => {
+                serde_json::Value::Array(a.into_iter().map(sorted).collect())
+            }
+            other => other,
+        }
+    }
+    let len = out
+        .get(..8)
+        .map(|b| u64::from_le_bytes([b[0], b[1], b[2], b[3], b[4], b[5], b[6], b[7]]) as usize)
+        .ok_or("serialised safetensors shorter than its header length")?;
+    let header = out
+        .get(8..8 + len)
+        .ok_or("serialised safetensors shorter than its header")?;
+    let v: serde_json::Value = serde_json::from_slice(header).map_err(|e| e.to_string())?;
+    let mut h = serde_json::to_vec(&sorted(v)).map_err(|e| e.to_string())?;
+    // The format pads the header with spaces so the data starts 8-aligned.
+    while h.len() % 8 != 0 {
+        h.push(b' ');
+    }
+    let mut res = Vec::with_capacity(8 + h.len() + out.len() - 8 - len);
+    res.extend_from_slice(&(h.len() as u64).to_le_bytes());
+    res.extend_from_slice(&h);
+    res.extend_from_slice(&out[8 + len..]);
+    Ok(res)
 }
 
 /// Reads and checks a weight file (any safetensors file of F32 tensors).
@@ -167,5 +207,43 @@ impl WeightsFile {
                 message: "missing tensor".into(),
             }),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::nn::Init;
+    use rand::SeedableRng;
+
+    #[test]
+    fn the_same_weights_give_the_same_bytes() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
+        let mut store = ParamStore::new();
+        store.add("b", &[3], Init::Uniform { fan_in: 3 }, &mut rng);
+        store.add("a", &[2, 2], Init::Uniform { fan_in: 2 }, &mut rng);
+        let meta: BTreeMap<String, String> = (0..32)
+            .map(|i| (format!("key{i:02}"), i.to_string()))
+            .collect();
+        let d = std::env::temp_dir().join(format!("toponav-weights-{}", std::process::id()));
+        let (p, q) = (d.join("p.safetensors"), d.join("q.safetensors"));
+        let extra = [("optim.m".to_string(), vec![2], &[1.0f32, 2.0][..])];
+        save(&p, &store, &extra, &meta).unwrap();
+        save(&q, &store, &extra, &meta).unwrap();
+        let (bp, bq) = (std::fs::read(&p).unwrap(), std::fs::read(&q).unwrap());
+        assert_eq!(bp, bq, "a HashMap's order leaked into the header");
+        let n = u64::from_le_bytes(bp[..8].try_into().unwrap()) as usize;
+        assert_eq!((8 + n) % 8, 0, "data must start 8-aligned");
+        let header = std::str::from_utf8(&bp[8..8 + n]).unwrap();
+        let pos = |k: &str| header.find(&format!("\"{k}\"")).unwrap();
+        assert!(pos("key00") < pos("key01") && pos("key30") < pos("key31"));
+        let back = load(&p).unwrap();
+        assert_eq!(back.metadata, meta);
+        assert_eq!(back.tensors["optim.m"].1, vec![1.0, 2.0]);
+        assert_eq!(
+            back.tensors["a"].1,
+            store.entry("a").unwrap().at.of(&store.data)
+        );
+        std::fs::remove_dir_all(&d).unwrap();
     }
 }

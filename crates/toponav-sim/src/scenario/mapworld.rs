@@ -118,8 +118,13 @@ fn read_sidecar<R: Rng>(path: &Path, rng: &mut R) -> Result<Vec<Landmark>, SimEr
         message,
     };
     let text = std::fs::read_to_string(path).map_err(|e| err(format!("cannot read: {e}")))?;
-    let s: Sidecar =
-        toml::from_str(&text).map_err(|e| err(e.to_string().trim_end().to_string()))?;
+    let s: Sidecar = toml::from_str(&text).map_err(|e| {
+        err(toponav_core::textpos::toml_error_line(
+            &text,
+            e.span(),
+            e.message(),
+        ))
+    })?;
     s.landmark
         .iter()
         .enumerate()

@@ -42,6 +42,7 @@ use toponav_core::{Pose2, Vec2};
 struct WorldFile {
     #[serde(default)]
     name: Option<String>,
+    #[serde(deserialize_with = "exact")]
     size: [f64; 2],
     #[serde(default)]
     circle: Vec<CircleSpec>,
@@ -60,6 +61,7 @@ struct WorldFile {
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct CircleSpec {
+    #[serde(deserialize_with = "exact")]
     center: [f64; 2],
     radius: f64,
     #[serde(default = "default_class")]
@@ -69,7 +71,9 @@ struct CircleSpec {
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct RectSpec {
+    #[serde(deserialize_with = "exact")]
     center: [f64; 2],
+    #[serde(deserialize_with = "exact")]
     half_extents: [f64; 2],
     #[serde(default)]
     yaw: f64,
@@ -80,6 +84,7 @@ struct RectSpec {
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct PolySpec {
+    #[serde(deserialize_with = "exact_points")]
     vertices: Vec<[f64; 2]>,
     #[serde(default = "default_structure")]
     class: ObjectClass,
@@ -88,7 +93,9 @@ struct PolySpec {
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct WallSpec {
+    #[serde(deserialize_with = "exact")]
     from: [f64; 2],
+    #[serde(deserialize_with = "exact")]
     to: [f64; 2],
     #[serde(default = "default_thickness")]
     thickness: f64,
@@ -97,6 +104,7 @@ struct WallSpec {
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct HillSpec {
+    #[serde(deserialize_with = "exact")]
     center: [f64; 2],
     height: f64,
     sigma: f64,
@@ -105,9 +113,41 @@ struct HillSpec {
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct PairSpec {
+    #[serde(deserialize_with = "exact")]
     start: [f64; 3],
+    #[serde(deserialize_with = "exact")]
     goal: [f64; 2],
 }
+
+/// An array of exactly `N` numbers (serde alone lets TOML arrays with
+/// extra elements through: `size = [20, 20, 5]` would silently drop the 5).
+fn exact<'de, D: serde::Deserializer<'de>, const N: usize>(d: D) -> Result<[f64; N], D::Error> {
+    let v: Vec<f64> = Vec::deserialize(d)?;
+    <[f64; N]>::try_from(v.as_slice()).map_err(|_| {
+        serde::de::Error::custom(format!("expected an array of {N} numbers, got {}", v.len()))
+    })
+}
+
+/// A list of `[x, y]` points, each of exactly two numbers.
+fn exact_points<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Vec<[f64; 2]>, D::Error> {
+    let v: Vec<Vec<f64>> = Vec::deserialize(d)?;
+    v.iter()
+        .enumerate()
+        .map(|(i, p)| {
+            <[f64; 2]>::try_from(p.as_slice()).map_err(|_| {
+                serde::de::Error::custom(format!(
+                    "point {i}: expected [x, y] (2 numbers), got {}",
+                    p.len()
+                ))
+            })
+        })
+        .collect()
+}
+
+/// Largest `|height|` of a hill, metres.
+const MAX_HILL_HEIGHT_M: f64 = 100.0;
+/// Smallest hill `sigma`, metres.
+const MIN_HILL_SIGMA_M: f64 = 0.01;
 
 fn default_class() -> ObjectClass {
     ObjectClass::Object
@@ -131,8 +171,13 @@ pub fn load_world_file(path: &Path, cfg: &SimConfig, seed: u64) -> Result<World,
         message,
     };
     let text = std::fs::read_to_string(path).map_err(|e| err(format!("cannot read: {e}")))?;
-    let f: WorldFile =
-        toml::from_str(&text).map_err(|e| err(e.to_string().trim_end().to_string()))?;
+    let f: WorldFile = toml::from_str(&text).map_err(|e| {
+        err(toponav_core::textpos::toml_error_line(
+            &text,
+            e.span(),
+            e.message(),
+        ))
+    })?;
     let finite = |xs: &[f64], field: &str| -> Result<(), SimError> {
         if xs.iter().all(|x| x.is_finite()) {
             Ok(())
@@ -147,17 +192,40 @@ pub fn load_world_file(path: &Path, cfg: &SimConfig, seed: u64) -> Result<World,
             f.size
         )));
     }
+    // Every shape lies in the arena; sizes are at most the arena's longer side.
+    let side = f.size[0].max(f.size[1]);
+    let inside = |p: &[f64; 2], field: &str| -> Result<(), SimError> {
+        if (0.0..=f.size[0]).contains(&p[0]) && (0.0..=f.size[1]).contains(&p[1]) {
+            Ok(())
+        } else {
+            Err(err(format!(
+                "{field}: {p:?} lies outside the arena [0, {}] x [0, {}] m",
+                f.size[0], f.size[1]
+            )))
+        }
+    };
+    let length = |x: f64, field: &str| -> Result<(), SimError> {
+        if x.is_finite() && x > 0.0 && x <= side {
+            Ok(())
+        } else {
+            Err(err(format!(
+                "{field}: must be > 0 and at most the arena side {side} m, got {x}"
+            )))
+        }
+    };
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
     let mut b = WorldBuilder::square(1.0);
     b.max = v(f.size);
     for (i, c) in f.circle.iter().enumerate() {
         finite(&c.center, &format!("circle[{i}].center"))?;
+        inside(&c.center, &format!("circle[{i}].center"))?;
         if !(c.radius.is_finite() && c.radius > 0.0) {
             return Err(err(format!(
                 "circle[{i}].radius: must be > 0, got {}",
                 c.radius
             )));
         }
+        length(c.radius, &format!("circle[{i}].radius"))?;
         b.circle_of(&mut rng, v(c.center), c.radius, c.class);
     }
     for (i, r) in f.rectangle.iter().enumerate() {
@@ -166,6 +234,10 @@ pub fn load_world_file(path: &Path, cfg: &SimConfig, seed: u64) -> Result<World,
             return Err(err(format!(
                 "rectangle[{i}]: half_extents must be > 0 and yaw finite"
             )));
+        }
+        inside(&r.center, &format!("rectangle[{i}].center"))?;
+        for (k, h) in r.half_extents.iter().enumerate() {
+            length(*h, &format!("rectangle[{i}].half_extents[{k}]"))?;
         }
         b.rect_of(
             &mut rng,
@@ -185,6 +257,7 @@ pub fn load_world_file(path: &Path, cfg: &SimConfig, seed: u64) -> Result<World,
         }
         for (j, q) in p.vertices.iter().enumerate() {
             finite(q, &format!("polygon[{i}].vertices[{j}]"))?;
+            inside(q, &format!("polygon[{i}].vertices[{j}]"))?;
         }
         let a = super::sample_appearance(&mut rng, p.class);
         b.polygon(p.vertices.iter().map(|&q| v(q)).collect(), a);
@@ -197,6 +270,9 @@ pub fn load_world_file(path: &Path, cfg: &SimConfig, seed: u64) -> Result<World,
                 "wall[{i}]: thickness must be > 0 and from != to"
             )));
         }
+        inside(&w.from, &format!("wall[{i}].from"))?;
+        inside(&w.to, &format!("wall[{i}].to"))?;
+        length(w.thickness, &format!("wall[{i}].thickness"))?;
         b.wall(v(w.from), v(w.to), w.thickness);
     }
     for (i, h) in f.hill.iter().enumerate() {
@@ -204,6 +280,20 @@ pub fn load_world_file(path: &Path, cfg: &SimConfig, seed: u64) -> Result<World,
         if !(h.height.is_finite() && h.sigma.is_finite() && h.sigma > 0.0) {
             return Err(err(format!(
                 "hill[{i}]: height must be finite and sigma > 0"
+            )));
+        }
+        inside(&h.center, &format!("hill[{i}].center"))?;
+        if h.height.abs() > MAX_HILL_HEIGHT_M {
+            return Err(err(format!(
+                "hill[{i}].height: must be within +-{MAX_HILL_HEIGHT_M} m, got {:?}",
+                h.height
+            )));
+        }
+        if !(MIN_HILL_SIGMA_M..=2.0 * side).contains(&h.sigma) {
+            return Err(err(format!(
+                "hill[{i}].sigma: must be in [{MIN_HILL_SIGMA_M}, {}] m, got {}",
+                2.0 * side,
+                h.sigma
             )));
         }
         b.hill(Hill {
@@ -232,4 +322,47 @@ pub fn load_world_file(path: &Path, cfg: &SimConfig, seed: u64) -> Result<World,
         world.pairs = assign_pairs(&world, cfg, &pairs).map_err(|e| err(e.to_string()))?;
     }
     Ok(world)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn load_text(name: &str, text: &str) -> Result<World, SimError> {
+        let dir = std::env::temp_dir().join(format!("toponav-worldfile-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let p = dir.join(name);
+        std::fs::write(&p, text).unwrap();
+        load_world_file(&p, &SimConfig::default(), 1)
+    }
+
+    #[test]
+    fn out_of_range_shapes_and_long_arrays_are_refused_naming_the_field() {
+        for (name, text, field) in [
+            ("size3.toml", "size = [20.0, 20.0, 5.0]\n", "expected an array of 2 numbers"),
+            (
+                "far.toml",
+                "size = [20.0, 20.0]\n[[circle]]\ncenter = [1e15, 5.0]\nradius = 0.5\n",
+                "circle[0].center",
+            ),
+            (
+                "big.toml",
+                "size = [20.0, 20.0]\n[[circle]]\ncenter = [5.0, 5.0]\nradius = 1e12\n",
+                "circle[0].radius",
+            ),
+            (
+                "hill.toml",
+                "size = [20.0, 20.0]\n[[hill]]\ncenter = [5.0, 5.0]\nheight = 1e300\nsigma = 2.0\n",
+                "hill[0].height",
+            ),
+            (
+                "pt.toml",
+                "size = [20.0, 20.0]\n[[polygon]]\nvertices = [[1.0, 1.0], [2.0, 1.0, 7.0], [1.5, 2.0]]\n",
+                "point 1",
+            ),
+        ] {
+            let e = load_text(name, text).unwrap_err().to_string();
+            assert!(e.contains(name) && e.contains(field), "{name}: {e}");
+        }
+    }
 }
