@@ -45,6 +45,19 @@ def split_start(split: str) -> int:
         raise ValueError(f"split {split!r}: expected one of {', '.join(SPLITS)}") from None
 
 
+def checked_args(level, scenario, map_yaml, start, goal, method, split, reward, config, size):
+    """Checks the constructor arguments every environment class takes;
+    returns the level name and the native constructor's keyword arguments
+    (a map file replaces the default scenario)."""
+    level = level_name(level)
+    split_start(split)
+    if reward not in ("intrinsic", "extrinsic"):
+        raise ValueError(f"reward {reward!r}: expected 'intrinsic' or 'extrinsic'")
+    if map_yaml is not None and scenario == "open":
+        scenario = None
+    return level, native_kwargs(scenario, map_yaml, start, goal, method, config, size)
+
+
 def native_kwargs(scenario, map_yaml, start, goal, method, config, size) -> dict[str, Any]:
     """Keyword arguments of the native constructors (paths as strings)."""
     return dict(

@@ -42,16 +42,12 @@ class TopoNavVectorEnv(VectorEnv):
         config=None,
         size: Optional[float] = None,
     ):
-        self.level = c.level_name(level)
-        c.split_start(split)
-        if reward not in ("intrinsic", "extrinsic"):
-            raise ValueError(f"reward {reward!r}: expected 'intrinsic' or 'extrinsic'")
-        if map_yaml is not None and scenario == "open":
-            scenario = None
+        self.level, kw = c.checked_args(
+            level, scenario, map_yaml, start, goal, method, split, reward, config, size
+        )
         self.num_envs = int(num_envs)
         self.split = split
         self.reward_kind = reward
-        kw = c.native_kwargs(scenario, map_yaml, start, goal, method, config, size)
         self._native = NativeVecEnv(self.num_envs, self.level, **kw)
         self._d = self._native.describe()
         self._pairs = 1 if start is not None else self._d["pairs_per_world"]
