@@ -139,3 +139,22 @@ def test_map_with_a_fixed_start_and_goal():
     obs, info = env.reset(seed=0)
     assert info["episode"]["pair"] == 0
     assert np.allclose(info["pose"][:2], [0.0, 0.0], atol=1e-6), "odom frame starts at the start pose"
+
+
+@pytest.mark.parametrize("level", ["low", "high"])
+def test_rgb_array_render(level):
+    env = gym.make("TopoNav/Open-v0", level=level, render_mode="rgb_array", render_px=200)
+    check_env(env.unwrapped)
+    obs, info = env.reset(seed=2)
+    first = env.render()
+    assert first.dtype == np.uint8 and first.ndim == 3 and first.shape[2] == 3
+    assert max(first.shape[:2]) == 200 and "frame" not in info
+    for _ in range(5):
+        obs, r, te, tr, info = env.step(first_allowed(obs, info))
+        if te or tr:
+            break
+    later = env.render()
+    assert later.shape == first.shape and not np.array_equal(later, first), "the path grew"
+    assert toponav.LowLevelEnv().render() is None
+    with pytest.raises(ValueError, match="render_mode"):
+        toponav.LowLevelEnv(render_mode="human")

@@ -74,9 +74,15 @@ class TopoNavEnv(gym.Env):
         reward: "intrinsic" (the level's own reward) or "extrinsic" (sparse).
         config: a TOML file like ``toponav eval --config``'s.
         size: world side in metres (built-in scenarios).
+        render_mode: None, or "rgb_array": ``render()`` returns the world from
+            above (H x W x 3 uint8, longer side ``render_px``): the robot's
+            path so far, start, goal and the subgoals of the pending decision
+            (the low level: the active subgoal; the high level: every
+            candidate), drawn by the renderer of ``episode.png``.
+        render_px: longer side of the pictures, pixels.
     """
 
-    metadata = {"render_modes": []}
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 4}
 
     def __init__(
         self,
@@ -90,13 +96,21 @@ class TopoNavEnv(gym.Env):
         reward: str = "intrinsic",
         config=None,
         size: Optional[float] = None,
+        render_mode: Optional[str] = None,
+        render_px: int = 400,
     ):
+        if render_mode not in (None, "rgb_array"):
+            raise ValueError(f"render_mode {render_mode!r}: expected None or 'rgb_array'")
+        self.render_mode = render_mode
         self.level, kw = c.checked_args(
             level, scenario, map_yaml, start, goal, method, split, reward, config, size
         )
         self.split = split
         self.reward_kind = reward
+        if render_mode is not None:
+            kw["render_px"] = int(render_px)
         self._native = NativeEnv(self.level, **kw)
+        self._frame: Optional[np.ndarray] = None
         self._d = self._native.describe()
         self._pairs = 1 if start is not None else self._d["pairs_per_world"]
         self.observation_space = c.observation_space(self.level, self._d)
@@ -115,6 +129,7 @@ class TopoNavEnv(gym.Env):
 
     def _result(self, reply):
         state, mask, reward, extrinsic, terminated, truncated, raw = reply
+        self._frame = raw.pop("frame", None)
         self._mask = mask.astype(bool)
         obs = c.observation(self.level, self._d, state)
         info = c.make_info(self._mask, extrinsic, raw, self._d["max_candidates"])
@@ -154,6 +169,12 @@ class TopoNavEnv(gym.Env):
         if out[2] or out[3]:
             self._running = False
         return out
+
+    def render(self):
+        """The latest picture (``render_mode="rgb_array"``), else None."""
+        if self.render_mode is None:
+            return None
+        return None if self._frame is None else self._frame.copy()
 
     def close(self):
         self._native = None

@@ -5,7 +5,7 @@
 
 use crate::spec::{parse_level, EnvSpec, Source};
 use crate::worker::{Command, Reply, Worker};
-use numpy::PyArray1;
+use numpy::{PyArray1, PyArrayMethods};
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -49,6 +49,10 @@ pub fn to_py<'py>(py: Python<'py>, r: Reply) -> PyResult<PyReply<'py>> {
     info.set_item("shortest_path_m", s.shortest_path_m)?;
     info.set_item("final_goal_distance_m", s.final_goal_distance_m)?;
     info.set_item("sim_steps", s.steps)?;
+    if let Some((w, h, rgb)) = r.frame {
+        let a = PyArray1::from_vec(py, rgb).reshape([h as usize, w as usize, 3])?;
+        info.set_item("frame", a)?;
+    }
     Ok((
         PyArray1::from_vec(py, r.state),
         PyArray1::from_vec(py, r.mask),
@@ -163,7 +167,7 @@ pub struct NativeEnv {
 #[pymethods]
 impl NativeEnv {
     #[new]
-    #[pyo3(signature = (level, scenario=None, map_yaml=None, start=None, goal=None, method="toponav", config=None, size=None))]
+    #[pyo3(signature = (level, scenario=None, map_yaml=None, start=None, goal=None, method="toponav", config=None, size=None, render_px=None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         level: &str,
@@ -174,8 +178,17 @@ impl NativeEnv {
         method: &str,
         config: Option<PathBuf>,
         size: Option<f64>,
+        render_px: Option<u32>,
     ) -> PyResult<Self> {
-        let spec = spec_from(level, scenario, map_yaml, start, goal, method, config, size)?;
+        let mut spec = spec_from(level, scenario, map_yaml, start, goal, method, config, size)?;
+        if let Some(px) = render_px {
+            if !(16..=4096).contains(&px) {
+                return Err(PyValueError::new_err(format!(
+                    "render_px: {px} is outside 16..=4096 pixels"
+                )));
+            }
+            Arc::make_mut(&mut spec).render_px = Some(px);
+        }
         let ws = workers(&spec, 1)?;
         Ok(NativeEnv { spec, ws })
     }

@@ -13,10 +13,12 @@
 //!
 //! - [`worker`]: the episode thread of one environment.
 //! - [`spec`], [`worlds`]: what an environment is made of, worlds by seed.
-//! - [`env`]: the `NativeEnv` and `NativeVecEnv` classes.
+//! - [`env`]: the `NativeEnv` and `NativeVecEnv` classes; [`frame`]: the
+//!   pictures of `render_mode="rgb_array"`.
 //! - [`harness`]: `evaluate(policy, ...)`.
 
 pub mod env;
+pub mod frame;
 pub mod harness;
 pub mod spec;
 pub mod worker;

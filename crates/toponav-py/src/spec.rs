@@ -38,6 +38,9 @@ pub struct EnvSpec {
     pub config: TopoNavConfig,
     /// Where worlds come from.
     pub source: Source,
+    /// Longer side of the pictures each decision carries, pixels (`None`:
+    /// no pictures).
+    pub render_px: Option<u32>,
 }
 
 /// Parses the level name.
@@ -90,6 +93,7 @@ impl EnvSpec {
             method: method.to_string(),
             config: cfg,
             source,
+            render_px: None,
         })
     }
 

@@ -8,6 +8,7 @@
 //! The handoff is synchronous, so the episode is the same whatever the
 //! caller's timing: same seeds and actions give the same observations.
 
+use crate::frame::{Frame, FrameState};
 use crate::spec::EnvSpec;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc::{channel, Receiver, Sender};
@@ -68,6 +69,8 @@ pub struct Reply {
     pub stats: EpisodeStats,
     /// Set when the episode could not run (bad world, ...).
     pub error: Option<String>,
+    /// A picture of the episode now, when the env renders.
+    pub frame: Option<Frame>,
 }
 
 /// The [`ExternalPolicy`] that forwards decisions over channels.
@@ -84,6 +87,8 @@ struct ChannelPolicy {
     extrinsic: f64,
     /// Ground truth at the current step.
     stats: EpisodeStats,
+    /// What pictures are drawn from (rendering envs only).
+    frame: Option<FrameState>,
 }
 
 impl ChannelPolicy {
@@ -139,6 +144,9 @@ impl ExternalPolicy for ChannelPolicy {
         r.subgoal_reached = q.subgoal_reached;
         r.subgoal_robot = [q.subgoal_robot.x, q.subgoal_robot.y];
         r.category = q.category.as_str();
+        if let Some(f) = &self.frame {
+            r.frame = Some(f.draw(&[q.pose.transform(q.subgoal_robot)]));
+        }
         self.ask(r)
     }
 
@@ -154,6 +162,10 @@ impl ExternalPolicy for ChannelPolicy {
                 [rel.x, rel.y, c.category.index() as f64]
             })
             .collect();
+        if let Some(f) = &self.frame {
+            let anchors: Vec<_> = q.candidates.iter().map(|c| c.anchor).collect();
+            r.frame = Some(f.draw(&anchors));
+        }
         self.ask(r)
     }
 }
@@ -239,6 +251,7 @@ fn serve(
         closed: false,
         extrinsic: 0.0,
         stats: EpisodeStats::default(),
+        frame: None,
     }));
     agent.set_external(Some(policy.clone()));
     let mut env: Option<Env> = None;
@@ -338,6 +351,7 @@ fn run_episode(
         let mut p = policy.lock().unwrap_or_else(|e| e.into_inner());
         p.extrinsic = 0.0;
         p.stats = env.stats();
+        p.frame = spec.render_px.and_then(|px| FrameState::start(env, px));
     }
     let stop = |p: &Arc<Mutex<ChannelPolicy>>| {
         let p = p.lock().unwrap_or_else(|e| e.into_inner());
@@ -354,6 +368,9 @@ fn run_episode(
             let mut p = policy.lock().unwrap_or_else(|e| e.into_inner());
             p.extrinsic += out.reward;
             p.stats = stats;
+            if let Some(f) = p.frame.as_mut() {
+                f.push(env);
+            }
         }
         let obs = env.observation().ok_or("no observation")?;
         if out.terminated || out.truncated {
@@ -362,9 +379,12 @@ fn run_episode(
             let time_s = obs.time;
             agent.end_episode(Some(obs), Some(out.reached_goal));
             let pend = agent.take_pending_rewards();
-            let extrinsic = {
+            let (extrinsic, frame) = {
                 let mut p = policy.lock().unwrap_or_else(|e| e.into_inner());
-                std::mem::take(&mut p.extrinsic)
+                (
+                    std::mem::take(&mut p.extrinsic),
+                    p.frame.as_ref().map(|f| f.draw(&[])),
+                )
             };
             let reward = match spec.level {
                 Level::Sub => pend.sub,
@@ -382,6 +402,7 @@ fn run_episode(
                 pose: [pose.x, pose.y, pose.theta],
                 time_s,
                 stats,
+                frame,
                 ..Reply::default()
             });
             return Ok(());
