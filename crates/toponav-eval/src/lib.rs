@@ -8,6 +8,7 @@ pub mod config;
 pub mod detection_picture;
 pub mod error;
 pub mod evaluate;
+pub mod exit;
 pub mod io;
 pub mod journal;
 pub mod learned;
