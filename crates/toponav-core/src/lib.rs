@@ -16,6 +16,7 @@ pub mod agent;
 pub mod detection;
 pub mod detector;
 pub mod error;
+pub mod exact;
 pub mod experience;
 pub mod fsutil;
 pub mod geometry;

@@ -198,21 +198,9 @@ pub struct HdqnConfig {
     pub extrinsic_only: bool,
 }
 
-/// A list of `[a, b]` pairs of exactly two numbers each (TOML's serde
-/// support lets `[1.0, 0.0, 9.0]` through as `[1.0, 0.0]`).
+/// A list of `[v, w]` pairs of exactly two numbers each.
 fn exact_pairs<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Vec<[f64; 2]>, D::Error> {
-    let v: Vec<Vec<f64>> = Vec::deserialize(d)?;
-    v.iter()
-        .enumerate()
-        .map(|(i, p)| {
-            <[f64; 2]>::try_from(p.as_slice()).map_err(|_| {
-                serde::de::Error::custom(format!(
-                    "primitive {i}: expected [v, w] (2 numbers), got {}",
-                    p.len()
-                ))
-            })
-        })
-        .collect()
+    toponav_core::exact::exact_rows(d, "primitive", "[v, w]")
 }
 
 /// The default primitives (see [`HdqnConfig::primitives`]).

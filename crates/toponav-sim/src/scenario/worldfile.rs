@@ -119,29 +119,11 @@ struct PairSpec {
     goal: [f64; 2],
 }
 
-/// An array of exactly `N` numbers (serde alone lets TOML arrays with
-/// extra elements through: `size = [20, 20, 5]` would silently drop the 5).
-fn exact<'de, D: serde::Deserializer<'de>, const N: usize>(d: D) -> Result<[f64; N], D::Error> {
-    let v: Vec<f64> = Vec::deserialize(d)?;
-    <[f64; N]>::try_from(v.as_slice()).map_err(|_| {
-        serde::de::Error::custom(format!("expected an array of {N} numbers, got {}", v.len()))
-    })
-}
+use toponav_core::exact::exact_array as exact;
 
 /// A list of `[x, y]` points, each of exactly two numbers.
 fn exact_points<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Vec<[f64; 2]>, D::Error> {
-    let v: Vec<Vec<f64>> = Vec::deserialize(d)?;
-    v.iter()
-        .enumerate()
-        .map(|(i, p)| {
-            <[f64; 2]>::try_from(p.as_slice()).map_err(|_| {
-                serde::de::Error::custom(format!(
-                    "point {i}: expected [x, y] (2 numbers), got {}",
-                    p.len()
-                ))
-            })
-        })
-        .collect()
+    toponav_core::exact::exact_rows(d, "point", "[x, y]")
 }
 
 /// Largest `|height|` of a hill, metres.
