@@ -1,6 +1,7 @@
 //! A seeded 2D/2.5D navigation simulator for TopoNav.
 #![warn(missing_docs)]
 
+pub mod bench;
 pub mod config;
 pub mod coverage;
 pub mod env;

@@ -15,7 +15,6 @@ use toponav_core::{Pose2, Twist, Vec2};
 use toponav_eval::io::write_json;
 use toponav_sim::coverage::{Coverage, FreeMask};
 use toponav_sim::scenario::{free_start, random_circles};
-use toponav_sim::sensors::Lidar;
 use toponav_sim::world::{StartGoal, World};
 use toponav_sim::{Env, SimConfig};
 
@@ -82,37 +81,7 @@ fn steps_per_s(world: World, cfg: &SimConfig, steps: usize, repeats: usize) -> R
 }
 
 fn rays_per_s(world: &World, cfg: &SimConfig, scans: usize, repeats: usize) -> f64 {
-    let lidar = Lidar::new(&cfg.lidar);
-    let mut rng = <rand_chacha::ChaCha8Rng as rand::SeedableRng>::seed_from_u64(1);
-    let mut poses = Vec::new();
-    let mut k = 0u64;
-    while poses.len() < 256 {
-        k += 1;
-        let p = world.min
-            + Vec2::new(
-                (k as f64 * 0.618_034).fract() * world.extent().x,
-                (k as f64 * 0.414_214).fract() * world.extent().y,
-            );
-        if world.is_free(p, 0.3) {
-            poses.push(Pose2::new(p.x, p.y, k as f64));
-        }
-    }
-    let mut scan = toponav_core::LaserScan::default();
-    let mut rates = Vec::new();
-    for _ in 0..repeats {
-        let t0 = Instant::now();
-        for i in 0..scans {
-            lidar.scan_into(
-                world,
-                poses[i % poses.len()],
-                Default::default(),
-                &mut rng,
-                &mut scan,
-            );
-        }
-        rates.push((scans * cfg.lidar.beams) as f64 / t0.elapsed().as_secs_f64());
-    }
-    median(rates)
+    median(toponav_sim::bench::rays_per_s(world, &cfg.lidar, scans, repeats).rates)
 }
 
 /// Runs the command.
