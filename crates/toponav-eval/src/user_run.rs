@@ -1,8 +1,9 @@
-//! The files of an evaluation run from code (a method of one's own in
-//! Rust, a Python policy through the binding): the same `results.json`,
-//! `episodes.csv` and `REPORT.md` (tables, paired significance tests
-//! against a reference method) as `toponav eval` writes, without its
-//! pictures, seed spread and teach sections.
+//! The files of an evaluation run: `results.json` and `episodes.csv`
+//! ([`write_results`], which `toponav eval` uses too), and for a run from
+//! code (a method of one's own in Rust, a Python policy through the
+//! binding) also `REPORT.md` with the tables and paired significance
+//! tests against a reference method ([`write_run_files`]), without
+//! `toponav eval`'s pictures, seed spread and teach sections.
 
 use crate::evaluate::EvalPlan;
 use crate::io::{write_atomic, write_json};
@@ -15,16 +16,14 @@ use std::path::Path;
 /// Bootstrap resamples of the significance tests (as `toponav eval`).
 const RESAMPLES: usize = 20_000;
 
-/// Writes `out/results.json`, `out/episodes.csv` and `out/REPORT.md` for
-/// `records` of `plan`, with every method compared to `reference` (paired
-/// tests on the same episodes; skipped when `reference` is not in the
-/// plan). Returns the rows of `results.json`.
-pub fn write_run_files(
+/// Writes `out/results.json` (rows of `records` in plan order, the config
+/// and plan as [`fingerprint`]) and `out/episodes.csv`, as `toponav eval`
+/// does; returns the rows.
+pub fn write_results(
     out: &Path,
     plan: &EvalPlan,
     cfg: &TopoNavConfig,
     records: &[EpisodeRecord],
-    reference: &str,
 ) -> Result<Vec<ResultRow>, EvalError> {
     let labels: Vec<String> = plan.scenarios.iter().map(|s| s.label()).collect();
     let rows = aggregate_all(records, &labels, &plan.methods);
@@ -35,12 +34,27 @@ pub fn write_run_files(
     };
     write_json(&out.join("results.json"), &results)?;
     let mut csv = String::from(EpisodeRecord::CSV_HEADER);
-    for r in records {
-        csv.push('\n');
-        csv.push_str(&r.csv_line());
-    }
     csv.push('\n');
+    for r in records {
+        csv.push_str(&r.csv_line());
+        csv.push('\n');
+    }
     write_atomic(&out.join("episodes.csv"), csv.as_bytes())?;
+    Ok(rows)
+}
+
+/// [`write_results`], then `out/REPORT.md` with every method compared to
+/// `reference` (paired tests on the same episodes; skipped when
+/// `reference` is not in the plan). Returns the rows of `results.json`.
+pub fn write_run_files(
+    out: &Path,
+    plan: &EvalPlan,
+    cfg: &TopoNavConfig,
+    records: &[EpisodeRecord],
+    reference: &str,
+) -> Result<Vec<ResultRow>, EvalError> {
+    let rows = write_results(out, plan, cfg, records)?;
+    let labels: Vec<String> = plan.scenarios.iter().map(|s| s.label()).collect();
     let mut report = render_report(&rows, &labels, &plan.methods, plan.episodes, &[]);
     if plan.methods.iter().any(|m| m == reference) && plan.methods.len() > 1 {
         let comparisons = compare_all(records, reference, RESAMPLES, 1);

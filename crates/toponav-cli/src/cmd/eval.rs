@@ -21,7 +21,7 @@ use toponav_eval::methods::{available_methods, make_agent};
 use toponav_eval::picture::save_episode_png;
 use toponav_eval::report::render_report;
 use toponav_eval::runner::{episode_seed, run_episode, EpisodeId};
-use toponav_eval::{aggregate_all, EpisodeRecord, EvalError, ResultsFile, TopoNavConfig};
+use toponav_eval::{EvalError, TopoNavConfig};
 use toponav_sim::faults::FaultConfig;
 use toponav_sim::Env;
 
@@ -255,20 +255,7 @@ pub fn run(a: EvalArgs) -> Result<()> {
     let wall = started.elapsed().as_secs_f64();
 
     let labels: Vec<String> = plan.scenarios.iter().map(|s| s.label()).collect();
-    let rows = aggregate_all(&records, &labels, &plan.methods);
-    let results = ResultsFile {
-        schema: 1,
-        rows: rows.clone(),
-        config: json!({ "toponav": serde_json::to_value(&cfg)?, "plan": plan.record() }),
-    };
-    write_json(&dir.join("results.json"), &results)?;
-    let mut csv = String::from(EpisodeRecord::CSV_HEADER);
-    csv.push('\n');
-    for r in &records {
-        csv.push_str(&r.csv_line());
-        csv.push('\n');
-    }
-    write_atomic(&dir.join("episodes.csv"), csv.as_bytes())?;
+    let rows = toponav_eval::user_run::write_results(&dir, &plan, &cfg, &records)?;
     write_config(&dir, &cfg)?;
     let images = example_pictures(&plan, &cfg, &dir)?;
     let mut report = render_report(&rows, &labels, &plan.methods, episodes, &images);
