@@ -22,7 +22,7 @@ from typing import Callable, Iterable, Optional
 import numpy as np
 
 from . import _common as c
-from ._native import NativeEnv
+from ._native import describe_level
 from ._native import evaluate as _evaluate
 
 __all__ = ["evaluate"]
@@ -61,10 +61,7 @@ def evaluate(
     """
     lvl = c.level_name(level)
     scenarios = list(scenarios)
-    probe = NativeEnv(lvl, scenario=scenarios[0] if scenarios else "open", method=base,
-                      config=None if config is None else os.fspath(config), size=size)
-    d = probe.describe()
-    del probe
+    d = describe_level(lvl, method=base, config=None if config is None else os.fspath(config), size=size)
 
     def call(state: np.ndarray, mask: np.ndarray, raw: dict) -> int:
         raw = dict(raw)

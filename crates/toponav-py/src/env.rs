@@ -128,6 +128,21 @@ fn describe<'py>(py: Python<'py>, spec: &EnvSpec) -> PyResult<Bound<'py, PyDict>
     Ok(d)
 }
 
+/// Sizes and settings of a level without starting an environment (what
+/// `toponav.evaluate` needs to shape the policy's observations).
+#[pyfunction]
+#[pyo3(signature = (level, method="toponav", config=None, size=None))]
+pub fn describe_level<'py>(
+    py: Python<'py>,
+    level: &str,
+    method: &str,
+    config: Option<PathBuf>,
+    size: Option<f64>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let spec = spec_from(level, Some("open"), None, None, None, method, config, size)?;
+    describe(py, &spec)
+}
+
 fn workers(spec: &Arc<EnvSpec>, n: usize) -> PyResult<Vec<Worker>> {
     let agent = spec.agent().map_err(PyValueError::new_err)?;
     Ok((0..n)

@@ -82,14 +82,7 @@ impl ExternalPolicy for PyPolicy {
     }
 
     fn meta(&mut self, q: &MetaQuery<'_>) -> usize {
-        let cands: Vec<Vec<f64>> = q
-            .candidates
-            .iter()
-            .map(|c| {
-                let r = q.pose.inverse_transform(c.anchor);
-                vec![r.x, r.y, c.category.index() as f64]
-            })
-            .collect();
+        let cands: Vec<Vec<f64>> = q.candidates_robot().iter().map(|c| c.to_vec()).collect();
         self.call(q.state, q.mask, |d| {
             d.set_item("candidates", cands)?;
             d.set_item("option_decisions", q.decisions)?;
@@ -122,23 +115,22 @@ pub fn evaluate(
     size: Option<f64>,
 ) -> PyResult<String> {
     let lvl = parse_level(level).map_err(PyValueError::new_err)?;
-    let first = scenarios
-        .first()
-        .and_then(|s| Scenario::parse(s))
-        .ok_or_else(|| {
-            PyValueError::new_err("scenarios: give at least one of open, features, terrain")
-        })?;
+    let parsed = scenarios
+        .iter()
+        .map(|s| {
+            Scenario::parse(s).ok_or_else(|| {
+                PyValueError::new_err(format!(
+                    "scenario `{s}`: expected open, features or terrain"
+                ))
+            })
+        })
+        .collect::<PyResult<Vec<Scenario>>>()?;
+    let first = *parsed.first().ok_or_else(|| {
+        PyValueError::new_err("scenarios: give at least one of open, features, terrain")
+    })?;
     let spec = EnvSpec::new(lvl, base, config.as_deref(), size, Source::Scenario(first))
         .map_err(PyValueError::new_err)?;
-    let mut sources = Vec::new();
-    for s in &scenarios {
-        let sc = Scenario::parse(s).ok_or_else(|| {
-            PyValueError::new_err(format!(
-                "scenario `{s}`: expected open, features or terrain"
-            ))
-        })?;
-        sources.push(ScenarioSource::Builtin(sc));
-    }
+    let sources: Vec<ScenarioSource> = parsed.into_iter().map(ScenarioSource::Builtin).collect();
     if episodes == 0 {
         return Err(PyValueError::new_err("episodes must be at least 1"));
     }

@@ -32,6 +32,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<env::NativeEnv>()?;
     m.add_class::<env::NativeVecEnv>()?;
     m.add_function(wrap_pyfunction!(harness::evaluate, m)?)?;
+    m.add_function(wrap_pyfunction!(env::describe_level, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

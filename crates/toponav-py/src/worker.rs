@@ -154,14 +154,7 @@ impl ExternalPolicy for ChannelPolicy {
         let mut r = self.base(q.state, q.mask, q.reward, q.pose, q.time_s);
         r.subgoal_reached = q.option_succeeded;
         r.decisions = q.decisions;
-        r.candidates = q
-            .candidates
-            .iter()
-            .map(|c| {
-                let rel = q.pose.inverse_transform(c.anchor);
-                [rel.x, rel.y, c.category.index() as f64]
-            })
-            .collect();
+        r.candidates = q.candidates_robot();
         if let Some(f) = &self.frame {
             let anchors: Vec<_> = q.candidates.iter().map(|c| c.anchor).collect();
             r.frame = Some(f.draw(&anchors));

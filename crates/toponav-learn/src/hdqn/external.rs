@@ -81,6 +81,21 @@ pub struct MetaQuery<'a> {
     pub time_s: f64,
 }
 
+impl MetaQuery<'_> {
+    /// Each slot's candidate in the robot frame: `[x, y]` metres (x
+    /// forward, y left) and its category index (goal 0, landmark 1,
+    /// frontier 2, generated 3).
+    pub fn candidates_robot(&self) -> Vec<[f64; 3]> {
+        self.candidates
+            .iter()
+            .map(|c| {
+                let r = self.pose.inverse_transform(c.anchor);
+                [r.x, r.y, c.category.index() as f64]
+            })
+            .collect()
+    }
+}
+
 /// A caller's policy for one level. Answers are indices: a primitive for
 /// [`ExternalPolicy::sub`], a slot for [`ExternalPolicy::meta`]; only the
 /// method of the policy's [`ExternalPolicy::level`] is called.
