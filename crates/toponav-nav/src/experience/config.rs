@@ -20,9 +20,11 @@ pub struct ExperienceConfig {
     pub reach_m: f64,
     /// Localisation and re-planning run every this many seconds.
     pub decision_period_s: f64,
-    /// An edge is given up when the remaining distance did not shrink by
-    /// `progress_m` metres (or the robot stayed within `stuck_box_m` metres
-    /// of one point) for this many seconds.
+    /// An edge is given up when, for this many seconds, no place was
+    /// reached and the remaining distance (from the robot to the next
+    /// place, then along the route's places to the goal) did not shrink by
+    /// `progress_m` metres, or the robot stayed within `stuck_box_m` metres
+    /// of one point.
     pub progress_timeout_s: f64,
     /// Progress that resets the edge timeout, metres.
     pub progress_m: f64,

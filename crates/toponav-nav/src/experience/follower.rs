@@ -52,6 +52,8 @@ pub struct RouteFollower {
     goal_radius: f64,
     /// Places still to visit, the next first.
     route: Vec<usize>,
+    /// The robot's position at the last step, map frame, metres.
+    here_map: Vec2,
     last_place: Option<usize>,
     left_at_s: f64,
     /// Subgoals chosen, odom frame (for the summary).
@@ -72,6 +74,7 @@ impl RouteFollower {
             goal_odom: Vec2::default(),
             goal_radius: 0.5,
             route: Vec::new(),
+            here_map: Vec2::default(),
             last_place: None,
             left_at_s: 0.0,
             subgoals: Vec::new(),
@@ -99,6 +102,7 @@ impl RouteFollower {
         self.goal_map = self.start_in_map.transform(start.goal);
         self.goal_radius = crate::agent_parts::goal_radius(start.goal_radius);
         self.route.clear();
+        self.here_map = self.start_in_map.position();
         self.last_place = None;
         self.left_at_s = 0.0;
         self.subgoals.clear();
@@ -120,6 +124,7 @@ impl RouteFollower {
         }
         let now = crate::agent_parts::observation_time(obs, self.steps, self.dt);
         self.steps += 1;
+        self.here_map = self.map_pose(obs).position();
         let due = now - self.last_decision_s >= self.cfg.decision_period_s;
         if due {
             self.last_decision_s = now;
@@ -187,17 +192,20 @@ impl RouteFollower {
         }
     }
 
+    /// What the watchdog measures, metres: from the robot (its position at
+    /// the last step, map frame) to the next place, along the route's
+    /// places, then to the goal. It shrinks as the robot approaches the next
+    /// place (the length of the route's places alone did not: it only
+    /// changed when a place was reached).
     fn remaining_guess(&self, graph: &PlaceGraph) -> f64 {
         let mut d = 0.0;
-        let mut prev: Option<Vec2> = None;
+        let mut prev = self.here_map;
         for &n in &self.route {
             let p = graph.nodes()[n].pose.position();
-            if let Some(q) = prev {
-                d += q.dist(p);
-            }
-            prev = Some(p);
+            d += prev.dist(p);
+            prev = p;
         }
-        d + prev.map_or(0.0, |p| p.dist(self.goal_map))
+        d + prev.dist(self.goal_map)
     }
 
     /// Marks place `n` as the last one reached at `now_s` (a place added
@@ -281,8 +289,9 @@ impl RouteFollower {
                 self.last_place = Some(next);
                 self.left_at_s = now_s;
                 self.route.remove(0);
+                // Reaching a place is progress: the clock restarts.
                 let remaining = self.remaining_guess(graph);
-                self.watchdog.new_route(remaining, now_s, false);
+                self.watchdog.reached(remaining, now_s);
                 self.push_subgoal(graph);
             } else if self
                 .watchdog

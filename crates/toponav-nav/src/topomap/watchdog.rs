@@ -7,8 +7,10 @@ use toponav_core::Vec2;
 /// Tracks progress along the current route.
 ///
 /// Progress means the remaining length shrank by `progress_m` below the
-/// best seen on the route; a new route resets the best but not the clock
-/// (re-planning alone is no progress), except the first route after none.
+/// best seen on the route, or a waypoint of the route was reached
+/// ([`Watchdog::reached`]: the best and the clock restart); a new route
+/// resets the best but not the clock (re-planning alone is no progress),
+/// except the first route after none.
 /// Since re-plans move the best, a second test does not depend on the
 /// route: the robot is also stuck when it stays within `box_m` of one point
 /// for the timeout (circling a waypoint, pushing against an obstacle).
@@ -45,6 +47,16 @@ impl Watchdog {
         if fresh {
             self.since_s = now;
         }
+    }
+
+    /// A waypoint of the route was reached at time `now` (seconds) with
+    /// `remaining_m` metres still to go: that is progress, so the best
+    /// becomes `remaining_m` and the progress clock restarts (the box test
+    /// runs on: waypoints reached while circling in one spot do not hide
+    /// it).
+    pub fn reached(&mut self, remaining_m: f64, now: f64) {
+        self.best_m = remaining_m;
+        self.since_s = now;
     }
 
     /// Restarts the clocks (after handling a stall).
@@ -119,5 +131,19 @@ mod tests {
         }
         let t = stalled_at.expect("stuck");
         assert!((8.0..8.5).contains(&t), "{t}");
+    }
+
+    #[test]
+    fn reaching_a_waypoint_is_progress() {
+        let mut w = Watchdog::new(0.5, 8.0, 1.5);
+        let at = |t: f64| Vec2::new(t, 0.0);
+        w.new_route(10.0, 0.0, true);
+        assert!(!w.stalled(9.9, at(1.0), 7.0));
+        // Reached at 7.5 s with a longer way to go from there (a waypoint
+        // passed to the side): the clock restarts, the best is reset.
+        w.reached(10.2, 7.5);
+        assert!(!w.stalled(10.2, at(3.0), 15.0), "8 s after the start");
+        assert!(!w.stalled(9.6, at(5.0), 15.4), "0.6 m below the new best");
+        assert!(w.stalled(9.6, at(7.0), 23.5), "8.1 s without progress");
     }
 }
