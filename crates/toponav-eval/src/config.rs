@@ -21,7 +21,8 @@ pub struct TopoNavConfig {
     pub perception: crate::perception::PerceptionConfig,
     /// The learned h-DQN (meta-controller, sub-controller, shield).
     pub hdqn: toponav_learn::hdqn::HdqnConfig,
-    /// The `frontier` baseline (Yamauchi's frontier exploration with DWA).
+    /// The `frontier` and `frontier-nearest` baselines (Yamauchi's frontier
+    /// exploration with DWA; `frontier-nearest` ignores `w_goal`).
     pub frontier: toponav_nav::FrontierConfig,
     /// The `topomap` baseline (Bloechliger et al. 2018: free-space clusters
     /// with portals, A* over them).

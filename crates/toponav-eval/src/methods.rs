@@ -5,11 +5,12 @@ use crate::error::EvalError;
 use crate::perception::{detector_for, DetectorChoice};
 use toponav_core::Agent;
 use toponav_nav::{
-    DwaAgent, FrontierAgent, LtvnAgent, PlaceNavAgent, TopoNavAgent, TopomapAgent, VingAgent,
+    DwaAgent, FrontierAgent, FrontierRule, LtvnAgent, PlaceNavAgent, TopoNavAgent, TopomapAgent,
+    VingAgent,
 };
 
 /// Every method name of the contract (DESIGN.md), implemented or not.
-pub const CONTRACT_METHODS: [&str; 12] = [
+pub const CONTRACT_METHODS: [&str; 13] = [
     "toponav",
     "toponav-heuristic",
     "toponav-no-map",
@@ -21,8 +22,14 @@ pub const CONTRACT_METHODS: [&str; 12] = [
     "ltvn",
     "dwa",
     "frontier",
+    "frontier-nearest",
     "dqn",
 ];
+
+/// Implemented methods that a plain `toponav eval` leaves out (they run
+/// when named with `--methods`): `frontier-nearest`, Yamauchi's own rule
+/// beside the goal-directed `frontier`, is not a Table I row.
+pub const OPT_IN_METHODS: [&str; 1] = ["frontier-nearest"];
 
 /// Methods implemented in this build, in report order.
 pub fn available_methods() -> Vec<&'static str> {
@@ -38,8 +45,19 @@ pub fn available_methods() -> Vec<&'static str> {
         "ltvn",
         "dwa",
         "frontier",
+        "frontier-nearest",
         "dqn",
     ]
+}
+
+/// The methods a run evaluates when none are named: the implemented ones
+/// ([`available_methods`]) but the opt-in ones ([`OPT_IN_METHODS`]), in
+/// report order.
+pub fn default_methods() -> Vec<&'static str> {
+    available_methods()
+        .into_iter()
+        .filter(|m| !OPT_IN_METHODS.contains(m))
+        .collect()
 }
 
 /// Builds the agent for a method name (plug its detector into the env
@@ -57,6 +75,14 @@ pub fn make_agent(name: &str, cfg: &TopoNavConfig) -> Result<Box<dyn Agent>, Eva
         "frontier" => Ok(Box::new(
             FrontierAgent::new(cfg.frontier.clone(), cfg.dwa_for_robot())
                 .map_err(|e| EvalError::Invalid(format!("frontier: {e}")))?,
+        )),
+        "frontier-nearest" => Ok(Box::new(
+            FrontierAgent::with_rule(
+                cfg.frontier.clone(),
+                cfg.dwa_for_robot(),
+                FrontierRule::Nearest,
+            )
+            .map_err(|e| EvalError::Invalid(format!("frontier-nearest: {e}")))?,
         )),
         "placenav" => Ok(Box::new(
             PlaceNavAgent::new(cfg.experience.clone(), cfg.dwa_for_robot())
@@ -223,5 +249,47 @@ impl MethodRegistry {
             )));
         }
         Ok(agent)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_default_plan_is_every_available_method_but_the_opt_in_ones() {
+        // The plain `toponav eval` plan as it was before `frontier-nearest`.
+        let before = [
+            "toponav",
+            "toponav-no-map",
+            "toponav-no-hierarchy",
+            "toponav-no-attention",
+            "toponav-heuristic",
+            "placenav",
+            "topomap",
+            "ving",
+            "ltvn",
+            "dwa",
+            "frontier",
+            "dqn",
+        ];
+        assert_eq!(default_methods(), before);
+        for m in OPT_IN_METHODS {
+            assert!(available_methods().contains(&m), "{m}");
+        }
+        for m in available_methods() {
+            assert!(CONTRACT_METHODS.contains(&m), "{m}");
+        }
+    }
+
+    #[test]
+    fn frontier_nearest_is_built_under_its_name() {
+        let cfg = TopoNavConfig::default();
+        for m in ["frontier", "frontier-nearest"] {
+            let a = make_agent(m, &cfg).unwrap();
+            assert_eq!(a.name(), m);
+            assert_eq!(detector_for(m), DetectorChoice::Oracle);
+        }
+        assert!(make_agent("frontier-farthest", &cfg).is_err());
     }
 }

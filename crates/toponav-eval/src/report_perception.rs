@@ -54,7 +54,11 @@ pub fn perception_section(eval_file: &Path, methods: &[String], rows: &[ResultRo
         .iter()
         .map(|m| {
             let d = match crate::perception::detector_for(m) {
-                _ if matches!(m.as_str(), "dwa" | "frontier" | "topomap" | "dqn") => {
+                _ if matches!(
+                    m.as_str(),
+                    "dwa" | "frontier" | "frontier-nearest" | "topomap" | "dqn"
+                ) =>
+                {
                     "none (ignores landmarks)"
                 }
                 crate::perception::DetectorChoice::Oracle => {

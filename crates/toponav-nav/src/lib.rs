@@ -63,7 +63,7 @@ pub use dwa::{
 pub use dwa_agent::{DwaAgent, DWA_AGENT_NAME};
 pub use error::NavError;
 pub use experience::ExperienceConfig;
-pub use frontier::{FrontierAgent, FrontierConfig};
+pub use frontier::{FrontierAgent, FrontierConfig, FrontierRule};
 pub use ltvn::LtvnAgent;
 pub use placenav::PlaceNavAgent;
 pub use reward::{RewardConfig, RewardShaper, RewardTerms};

@@ -1,7 +1,8 @@
 //! Closed-loop tests of the `frontier` baseline in the simulator: a U-shaped
 //! trap whose bottom blocks the straight line to the goal. The reactive
 //! `dwa` agent drives into the trap and stays there; the frontier agent
-//! maps the trap, leaves through its mouth and goes around.
+//! maps the trap, leaves through its mouth and goes around; so does
+//! `frontier-nearest`.
 //!
 //! The ignored tests measure (`cargo test --release -p toponav-nav --test
 //! frontier_closed_loop -- --ignored --nocapture`): time per `act` on a 40 m
@@ -12,7 +13,7 @@ mod common;
 use common::{counter, dwa_for, run, spl, u_trap};
 use std::sync::Arc;
 use toponav_core::{Agent, Pose2, Vec2};
-use toponav_nav::{DwaAgent, FrontierAgent, FrontierConfig};
+use toponav_nav::{DwaAgent, FrontierAgent, FrontierConfig, FrontierRule};
 use toponav_sim::scenario::assign_pairs;
 use toponav_sim::world::World;
 use toponav_sim::{Scenario, SimConfig};
@@ -59,6 +60,28 @@ fn frontier_drives_straight_to_a_visible_goal() {
     eprintln!("open: {s:?} {:?}", f.summary().counters);
     assert!(s.success && s.collisions == 0, "{s:?}");
     assert!(s.path_length_m < 13.5, "{s:?}");
+}
+
+#[test]
+fn frontier_nearest_reaches_the_goal_of_the_open_arena_and_the_u_trap() {
+    // Yamauchi's rule ignores the goal until known space reaches it, then
+    // plans to it (`goal_plans`): it still gets there on both worlds.
+    let cfg = SimConfig::default();
+    let mut w = World::with_shapes(Vec2::new(0.0, 0.0), Vec2::new(20.0, 20.0), vec![], vec![]);
+    let pairs = [(Pose2::new(4.0, 10.0, 0.5), Vec2::new(16.0, 10.0))];
+    w.pairs = assign_pairs(&w, &cfg, &pairs).unwrap();
+    for (name, world) in [("open", Arc::new(w)), ("u-trap", u_trap(&cfg))] {
+        let mut f = FrontierAgent::with_rule(
+            FrontierConfig::default(),
+            dwa_for(&cfg),
+            FrontierRule::Nearest,
+        )
+        .expect("valid config");
+        let (s, _) = run(&mut f, &world, &cfg, 0, 7);
+        eprintln!("{name}: {s:?} {:?}", f.summary().counters);
+        assert!(s.success && s.collisions <= 1, "{name}: {s:?}");
+        assert!(counter(&f, "goal_plans") >= 1.0, "{name}");
+    }
 }
 
 fn median(v: &mut [f64]) -> f64 {

@@ -1,6 +1,8 @@
 //! Unit tests of the `frontier` baseline's parts: the occupancy grid from a
 //! synthetic scan and elevation patch, frontier extraction on a hand-made
-//! grid, A* around a wall, frontier choice, and the agent's robustness.
+//! grid, A* around a wall, frontier choice (goal-directed `frontier`
+//! against Yamauchi's nearest frontier, `frontier-nearest`), and the
+//! agent's robustness.
 
 mod common;
 
@@ -11,7 +13,7 @@ use toponav_nav::frontier::{
     choose_frontier, Blacklist, CellState, FrontierFinder, GridPlanner, OccupancyGrid,
     SelectionParams,
 };
-use toponav_nav::{DwaConfig, FrontierAgent, FrontierConfig};
+use toponav_nav::{DwaConfig, FrontierAgent, FrontierConfig, FrontierRule};
 
 fn state_at(g: &OccupancyGrid, x: f64, y: f64) -> CellState {
     let k = g.geom().index_of(Vec2::new(x, y)).expect("inside the grid");
@@ -330,4 +332,56 @@ fn agent_survives_random_garbage() {
         assert!(t.v.is_finite() && t.w.is_finite(), "step {i}: {t:?}");
     }
     a.summary();
+}
+
+/// A corridor along x (walls at y = +-1 m) seen from the origin; the beams
+/// within 12 degrees of straight behind return nothing usable (`NaN`), so
+/// an unknown wedge starts just behind the robot, while the corridor ahead
+/// is known up to 10 m (the integration range).
+fn corridor_scan() -> LaserScan {
+    scan(|a| {
+        if a.to_degrees().abs() >= 168.0 {
+            f32::NAN
+        } else if a.sin().abs() < 1e-3 {
+            f32::INFINITY
+        } else {
+            (1.0 / a.sin().abs()) as f32
+        }
+    })
+}
+
+#[test]
+fn frontier_nearest_ignores_the_goal_that_frontier_heads_for() {
+    // The goal lies 20 m ahead, beyond the known corridor.
+    let goal = Vec2::new(20.0, 0.0);
+    // w_goal = 1 in the config: `frontier-nearest` must ignore it.
+    let target = |rule| {
+        let mut a = FrontierAgent::with_rule(FrontierConfig::default(), DwaConfig::default(), rule)
+            .unwrap();
+        a.reset(&common::unit_start());
+        for i in 0..3 {
+            a.act(&obs(
+                Pose2::default(),
+                goal,
+                corridor_scan(),
+                i as f64 * 0.1,
+                i,
+            ));
+        }
+        assert!(!a.targets_goal(), "{rule:?}: the goal is unknown");
+        (a.name().to_string(), a.frontier_target())
+    };
+    let (name, ahead) = target(FrontierRule::GoalDirected);
+    assert_eq!(name, "frontier");
+    let ahead = ahead.expect("a frontier target");
+    assert!(ahead.x > 5.0, "towards the goal: {ahead:?}");
+    let (name, behind) = target(FrontierRule::Nearest);
+    assert_eq!(name, "frontier-nearest");
+    let behind = behind.expect("a frontier target");
+    assert!(
+        behind.x < 0.0 && behind.dist(Vec2::default()) < 2.0,
+        "the nearer frontier, just behind: {behind:?}"
+    );
+    assert_eq!(FrontierRule::Nearest.goal_weight(1.0), 0.0);
+    assert_eq!(FrontierRule::GoalDirected.goal_weight(1.0), 1.0);
 }

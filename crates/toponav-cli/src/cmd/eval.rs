@@ -17,7 +17,7 @@ use std::time::Instant;
 use toponav_eval::evaluate::{run_plan_with, EvalPlan, RunOptions, ScenarioSource};
 use toponav_eval::io::{write_atomic, write_json};
 use toponav_eval::journal::{fingerprint, Journal, JOURNAL_FILE};
-use toponav_eval::methods::{available_methods, make_agent};
+use toponav_eval::methods::{default_methods, make_agent};
 use toponav_eval::picture::save_episode_png;
 use toponav_eval::report::render_report;
 use toponav_eval::runner::{episode_seed, run_episode, EpisodeId};
@@ -32,7 +32,8 @@ pub struct EvalArgs {
     /// open,features,terrain].
     #[arg(long, value_delimiter = ',')]
     scenarios: Option<Vec<String>>,
-    /// Comma-separated methods (default: every method this build implements).
+    /// Comma-separated methods (default: every method this build implements
+    /// but frontier-nearest, which runs when named).
     #[arg(long, value_delimiter = ',')]
     methods: Option<Vec<String>>,
     /// Episodes per scenario and method (10 worlds x 10 start/goal pairs = 100).
@@ -158,7 +159,7 @@ pub fn run(a: EvalArgs) -> Result<()> {
             .filter(|s| !s.is_empty())
             .collect(),
         (None, Some(s)) => s.methods.clone(),
-        (None, None) => available_methods().into_iter().map(String::from).collect(),
+        (None, None) => default_methods().into_iter().map(String::from).collect(),
     };
     if methods.is_empty() {
         return Err(bad("--methods: give at least one method"));

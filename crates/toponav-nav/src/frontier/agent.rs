@@ -1,5 +1,5 @@
-//! The `frontier` agent: occupancy grid + frontier selection + A* path,
-//! followed with the DWA.
+//! The `frontier` and `frontier-nearest` agents: occupancy grid + frontier
+//! selection ([`FrontierRule`]) + A* path, followed with the DWA.
 
 use super::config::FrontierConfig;
 use super::geom::mappable;
@@ -7,7 +7,7 @@ use super::grid::{GridFeed, OccupancyGrid};
 use super::path::PathFollower;
 use super::planner::GridPlanner;
 use super::regions::FrontierFinder;
-use super::selection::{choose_frontier, Blacklist, SelectionParams};
+use super::selection::{choose_frontier, Blacklist, FrontierRule, SelectionParams};
 use super::target::{Target, TargetTracker};
 use crate::agent_parts::{
     counters_summary, goal_radius, observation_time, turn_in_place, ROTATE_MAX_V,
@@ -16,8 +16,10 @@ use crate::dwa::{obstacles_from_observation, DwaConfig, DwaPlanner};
 use crate::error::NavError;
 use toponav_core::{Agent, AgentSummary, EpisodeStart, Observation, Pose2, Twist, Vec2};
 
-/// Contract method name of this agent.
-pub const FRONTIER_AGENT_NAME: &str = "frontier";
+/// Contract method name of the goal-directed agent.
+pub const FRONTIER_AGENT_NAME: &str = FrontierRule::GoalDirected.method_name();
+/// Contract method name of the nearest-frontier agent.
+pub const FRONTIER_NEAREST_AGENT_NAME: &str = FrontierRule::Nearest.method_name();
 
 /// A robot inside the inflation starts its search from the nearest
 /// traversable cell within this distance, metres.
@@ -43,6 +45,7 @@ struct Counters {
 #[derive(Debug)]
 pub struct FrontierAgent {
     cfg: FrontierConfig,
+    rule: FrontierRule,
     dwa: DwaPlanner,
     grid: OccupancyGrid,
     planner: GridPlanner,
@@ -63,10 +66,22 @@ pub struct FrontierAgent {
 }
 
 impl FrontierAgent {
-    /// An agent with the frontier settings `cfg` driving with a DWA of
-    /// `dwa` (whose `robot_radius` plus `cfg.inflation_margin_m` inflates
-    /// obstacles for planning).
+    /// The `frontier` agent ([`FrontierRule::GoalDirected`]) with the
+    /// frontier settings `cfg` driving with a DWA of `dwa` (whose
+    /// `robot_radius` plus `cfg.inflation_margin_m` inflates obstacles for
+    /// planning).
     pub fn new(cfg: FrontierConfig, dwa: DwaConfig) -> Result<Self, NavError> {
+        Self::with_rule(cfg, dwa, FrontierRule::GoalDirected)
+    }
+
+    /// [`FrontierAgent::new`] choosing frontiers by `rule`
+    /// ([`FrontierRule::Nearest`]: the `frontier-nearest` agent, which
+    /// ignores `cfg.w_goal`).
+    pub fn with_rule(
+        cfg: FrontierConfig,
+        dwa: DwaConfig,
+        rule: FrontierRule,
+    ) -> Result<Self, NavError> {
         cfg.validate()?;
         let inflation_m = dwa.robot_radius + cfg.inflation_margin_m;
         let planner = GridPlanner::new(
@@ -96,6 +111,7 @@ impl FrontierAgent {
             goal_suspended_until_s: f64::NEG_INFINITY,
             obstacles: Vec::new(),
             n: Counters::default(),
+            rule,
             cfg,
         })
     }
@@ -103,6 +119,11 @@ impl FrontierAgent {
     /// The configuration.
     pub fn config(&self) -> &FrontierConfig {
         &self.cfg
+    }
+
+    /// How frontiers are chosen.
+    pub fn rule(&self) -> FrontierRule {
+        self.rule
     }
 
     /// The occupancy grid built so far (odom frame).
@@ -182,7 +203,7 @@ impl FrontierAgent {
         let sel = SelectionParams {
             goal: self.goal,
             robot: p,
-            w_goal: self.cfg.w_goal,
+            w_goal: self.rule.goal_weight(self.cfg.w_goal),
             min_distance_m: self.cfg.reach_radius_m,
             current,
             current_radius_m: self.cfg.blacklist_radius_m,
@@ -258,7 +279,7 @@ impl FrontierAgent {
 
 impl Agent for FrontierAgent {
     fn name(&self) -> &str {
-        FRONTIER_AGENT_NAME
+        self.rule.method_name()
     }
 
     fn reset(&mut self, start: &EpisodeStart) {

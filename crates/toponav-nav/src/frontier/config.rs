@@ -61,7 +61,8 @@ pub struct FrontierConfig {
     /// Weight of the straight-line distance from a frontier to the goal in
     /// the frontier score `path_cost + w_goal * |frontier - goal|`
     /// (dimensionless). 0: Yamauchi's nearest frontier; 1: the frontier on
-    /// the shortest route to the goal if unknown space were free.
+    /// the shortest route to the goal if unknown space were free. The
+    /// `frontier-nearest` method ignores it (always 0).
     pub w_goal: f64,
     /// Replanning period, seconds (plus replans when the path is blocked,
     /// the target is reached or abandoned).

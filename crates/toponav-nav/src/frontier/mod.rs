@@ -1,7 +1,11 @@
 //! The `frontier` reference baseline: frontier-based exploration
 //! (B. Yamauchi, "A frontier-based approach for autonomous exploration",
 //! CIRA 1997) adapted to goal-directed navigation in an unknown environment,
-//! driving with our DWA.
+//! driving with our DWA; and `frontier-nearest`, the same agent with
+//! Yamauchi's own rule ([`FrontierRule::Nearest`]): head for the nearest
+//! frontier by path cost, whatever the goal, until known free space
+//! reaches the goal, then A* to the goal. Both share every part below and
+//! the `[frontier]` settings; `frontier-nearest` takes `w_goal` as 0.
 //!
 //! Per control step ([`FrontierAgent`]):
 //! 1. the LiDAR scan updates an occupancy grid in the odom frame
@@ -13,7 +17,8 @@
 //!    reaches the goal, A* plans to it ([`GridPlanner`]); otherwise a
 //!    Dijkstra search from the robot gives the path cost to every frontier
 //!    cell ([`FrontierFinder`]) and the robot heads for the frontier cell
-//!    minimising `path_cost + w_goal * |cell - goal|` ([`choose_frontier`]);
+//!    minimising `path_cost + w_goal * |cell - goal|` ([`choose_frontier`];
+//!    `w_goal = 0` for `frontier-nearest`);
 //! 3. the DWA drives towards the farthest path point within `lookahead_m`
 //!    that is in line of sight ([`PathFollower`]); a target whose remaining
 //!    path does not shrink for `progress_timeout_s` is given up
@@ -37,7 +42,8 @@
 //!   nothing is left): the goal is the target whenever known free space
 //!   reaches it; otherwise frontiers are scored `path_cost + w_goal *
 //!   straight_distance(frontier, goal)`. With `w_goal = 0` this is
-//!   Yamauchi's nearest frontier; with the default `w_goal = 1` it is the
+//!   Yamauchi's nearest frontier (the `frontier-nearest` method, whatever
+//!   `w_goal` says); with the default `w_goal = 1` it is the
 //!   length of the shortest route to the goal through that frontier if
 //!   unknown space were free (an optimistic A*-style estimate). A goal path
 //!   that makes no progress within the timeout is put aside for as long.
@@ -85,7 +91,7 @@ mod regions;
 mod selection;
 mod target;
 
-pub use agent::{FrontierAgent, FRONTIER_AGENT_NAME};
+pub use agent::{FrontierAgent, FRONTIER_AGENT_NAME, FRONTIER_NEAREST_AGENT_NAME};
 pub use config::FrontierConfig;
 pub(crate) use geom::{line_cells, mappable};
 pub use geom::{GridGeom, MAX_COORD_M};
@@ -94,5 +100,5 @@ pub use grid::{CellState, OccupancyGrid};
 pub use path::PathFollower;
 pub use planner::GridPlanner;
 pub use regions::{FrontierFinder, FrontierRegion};
-pub use selection::{choose_frontier, Blacklist, FrontierChoice, SelectionParams};
+pub use selection::{choose_frontier, Blacklist, FrontierChoice, FrontierRule, SelectionParams};
 pub use target::{Target, TargetTracker};

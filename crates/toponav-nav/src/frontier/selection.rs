@@ -1,6 +1,6 @@
-//! Choosing the frontier to drive to: the goal-directed variant of
-//! Yamauchi's "nearest accessible, unvisited frontier", with his lists of
-//! visited and inaccessible frontiers as one blacklist.
+//! Choosing the frontier to drive to: Yamauchi's "nearest accessible,
+//! unvisited frontier" or its goal-directed variant ([`FrontierRule`]),
+//! with his lists of visited and inaccessible frontiers as one blacklist.
 
 use super::planner::GridPlanner;
 use super::regions::FrontierRegion;
@@ -49,6 +49,39 @@ impl Blacklist {
     /// The listed points, oldest first.
     pub fn points(&self) -> &[Vec2] {
         &self.points
+    }
+}
+
+/// Which frontier the agent heads for while known free space does not reach
+/// the goal (once it does, both rules plan straight to the goal).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub enum FrontierRule {
+    /// The `frontier` method: the frontier minimising `path_cost + w_goal *
+    /// |frontier - goal|` (`FrontierConfig::w_goal`).
+    #[default]
+    GoalDirected,
+    /// The `frontier-nearest` method: Yamauchi's (1997) rule, the nearest
+    /// frontier by path cost whatever the goal (`w_goal` taken as 0).
+    Nearest,
+}
+
+impl FrontierRule {
+    /// Contract name of the method the rule makes.
+    pub const fn method_name(self) -> &'static str {
+        match self {
+            FrontierRule::GoalDirected => "frontier",
+            FrontierRule::Nearest => "frontier-nearest",
+        }
+    }
+
+    /// Weight of the frontier-to-goal distance in the score under this
+    /// rule (dimensionless): the configured `w_goal`, or 0 for
+    /// [`FrontierRule::Nearest`].
+    pub fn goal_weight(self, w_goal: f64) -> f64 {
+        match self {
+            FrontierRule::GoalDirected => w_goal,
+            FrontierRule::Nearest => 0.0,
+        }
     }
 }
 
