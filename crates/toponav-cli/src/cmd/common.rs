@@ -10,8 +10,12 @@ use toponav_eval::{ScenarioSource, TopoNavConfig};
 use toponav_sim::scenario::{load_map_world, load_world_file};
 use toponav_sim::Scenario;
 
-/// Default world seed: the first evaluation seed.
-pub const DEFAULT_SEED: u64 = 2_000_000;
+/// `eval`'s default first world seed: the first evaluation seed.
+pub const EVAL_DEFAULT_SEED: u64 = 2_000_000;
+
+/// `run`'s default world seed: the first validation seed (one episode is
+/// for looking and debugging, which evaluation worlds are not for).
+pub const RUN_DEFAULT_SEED: u64 = 1_000_000;
 
 /// Loads `--config` (or defaults) and applies `--size`.
 pub fn load_config(path: Option<&Path>, size: Option<f64>) -> Result<TopoNavConfig> {
@@ -110,6 +114,16 @@ pub fn sources(
                 })
         })
         .collect()
+}
+
+/// Notes, for `run`, a seed from the evaluation range (reported numbers
+/// only; debugging belongs on validation seeds) or from no range.
+pub fn note_run_seed(seed: u64) {
+    match SeedRange::of(seed) {
+        Some(SeedRange::Evaluation) => eprintln!("note: seed {seed} is an evaluation seed (reported numbers only); debug and tune on validation seeds (1000000..1999999) (run)"),
+        Some(_) => {}
+        None => eprintln!("note: seed {seed} lies outside the documented seed ranges (run)"),
+    }
 }
 
 /// Warns when a seed lies outside the evaluation range for reported numbers.

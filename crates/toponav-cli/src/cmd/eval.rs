@@ -4,7 +4,7 @@
 //! `--resume DIR` continues an interrupted run without rerunning them.
 
 use super::common::{
-    commit, load_config, machine, out_dir, sources, warn_seed, write_config, DEFAULT_SEED,
+    commit, load_config, machine, out_dir, sources, warn_seed, write_config, EVAL_DEFAULT_SEED,
 };
 use crate::exit::bad;
 use anyhow::Result;
@@ -127,7 +127,7 @@ pub fn run(a: EvalArgs) -> Result<()> {
     let seed = a
         .seed
         .or(saved.as_ref().map(|s| s.seed))
-        .unwrap_or(DEFAULT_SEED);
+        .unwrap_or(EVAL_DEFAULT_SEED);
     warn_seed(seed, "eval");
     let episodes = match (a.episodes, a.quick, &saved) {
         (Some(0), _, _) => return Err(bad("--episodes: must be at least 1")),

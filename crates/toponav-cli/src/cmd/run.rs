@@ -1,7 +1,7 @@
 //! `toponav run`: one episode, with its record, map and picture.
 
 use super::common::{
-    commit, load_config, out_dir, pt, sources, warn_seed, write_config, DEFAULT_SEED,
+    commit, load_config, note_run_seed, out_dir, pt, sources, write_config, RUN_DEFAULT_SEED,
 };
 use crate::exit::bad;
 use anyhow::Result;
@@ -27,8 +27,9 @@ pub struct RunArgs {
     /// Arena edge in metres (20 to 200 in the paper).
     #[arg(long)]
     size: Option<f64>,
-    /// World seed (evaluation seeds: 2000000..2999999).
-    #[arg(long, default_value_t = DEFAULT_SEED)]
+    /// World seed (validation seeds: 1000000..1999999; evaluation seeds,
+    /// 2000000..2999999, are for reported numbers).
+    #[arg(long, default_value_t = RUN_DEFAULT_SEED)]
     seed: u64,
     /// Index of the start/goal pair in the world.
     #[arg(long, default_value_t = 0)]
@@ -78,7 +79,7 @@ pub fn run(a: RunArgs) -> Result<()> {
         let list = FaultConfig::parse_list(f).map_err(|e| bad(e.to_string()))?;
         cfg.sim.faults = FaultConfig::from_list(&list).map_err(|e| bad(e.to_string()))?;
     }
-    warn_seed(a.seed, "run");
+    note_run_seed(a.seed);
     let srcs = sources(
         std::slice::from_ref(&a.scenario),
         a.map.as_deref(),
