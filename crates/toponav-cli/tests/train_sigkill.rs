@@ -148,6 +148,7 @@ fn library_run(cfg: &TopoNavConfig, out: &Path) -> Reference {
         checkpoint_every: 1,
         validate_every: 1500,
         validation_episodes: 1,
+        train_pairs: 2,
     };
     let mut agent = make_learner(METHOD, cfg, SEED).unwrap();
     let mut r = Reference {

@@ -20,7 +20,7 @@ use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 use std::sync::{Arc, Mutex};
-use toponav_learn::hdqn::{HdqnAgent, HdqnConfig};
+use toponav_learn::hdqn::{Driver, HdqnAgent, HdqnConfig, MetaRule};
 use toponav_nav::{DwaConfig, TopoNavAgentConfig};
 
 /// The learned methods, in report order.
@@ -94,10 +94,21 @@ pub fn hdqn_config_for(method: &str, cfg: &TopoNavConfig) -> Result<HdqnConfig, 
     match method {
         "toponav" | "toponav-no-attention" => {}
         "toponav-no-map" => h.use_map = false,
-        "toponav-no-hierarchy" => h.hierarchy = false,
+        "toponav-no-hierarchy" => {
+            // The flat ablation optimises the meta-controller's task
+            // reward, so it gets the meta-controller's discount too.
+            h.hierarchy = false;
+            h.sub.gamma = h.meta.gamma;
+        }
         "dqn" => {
             h.hierarchy = false;
             h.extrinsic_only = true;
+        }
+        // Not learned: Algorithm 1 and the DWA over the learned agent's
+        // candidates (see `heuristic_agent`).
+        "toponav-heuristic" => {
+            h.meta_rule = MetaRule::Algorithm1;
+            h.driver = Driver::Dwa;
         }
         m => {
             return Err(EvalError::Invalid(format!(
@@ -122,6 +133,14 @@ fn agent_settings(
         t.map.feature_threshold = cfg.perception.feature_threshold;
     }
     Ok((h, t, cfg.dwa_for_robot()))
+}
+
+/// `toponav-heuristic`: the h-DQN agent's map, candidates and option
+/// rules with Algorithm 1 as its meta-policy and the DWA as its driver, so
+/// it chooses among exactly the learned `toponav`'s slots; no network is
+/// used (the untrained ones it holds are never evaluated), no learning.
+pub fn heuristic_agent(cfg: &TopoNavConfig) -> Result<HdqnAgent, EvalError> {
+    fresh_agent("toponav-heuristic", cfg, 0)
 }
 
 /// A fresh (untrained) h-DQN agent for `method`, seeded with `seed`.

@@ -21,6 +21,7 @@ pub mod plot;
 pub mod render;
 pub mod report;
 pub mod report_agreement;
+pub mod report_claims;
 pub mod report_faults;
 pub mod report_learning;
 pub mod report_perception;

@@ -96,9 +96,13 @@ pub fn make_agent(name: &str, cfg: &TopoNavConfig) -> Result<Box<dyn Agent>, Eva
             LtvnAgent::new(cfg.experience.clone(), cfg.dwa_for_robot())
                 .map_err(|e| EvalError::Invalid(format!("ltvn: {e}")))?,
         )),
-        "toponav-heuristic" => Ok(Box::new(
+        "toponav-heuristic" => Ok(Box::new(crate::learned::heuristic_agent(cfg)?)),
+        // Algorithm 2 read literally, with its own candidates (the
+        // `toponav-heuristic` of earlier reports); selectable, not in the
+        // default plan.
+        "toponav-alg2" => Ok(Box::new(
             TopoNavAgent::new(name, cfg.toponav_for_sim(), cfg.dwa_for_robot())
-                .map_err(|e| EvalError::Invalid(format!("toponav: {e}")))?,
+                .map_err(|e| EvalError::Invalid(format!("toponav-alg2: {e}")))?,
         )),
         // The learned h-DQN methods, with their shipped (or configured)
         // weights; see `crate::learned`.

@@ -137,9 +137,9 @@ pub fn render_report(
             "`toponav` is the learned agent of the paper: the h-DQN meta-controller picks \
              subgoals from the topological map built from the CNN + CBAM detector's landmarks, \
              and the sub-controller drives to them with motion primitives through the DWA \
-             safety shield. `toponav-heuristic` is the same map and reward machinery with \
-             Algorithm 1 as its meta-policy, the DWA as its controller and the simulator's \
-             oracle detector.\n"
+             safety shield. `toponav-heuristic` is the same agent with no learning: Algorithm 1 \
+             as its meta-policy over exactly the learned agent's candidate slots (same map, \
+             same CNN + CBAM detector) and the DWA as its controller.\n"
         );
     }
     let _ = writeln!(s, "## Table I layout: methods across scenarios\n");

@@ -21,7 +21,7 @@ pub fn perception_section(eval_file: &Path, methods: &[String], rows: &[ResultRo
     {
         let _ = writeln!(
             s,
-            "Navigation with the learned detector against the oracle (same episodes; `toponav` and `toponav-no-attention` are the learned h-DQN agent, `toponav-heuristic` is Algorithm 1, so the detector is not the only difference between them and `toponav-heuristic`):\n\n| Scenario | Method (detector) | Success rate | SPL | Map nodes at the end |\n|---|---|---|---|---|"
+            "Navigation with the learned detector with and without CBAM (same episodes; `toponav` and `toponav-no-attention` are the learned h-DQN agent, `toponav-heuristic` is Algorithm 1 with the DWA over the same candidates and the same CNN + CBAM detector as `toponav`):\n\n| Scenario | Method (detector) | Success rate | SPL | Map nodes at the end |\n|---|---|---|---|---|"
         );
         let mut scen: Vec<&str> = Vec::new();
         for r in rows {
@@ -33,7 +33,7 @@ pub fn perception_section(eval_file: &Path, methods: &[String], rows: &[ResultRo
             for (m, d) in [
                 ("toponav", "CNN + CBAM"),
                 ("toponav-no-attention", "CNN, no CBAM"),
-                ("toponav-heuristic", "oracle"),
+                ("toponav-heuristic", "CNN + CBAM"),
             ] {
                 if let Some(r) = rows.iter().find(|r| r.scenario == sc && r.method == m) {
                     let _ = writeln!(

@@ -50,9 +50,21 @@ pub struct TrainPlan {
     pub checkpoint_every: u64,
     /// Validation period, environment steps.
     pub validate_every: u64,
-    /// Validation episodes per scenario (validation seeds, pair 0 of each world).
+    /// Validation episodes per scenario (validation seeds, pairs 0 and 1
+    /// of each world: `validation_episodes / 2` worlds).
     pub validation_episodes: usize,
+    /// Start/goal pairs driven per training world before the next world
+    /// (at most `sim.scenario.pairs_per_world`): fewer pairs, more worlds.
+    pub train_pairs: u64,
 }
+
+/// Validation pairs per world.
+pub const VALIDATION_PAIRS: usize = 2;
+
+/// Rounds in the moving average that picks the shipped weights (the
+/// checkpoint rule, fixed before the runs): the weights of the last round
+/// of the best window of this many consecutive validation rounds.
+pub const SELECTION_WINDOW: usize = 3;
 
 /// Where the loop stands (saved with every checkpoint).
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
@@ -68,10 +80,15 @@ pub struct TrainState {
     pub last_validation: u64,
     /// Steps at the last checkpoint.
     pub last_checkpoint: u64,
-    /// Best validation score so far (mean of success rate and SPL).
+    /// Best validation score so far: the best moving average of
+    /// [`SELECTION_WINDOW`] consecutive rounds' scores (each the mean of
+    /// success rate and SPL); fewer rounds while the run is young.
     pub best_score: Option<f64>,
     /// Steps at which the best score was reached.
     pub best_at_steps: Option<u64>,
+    /// Scores of the last [`SELECTION_WINDOW`] validation rounds.
+    #[serde(default)]
+    pub recent_scores: Vec<f64>,
 }
 
 impl TrainState {
@@ -169,7 +186,8 @@ pub fn validate(
     for (si, sc) in plan.scenarios.iter().enumerate() {
         let (ok0, spl0, n0) = (ok, spl, n);
         for e in 0..plan.validation_episodes {
-            let seed = SeedRange::Validation.start() + (si * 1000 + e) as u64;
+            let (w, pair) = (e / VALIDATION_PAIRS, e % VALIDATION_PAIRS);
+            let seed = SeedRange::Validation.start() + (si * 1000 + w) as u64;
             let world = Arc::new(sc.generate(seed, &cfg.sim)?);
             let mut env = Env::new(world, cfg.sim.clone())?;
             env.set_coverage_enabled(false);
@@ -177,8 +195,8 @@ pub fn validate(
             let id = EpisodeId {
                 scenario: sc.name().to_string(),
                 world_seed: seed,
-                pair: 0,
-                episode_seed: episode_seed(seed, 0),
+                pair,
+                episode_seed: episode_seed(seed, pair),
             };
             let r = run_episode(&mut env, agent, &id)?;
             agent.end_episode(env.observation(), r.success);
@@ -276,7 +294,9 @@ pub fn train(
     if plan.scenarios.is_empty() {
         return Err(EvalError::Invalid("--scenarios: give at least one".into()));
     }
-    let ppw = cfg.sim.scenario.pairs_per_world.max(1) as u64;
+    let ppw = plan
+        .train_pairs
+        .clamp(1, cfg.sim.scenario.pairs_per_world.max(1) as u64);
     agent.set_training(true);
     let mut current: Option<(u64, Scenario, u64, Arc<World>)> = None;
     while state.env_steps < plan.steps {
@@ -311,8 +331,13 @@ pub fn train(
         {
             state.last_validation = state.env_steps;
             let v = validate(agent, cfg, plan, state.env_steps)?;
-            if state.best_score.is_none_or(|b| v.score > b) {
-                state.best_score = Some(v.score);
+            state.recent_scores.push(v.score);
+            if state.recent_scores.len() > SELECTION_WINDOW {
+                state.recent_scores.remove(0);
+            }
+            let ma = state.recent_scores.iter().sum::<f64>() / state.recent_scores.len() as f64;
+            if state.best_score.is_none_or(|b| ma > b) {
+                state.best_score = Some(ma);
                 state.best_at_steps = Some(state.env_steps);
                 write_best(agent, out)?;
             }
@@ -342,6 +367,7 @@ mod tests {
             last_checkpoint: 100,
             best_score: Some(0.5),
             best_at_steps: Some(50),
+            recent_scores: vec![0.5],
         };
         assert_eq!(ok.check(), Ok(()));
         let e = TrainState {

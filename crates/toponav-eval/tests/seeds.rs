@@ -1,5 +1,5 @@
-//! The "Spread across training seeds" section: the shipped seed folders
-//! are found, its numbers are computed from the records, and the extra
+//! The "Spread across training seeds" section: seed folders (a fixture
+//! like the shipped layout) are found, its numbers are computed from the records, and the extra
 //! seeds run on exactly the main evaluation's episodes.
 
 use std::path::PathBuf;
@@ -20,13 +20,42 @@ fn scratch(name: &str) -> PathBuf {
     d
 }
 
+/// A weights folder like `assets/hdqn` with extra seeds 1 and 2 for
+/// `toponav` and `toponav-no-hierarchy` (copies of the shipped seed-0
+/// weights: the mechanism is under test, not the seeds' numbers; no extra
+/// seeds ship today), as `[learned] dir` of the returned config.
+fn with_seed_fixture(name: &str) -> TopoNavConfig {
+    let root = scratch(name);
+    let assets = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../assets/hdqn");
+    let copy = |from: &std::path::Path, to: &std::path::Path| {
+        std::fs::create_dir_all(to).unwrap();
+        for f in [
+            "meta.safetensors",
+            "sub.safetensors",
+            "state.json",
+            "weights.json",
+        ] {
+            std::fs::copy(from.join(f), to.join(f)).unwrap();
+        }
+    };
+    for m in ["toponav", "toponav-no-hierarchy"] {
+        copy(&assets.join(m), &root.join(m));
+        for n in [1, 2] {
+            copy(&assets.join(m), &root.join(format!("seeds/{m}/seed{n}")));
+        }
+    }
+    let mut cfg = TopoNavConfig::default();
+    cfg.learned.dir = root.display().to_string();
+    cfg
+}
+
 fn strings(v: &[&str]) -> Vec<String> {
     v.iter().map(|s| s.to_string()).collect()
 }
 
 #[test]
-fn shipped_seed_folders_are_found() {
-    let mut cfg = TopoNavConfig::default();
+fn seed_folders_are_found() {
+    let mut cfg = with_seed_fixture("found");
     for m in ["toponav", "toponav-no-hierarchy"] {
         let s = extra_seed_dirs(&cfg, m);
         assert_eq!(s.iter().map(|x| x.0).collect::<Vec<_>>(), [1, 2], "{m}");
@@ -164,7 +193,7 @@ fn section_numbers_come_from_the_records() {
 
 #[test]
 fn extra_seeds_run_on_the_main_episodes_and_stay_out_of_the_rows() {
-    let cfg = TopoNavConfig::default();
+    let cfg = with_seed_fixture("run");
     let plan = EvalPlan {
         scenarios: vec![ScenarioSource::Builtin(Scenario::Open)],
         methods: strings(&["toponav", "dwa"]),

@@ -21,7 +21,7 @@ use toponav_core::{
     Agent, Detection, Detections, EpisodeStart, Header, LaserScan, Observation, Odometry, Pose2,
     Twist, Vec2,
 };
-use toponav_learn::hdqn::{HdqnAgent, HdqnConfig};
+use toponav_learn::hdqn::{Driver, HdqnAgent, HdqnConfig, MetaRule};
 use toponav_learn::LearnError;
 use toponav_nav::{DwaConfig, TopoNavAgentConfig};
 
@@ -220,6 +220,8 @@ fn small_cfg() -> HdqnConfig {
     c.sub.replay_capacity = 5_000;
     c.sub.train_every = 2;
     c.sub.target_update_period = 100;
+    // Few options in a test's episodes: more updates per option.
+    c.meta_replay_ratio = 4.0;
     c
 }
 
@@ -283,11 +285,11 @@ fn probes(dim: usize, n: usize, seed: u64) -> Vec<Vec<f32>> {
 fn state_vectors_have_documented_lengths_and_stay_finite_for_odd_observations() {
     let cfg = HdqnConfig::default();
     let mut a = agent(cfg.clone(), 1);
-    // Documented layout: meta = 10 + meta_scan_sectors + K * (16 + feature_dims);
+    // Documented layout: meta = 10 + meta_scan_sectors + K * (18 + feature_dims);
     // sub = scan_sectors + 4 + 2.
-    let meta_dim = 10 + cfg.meta_scan_sectors + cfg.max_candidates * (16 + cfg.feature_dims);
+    let meta_dim = 10 + cfg.meta_scan_sectors + cfg.max_candidates * (18 + cfg.feature_dims);
     assert_eq!(a.meta_state_dim(), meta_dim);
-    assert_eq!(a.meta_state_dim(), 210);
+    assert_eq!(a.meta_state_dim(), 226);
     assert_eq!(a.sub_state_dim(), cfg.scan_sectors + 6);
     assert_eq!(a.sub_state_dim(), 30);
     let mut rng = ChaCha8Rng::seed_from_u64(3);
@@ -368,7 +370,7 @@ fn state_vectors_have_documented_lengths_and_stay_finite_for_odd_observations() 
     a.act(&odd[3].1);
     assert!(a.map().len() > 10, "{}", a.map().len());
     let m = a.last_meta_state().unwrap();
-    let slot = 16 + cfg.feature_dims;
+    let slot = 18 + cfg.feature_dims;
     let valid = (0..cfg.max_candidates)
         .filter(|k| m[18 + k * slot] == 1.0)
         .count();
@@ -452,45 +454,26 @@ fn the_shield_keeps_the_agent_from_driving_into_a_wall_ahead() {
 #[test]
 fn options_become_smdp_transitions() {
     let mut cfg = small_cfg();
-    // Plain sum within the option: rewards then add up to the episode's.
+    // Plain sum within the option: rewards then add up to the episode's
+    // task reward (no intrinsic income, so the first step, which comes
+    // before any decision and is not part of an option, costs only its
+    // time).
     cfg.meta.gamma = 1.0;
-    cfg.meta_goal_bonus = 0.0;
-    cfg.meta_shaped_weight = 1.0;
+    cfg.task_reward.intrinsic_cap = 0.0;
+    cfg.hindsight = false;
     // No learning (the behaviour then only depends on the seed).
     cfg.meta.learning_starts = cfg.meta.replay_capacity;
     cfg.sub.learning_starts = cfg.sub.replay_capacity;
     let mut a = agent(cfg.clone(), 5);
     a.set_training(true);
-    // The shaped reward of the very first step comes before any subgoal.
-    let mut first = agent(cfg.clone(), 5);
-    first.set_training(true);
+    // The very first step of each episode comes before any decision and
+    // is not part of an option: with no intrinsic income it costs only its
+    // time.
     let mut total = 0.0;
-    let mut first_r = 0.0;
+    let first_r = -3.0 * cfg.task_reward.time_cost_per_s * DT;
     for w in 0..3 {
         episode(&mut a, w, 400, true);
-        total += a
-            .summary()
-            .reward_terms
-            .iter()
-            .find(|(k, _)| k == "total")
-            .unwrap()
-            .1;
-        let mut sim = Sim::new(World::new(w));
-        first.reset(&EpisodeStart {
-            goal: sim.world.goal,
-            goal_radius: 0.5,
-            dt: DT,
-            seed: 0,
-        });
-        first.act(&sim.obs);
-        first_r += first
-            .summary()
-            .reward_terms
-            .iter()
-            .find(|(k, _)| k == "total")
-            .unwrap()
-            .1;
-        sim.step(Twist::ZERO);
+        total += a.stats().last_task_reward.total();
     }
     let s = a.stats();
     let meta = &a.meta_learner().learner.replay;
@@ -507,7 +490,7 @@ fn options_become_smdp_transitions() {
     let sum: f64 = ts.iter().map(|t| t.reward as f64).sum();
     assert!(
         (sum - (total - first_r)).abs() < 1e-3 * (1.0 + total.abs()),
-        "option rewards {sum} vs shaped episode rewards {total} - {first_r}"
+        "option rewards {sum} vs task rewards {total} - {first_r}"
     );
     // Terminal only at the end of an episode, at most one per episode.
     assert!(ts.iter().filter(|t| t.done).count() <= 3);
@@ -670,6 +653,22 @@ fn greedy_mode_changes_nothing_and_training_makes_updates() {
     assert!(st.sub_updates > 100 && st.meta_updates > 10, "{st:?}");
     assert!(st.last_sub_loss.unwrap().is_finite() && st.mean_meta_loss.unwrap().is_finite());
     assert!(st.categories.iter().map(|c| c.started).sum::<u64>() == st.options);
+    // The meta-controller learns at its replay ratio per new option, not
+    // per decision: 4 updates per option once 16 options are in.
+    let ratio = small_cfg().meta_replay_ratio as u64;
+    assert!(st.meta_updates <= ratio * st.meta_transitions, "{st:?}");
+    assert!(
+        st.meta_updates >= ratio * st.meta_transitions.saturating_sub(16),
+        "{st:?}"
+    );
+    // Failed options were relabelled for the sub-controller (hindsight):
+    // its replay holds one transition per decision plus the relabelled ones.
+    assert!(st.hindsight_transitions > 0, "{st:?}");
+    assert_eq!(
+        a.sub_learner().replay.len() as u64,
+        st.sub_transitions,
+        "{st:?}"
+    );
     let _ = reached;
     // Switching modes closes the open episode (a last training update).
     a.set_training(false);
@@ -750,8 +749,8 @@ fn greedy_act_time_and_network_sizes() {
     // world's observations (360 beams, 3 landmarks, a growing map).
     let mut a = agent(HdqnConfig::default(), 2);
     let (pm, ps) = a.param_counts();
-    // The meta scorer sees [global 18, slot 24] per candidate.
-    assert_eq!(pm, 42 * 256 + 256 + 256 * 256 + 256 + 256 + 1);
+    // The meta scorer sees [global 18, slot 26] per candidate.
+    assert_eq!(pm, 44 * 256 + 256 + 256 * 256 + 256 + 256 + 1);
     assert_eq!(ps, 30 * 256 + 256 + 256 * 256 + 256 + 256 * 7 + 7);
     let mut all = Vec::new();
     let mut decisions = Vec::new();
@@ -918,10 +917,56 @@ fn an_untold_episode_end_is_judged_from_the_odometry_at_reset() {
         assert_eq!((t.done, u.done), (terminal, terminal), "goal at {goal_x}");
         assert_eq!(t.steps, 1);
         if terminal {
-            // 0.1 * R_goal (shaped weight) + the goal bonus, and a bit of shaping.
-            assert!(t.reward > 10.9, "{}", t.reward);
+            // The task reward's goal bonus (1), plus the last of the
+            // goal-progress potential, less a step's time cost.
+            assert!(t.reward > 0.95 && t.reward < 1.2, "{}", t.reward);
         } else {
             assert!(t.reward.abs() < 1.0, "{}", t.reward);
         }
     }
+}
+
+#[test]
+fn the_heuristic_twin_sees_the_learned_agents_candidates_and_learns_nothing() {
+    // `toponav-heuristic`: Algorithm 1 + the DWA over the same agent.
+    let mut h_cfg = HdqnConfig::default();
+    h_cfg.meta_rule = MetaRule::Algorithm1;
+    h_cfg.driver = Driver::Dwa;
+    let mut learned = agent(HdqnConfig::default(), 4);
+    let mut heuristic = agent(h_cfg.clone(), 4);
+    let sim = Sim::new(World::new(1));
+    let start = EpisodeStart {
+        goal: sim.world.goal,
+        goal_radius: 0.5,
+        dt: DT,
+        seed: 0,
+    };
+    learned.reset(&start);
+    heuristic.reset(&start);
+    learned.act(&sim.obs);
+    heuristic.act(&sim.obs);
+    // The first subgoal choice: the same slots, feature for feature.
+    assert_eq!(learned.last_meta_state(), heuristic.last_meta_state());
+    // It drives (the DWA, every step) and reaches the goal of the test
+    // world, in training mode too, without storing or learning anything.
+    heuristic.set_training(true);
+    let (reached, _) = episode(&mut heuristic, 2, 600, true);
+    let st = heuristic.stats();
+    assert!(reached, "{st:?}");
+    assert_eq!(
+        (
+            st.meta_updates,
+            st.sub_updates,
+            st.sub_replay,
+            st.meta_replay
+        ),
+        (0, 0, 0, 0)
+    );
+    // The rule needs the hierarchy.
+    h_cfg.hierarchy = false;
+    assert!(h_cfg
+        .validate()
+        .unwrap_err()
+        .to_string()
+        .contains("meta_rule"));
 }

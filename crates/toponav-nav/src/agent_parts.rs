@@ -19,7 +19,7 @@ const TURN_FRACTION: f64 = 0.6;
 /// A disk robot can always turn in place, and the DWA's short rollouts
 /// rarely choose a half turn by themselves (as Nav2's
 /// RotationShimController).
-pub(crate) fn turn_in_place(bearing: f64, w_max: f64) -> Twist {
+pub fn turn_in_place(bearing: f64, w_max: f64) -> Twist {
     let w_turn = w_max * TURN_FRACTION;
     Twist::new(0.0, (2.0 * bearing).clamp(-w_turn, w_turn))
 }

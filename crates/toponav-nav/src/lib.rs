@@ -56,6 +56,7 @@ pub mod topomap;
 pub mod toponav;
 pub mod ving;
 
+pub use agent_parts::turn_in_place;
 pub use dwa::{
     add_elevation_obstacles, obstacles_from_scan, Critic, DwaConfig, DwaContext, DwaDecision,
     DwaPlanner, Trajectory, TrajectoryGenerator,

@@ -271,6 +271,9 @@ pub fn run(a: EvalArgs) -> Result<()> {
     report.push_str(&toponav_eval::significance::significance_section(
         &comparisons,
     ));
+    report.push_str(&toponav_eval::report_claims::claims_section(
+        &records, &labels,
+    ));
     write_json(
         &dir.join("significance.json"),
         &json!({"schema": 1, "reference": "toponav", "comparisons": comparisons}),

@@ -49,9 +49,14 @@ pub struct TrainArgs {
     /// Validation period, environment steps.
     #[arg(long, default_value_t = 20_000)]
     validate_every: u64,
-    /// Validation episodes per scenario (validation seeds).
-    #[arg(long, default_value_t = 10)]
-    validation_episodes: usize,
+    /// Validation episodes per scenario (validation seeds 1000000-1499999,
+    /// two start/goal pairs per world). The shipped weights are those of
+    /// the last round of the best 3-round moving average of the score.
+    #[arg(long, default_value_t = 50, value_parser = clap::value_parser!(u64).range(1..=10_000))]
+    validation_episodes: u64,
+    /// Start/goal pairs per training world (fewer pairs, more worlds).
+    #[arg(long, default_value_t = 2, value_parser = clap::value_parser!(u64).range(1..=1000))]
+    train_pairs: u64,
 }
 
 /// `stats` is the learner's counters as JSON (a quoted CSV field).
@@ -116,7 +121,8 @@ pub fn run(a: TrainArgs) -> Result<()> {
         steps: a.steps,
         checkpoint_every: a.checkpoint_every,
         validate_every: a.validate_every,
-        validation_episodes: a.validation_episodes,
+        validation_episodes: a.validation_episodes as usize,
+        train_pairs: a.train_pairs,
     };
     let mut agent = make_learner(&a.method, &cfg, a.seed)?;
     let state = if a.resume {
@@ -305,7 +311,8 @@ pub fn run(a: TrainArgs) -> Result<()> {
         "wall_time_s": total_wall_s(&log, t0.elapsed().as_secs_f64()),
         "best_validation_score": final_state.best_score,
         "best_at_steps": final_state.best_at_steps,
-        "validation_rule": "greedy episodes on validation seeds; score = (success rate + SPL) / 2",
+        "validation_rule": "greedy episodes on validation seeds 1000000-1499999 (two pairs per world); score = (success rate + SPL) / 2; shipped: the last round of the best 3-round moving average",
+        "train_pairs_per_world": a.train_pairs,
         "validation_episodes_per_scenario": a.validation_episodes,
         // validation.csv holds every sitting's rounds.
         "best_validation": validation_row(&val_csv, final_state.best_at_steps),

@@ -16,13 +16,12 @@
 //! a primitive among those the shield allows; the primitive is held until
 //! the next decision. In training mode both learners store transitions and
 //! update (the sub-controller by its `train_every` cadence, the
-//! meta-controller every `meta_update_every` decisions).
+//! meta-controller `meta_replay_ratio` times per new option).
 //!
 //! Time is counted in decisions: an option of `k` decisions is one
 //! meta-controller transition with discount exponent `k`, its reward the
-//! per-decision sums of the meta reward (`meta_shaped_weight` times the
-//! shaped total, plus `meta_goal_bonus` at the goal) discounted within the
-//! option (`OptionRun` with `gamma_within = meta.gamma`, the exact SMDP
+//! per-decision sums of the task reward ([`super::task_reward`])
+//! discounted within the option (`OptionRun` with `gamma_within = meta.gamma`, the exact SMDP
 //! return).
 //!
 //! Episode ends: the agent is not told that the episode ended. When its
@@ -45,6 +44,7 @@ use super::episode::Episode;
 use super::external::{Level, SharedPolicy};
 use super::features::{meta_global_dim, meta_slot_dim, sub_state_dim, Category, N_CATEGORIES};
 use super::meta_state::Projection;
+use super::rules::{Driver, DwaDriver};
 use super::shield::Shield;
 use super::slotq::SlotQ;
 use super::stats::{Counters, HdqnStats};
@@ -91,6 +91,8 @@ pub struct HdqnAgent {
     pub(super) scratch: Scratch,
     /// A caller's policy replacing one level ([`super::external`]).
     pub(super) external: Option<(Level, SharedPolicy)>,
+    /// The DWA driver (with `driver = dwa`).
+    pub(super) dwa_driver: Option<DwaDriver>,
 }
 
 /// SplitMix64 finaliser, to derive independent seeds.
@@ -168,6 +170,9 @@ impl HdqnAgent {
             ep: Episode::new(map, RewardShaper::new(toponav.reward.clone())),
             scratch: Scratch::default(),
             external: None,
+            dwa_driver: (cfg.driver == Driver::Dwa)
+                .then(|| DwaDriver::new(&dwa))
+                .flatten(),
             meta,
             sub,
             cfg,
@@ -281,6 +286,8 @@ impl HdqnAgent {
             shield_masked_decisions: c.shield_masked_decisions,
             shield_all_masked: c.shield_all_masked,
             collisions: c.collisions,
+            hindsight_transitions: c.hindsight_transitions,
+            last_task_reward: c.last_task_reward,
         }
     }
 }

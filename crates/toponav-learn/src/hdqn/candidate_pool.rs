@@ -1,15 +1,22 @@
 //! The meta-controller's subgoal candidates ([`Candidate`]), in slot order
 //! ([`build`]).
 //!
-//! Slot 0 is always the final goal. The others, sorted by Algorithm 1's
-//! score `w_N N(l) + w_GD GD(l)` (highest first; ties keep the order
-//! below) and cut to `max_candidates - 1`, come from:
+//! Slot 0 is always the final goal. The others come from the sources
+//! below; each source's best by Algorithm 1's score `w_N N(l) + w_GD
+//! GD(l)` gets a slot first, then the remaining slots alternate between
+//! the highest score and the fewest visits around (see `allocate`), so
+//! the candidates are not cut by Euclidean goal-directedness alone (that
+//! dropped exactly the away-from-goal points needed to leave a U-shaped
+//! dead end). The sources:
 //! - Algorithm 2's generated subgoal: toward the goal at the detection
 //!   range (or the goal distance), pulled back to the free space the scan
 //!   shows, when the goal is farther than `d_thresh`;
 //! - with the map: its landmark and subgoal nodes within
 //!   `candidate_radius_m` (frontier nodes are those next to unexplored
 //!   space); without it: the landmarks of the current detection frame;
+//! - openings of the current scan ([`super::openings`]): the LiDAR's
+//!   frontier, where a beam runs on past its neighbour's wall (the gap in
+//!   a barrier); without the map too, since they come from the scan alone;
 //! - free directions (the heuristic agent's escape directions):
 //!   `escape_directions` points at half the detection range, pulled back
 //!   to free space, whose novelty counts the visits around them. They let
@@ -17,10 +24,12 @@
 //!
 //! Candidates the robot has already reached (within the reach radius) are
 //! left out, and so is a point within two subgoal radii of one already in
-//! the list.
+//! the list. Each candidate also carries whether the scan sees it and the
+//! visits around it (features of its slot).
 
-use super::candidates::{Candidate, EdgeInfo};
+use super::candidates::{Candidate, EdgeInfo, Source};
 use super::features::Category;
+use super::openings::{line_of_sight, scan_openings};
 use std::collections::HashSet;
 use toponav_core::{Observation, Pose2, Vec2};
 use toponav_map::{NodeKind, TopoMap};
@@ -64,6 +73,12 @@ pub struct CandidateContext<'a> {
     pub goal_failures: u32,
 }
 
+/// Height of the range jump that makes an opening, metres
+/// ([`scan_openings`]). Ours: 1.5 m (more than a robot length).
+pub const OPENING_JUMP_M: f64 = 1.5;
+/// Openings of the current scan offered as candidates (widest first). Ours: 4.
+pub const MAX_OPENINGS: usize = 4;
+
 /// The candidates in slot order (see the module documentation); never
 /// empty (slot 0 is the goal).
 pub fn build(ctx: &CandidateContext<'_>) -> Vec<Candidate> {
@@ -79,15 +94,17 @@ pub fn build(ctx: &CandidateContext<'_>) -> Vec<Candidate> {
         sel,
     );
     goal.tried = ctx.goal_failures > 0;
+    goal.source = Source::Goal;
     let mut out = vec![goal];
     let mut pool: Vec<Candidate> = Vec::new();
-    // Algorithm 2's generated subgoal.
+    let visits = |q: Vec2| if ctx.use_map { area_visits(ctx, q) } else { 0 };
     // A generated point: the farthest free point of the scan toward `dir`,
     // at most `reach` metres away.
-    let generated = |dir: f64, reach: f64| {
+    let generated = |dir: f64, reach: f64, source: Source| {
         free_point(&ctx.obs.scan, ctx.pose, dir, reach, ctx.robot_radius).map(|q| {
-            let v = if ctx.use_map { area_visits(ctx, q) } else { 0 };
-            Candidate::point(Category::Generated, q, v, p, ctx.goal, sel)
+            let mut c = Candidate::point(Category::Generated, q, visits(q), p, ctx.goal, sel);
+            c.source = source;
+            c
         })
     };
     let dg = p.dist(ctx.goal);
@@ -95,86 +112,169 @@ pub fn build(ctx: &CandidateContext<'_>) -> Vec<Candidate> {
         pool.extend(generated(
             (ctx.goal - p).angle(),
             nav.detection_range.min(dg),
+            Source::TowardGoal,
         ));
     }
     if ctx.use_map {
-        // The spatial hash with a hair of slack, then the exact test below:
-        // the same nodes in the same order as a pass over every node.
-        let r = ctx.candidate_radius_m;
-        for n in ctx.map.nodes_within(p, r + 1e-9 * (1.0 + r.abs())) {
-            if !matches!(n.kind, NodeKind::Landmark | NodeKind::Subgoal) {
-                continue;
-            }
-            if n.position.dist(p) > ctx.candidate_radius_m {
-                continue;
-            }
-            let category = if n.frontier {
-                Category::Frontier
-            } else if n.kind == NodeKind::Landmark {
-                Category::Landmark
-            } else {
-                Category::Generated
-            };
-            let edge = ctx
-                .prev_node
-                .and_then(|a| ctx.map.edge(a, n.id))
-                .map(|e| EdgeInfo {
-                    attempts: e.attempts,
-                    successes: e.successes,
-                    traversable: e.traversable,
-                });
-            let mut c = Candidate {
-                category,
-                anchor: n.position,
-                node: Some(n.id),
-                landmark: n.kind == NodeKind::Landmark,
-                visits: n.visits,
-                novelty: 0.0,
-                goal_directedness: 0.0,
-                score: 0.0,
-                frontier: n.frontier,
-                // Filled in for the chosen few below.
-                feature: Vec::new(),
-                edge,
-                tried: ctx.tried.contains(&n.id),
-            };
-            c.rescore(p, ctx.goal, sel);
-            pool.push(c);
-        }
+        map_nodes(ctx, &mut pool);
     } else {
         for (q, f) in ctx.detections {
             let mut c = Candidate::point(Category::Landmark, *q, 0, p, ctx.goal, sel);
             c.landmark = true;
             c.feature = f.clone();
+            c.source = Source::Node;
             pool.push(c);
         }
+    }
+    let openings = scan_openings(
+        &ctx.obs.scan,
+        ctx.pose,
+        ctx.robot_radius,
+        nav.detection_range,
+        OPENING_JUMP_M,
+        MAX_OPENINGS,
+    );
+    for q in openings {
+        let mut c = Candidate::point(Category::Frontier, q, visits(q), p, ctx.goal, sel);
+        c.frontier = true;
+        c.source = Source::Opening;
+        pool.push(c);
     }
     let k = nav.escape_directions;
     for i in 0..k {
         let a = i as f64 * std::f64::consts::TAU / k as f64;
-        pool.extend(generated(a, nav.detection_range * 0.5));
+        pool.extend(generated(a, nav.detection_range * 0.5, Source::Escape));
     }
-    // Highest score first; the sort is stable, so ties keep the order above.
-    pool.sort_by(|a, b| b.score.total_cmp(&a.score));
-    let gap = 2.0 * nav.subgoal_radius;
-    for c in pool {
-        if out.len() >= ctx.max_candidates {
-            break;
-        }
-        if c.reached(p, nav, ctx.goal_radius) || !c.anchor.is_finite() {
-            continue;
-        }
-        if c.node.is_none() && out.iter().any(|o| o.anchor.dist(c.anchor) < gap) {
-            continue;
-        }
-        out.push(c);
-    }
+    allocate(ctx, pool, &mut out);
     for c in &mut out {
         if let Some(n) = c.node.and_then(|id| ctx.map.node(id)) {
             c.feature.clone_from(&n.feature);
         }
+        c.line_of_sight = line_of_sight(&ctx.obs.scan, ctx.pose, c.anchor);
+        if c.source != Source::Goal {
+            c.area_visits = visits(c.anchor);
+        }
     }
     out
+}
+
+/// The map's landmark and subgoal nodes within `candidate_radius_m`.
+fn map_nodes(ctx: &CandidateContext<'_>, pool: &mut Vec<Candidate>) {
+    let p = ctx.pose.position();
+    // The spatial hash with a hair of slack, then the exact test below:
+    // the same nodes in the same order as a pass over every node.
+    let r = ctx.candidate_radius_m;
+    for n in ctx.map.nodes_within(p, r + 1e-9 * (1.0 + r.abs())) {
+        if !matches!(n.kind, NodeKind::Landmark | NodeKind::Subgoal) {
+            continue;
+        }
+        if n.position.dist(p) > ctx.candidate_radius_m {
+            continue;
+        }
+        let category = if n.frontier {
+            Category::Frontier
+        } else if n.kind == NodeKind::Landmark {
+            Category::Landmark
+        } else {
+            Category::Generated
+        };
+        let edge = ctx
+            .prev_node
+            .and_then(|a| ctx.map.edge(a, n.id))
+            .map(|e| EdgeInfo {
+                attempts: e.attempts,
+                successes: e.successes,
+                traversable: e.traversable,
+            });
+        let mut c = Candidate::point(
+            category,
+            n.position,
+            n.visits,
+            p,
+            ctx.goal,
+            &ctx.nav.selection,
+        );
+        c.node = Some(n.id);
+        c.landmark = n.kind == NodeKind::Landmark;
+        c.frontier = n.frontier;
+        c.edge = edge;
+        c.tried = ctx.tried.contains(&n.id);
+        c.source = Source::Node;
+        pool.push(c);
+    }
+}
+
+/// Fills `out` (the goal already in slot 0) from `pool`: first the best
+/// candidate (by Algorithm 1's score) of each source, so that no source is
+/// crowded out by Euclidean goal-directedness; then the rest, alternating
+/// between the highest score and the highest novelty (fewest visits
+/// around, then score), so that the away-from-goal points needed to leave
+/// a dead end keep their slots. Reached points, non-finite ones and
+/// node-less points within two subgoal radii of one already in are left
+/// out.
+fn allocate(ctx: &CandidateContext<'_>, mut pool: Vec<Candidate>, out: &mut Vec<Candidate>) {
+    let p = ctx.pose.position();
+    // Highest score first; the sort is stable, so ties keep the order above.
+    pool.sort_by(|a, b| b.score.total_cmp(&a.score));
+    let mut by_novelty: Vec<usize> = (0..pool.len()).collect();
+    by_novelty.sort_by(|&a, &b| {
+        (pool[a].area_visits.cmp(&pool[b].area_visits))
+            .then(pool[b].score.total_cmp(&pool[a].score))
+    });
+    let gap = 2.0 * ctx.nav.subgoal_radius;
+    let mut taken = vec![false; pool.len()];
+    let fits = |c: &Candidate, out: &[Candidate]| {
+        !c.reached(p, ctx.nav, ctx.goal_radius)
+            && c.anchor.is_finite()
+            && (c.node.is_some() || out.iter().all(|o| o.anchor.dist(c.anchor) >= gap))
+    };
+    for src in [
+        Source::TowardGoal,
+        Source::Opening,
+        Source::Node,
+        Source::Escape,
+    ] {
+        if out.len() >= ctx.max_candidates {
+            return;
+        }
+        if let Some(i) =
+            (0..pool.len()).find(|&i| !taken[i] && pool[i].source == src && fits(&pool[i], out))
+        {
+            taken[i] = true;
+            out.push(pool[i].clone());
+        }
+    }
+    let (mut a, mut b) = (0usize, 0usize);
+    let mut turn = false;
+    while out.len() < ctx.max_candidates && (a < pool.len() || b < by_novelty.len()) {
+        let next = if turn {
+            let mut pick = None;
+            while b < by_novelty.len() && pick.is_none() {
+                let i = by_novelty[b];
+                b += 1;
+                if !taken[i] {
+                    pick = Some(i);
+                }
+            }
+            pick
+        } else {
+            let mut pick = None;
+            while a < pool.len() && pick.is_none() {
+                if !taken[a] {
+                    pick = Some(a);
+                }
+                a += 1;
+            }
+            pick
+        };
+        turn = !turn;
+        if let Some(i) = next {
+            taken[i] = true;
+            if fits(&pool[i], out) {
+                out.push(pool[i].clone());
+            }
+        }
+    }
 }
 
 /// Visits around a point: the shaper's count of its state cell plus the
@@ -208,7 +308,7 @@ mod tests {
     }
 
     #[test]
-    fn goal_first_then_by_score_reached_ones_left_out() {
+    fn goal_first_every_source_kept_reached_ones_left_out() {
         let nav = TopoNavAgentConfig::default();
         let mut map = TopoMap::new(TopoMapConfig::default()).unwrap();
         let f = |i: usize| {
@@ -259,9 +359,15 @@ mod tests {
         assert_eq!(c.len(), 8);
         assert_eq!(c[0].category, Category::Goal);
         assert!(c[0].tried && c[0].novelty < 1.0, "two failed goal options");
-        for w in c[1..].windows(2) {
-            assert!(w[0].score >= w[1].score);
+        // Every source has a slot (no opening in an open scan).
+        for src in [Source::TowardGoal, Source::Node, Source::Escape] {
+            assert!(c.iter().any(|x| x.source == src), "{src:?}");
         }
+        assert!(c.iter().all(|x| x.source != Source::Opening));
+        assert!(
+            c.iter().all(|x| x.line_of_sight),
+            "an open scan sees every point"
+        );
         // Algorithm 2's subgoal toward the goal, 10 m ahead, scores highest.
         assert_eq!(c[1].category, Category::Generated);
         assert!(c[1].anchor.dist(Vec2::new(10.0, 0.0)) < 1e-9);

@@ -49,6 +49,29 @@ pub struct Candidate {
     pub edge: Option<EdgeInfo>,
     /// Already a subgoal this episode (with the map).
     pub tried: bool,
+    /// The current scan sees it (nothing in between).
+    pub line_of_sight: bool,
+    /// Visits around it: the reward shaper's count of its state cell plus
+    /// the visits of map nodes within `visit_radius` (0 without the map).
+    pub area_visits: u32,
+    /// Where it came from (for the slot allocation).
+    pub source: Source,
+}
+
+/// Where a candidate came from: [`super::candidate_pool`] gives each
+/// source a slot before filling the rest by score.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Source {
+    /// The final goal.
+    Goal,
+    /// Algorithm 2's subgoal toward the goal.
+    TowardGoal,
+    /// A map node (or, without the map, a current detection).
+    Node,
+    /// An opening in the scan (the LiDAR's frontier).
+    Opening,
+    /// A free direction at a fixed angle.
+    Escape,
 }
 
 impl Candidate {
@@ -67,6 +90,9 @@ impl Candidate {
             feature: Vec::new(),
             edge: None,
             tried: false,
+            line_of_sight: false,
+            area_visits: 0,
+            source: Source::Goal,
         }
     }
 
@@ -91,6 +117,9 @@ impl Candidate {
             feature: Vec::new(),
             edge: None,
             tried: false,
+            line_of_sight: false,
+            area_visits: visits,
+            source: Source::Escape,
         };
         c.rescore(p, goal, sel);
         c

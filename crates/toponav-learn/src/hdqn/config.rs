@@ -5,82 +5,12 @@
 //! (Sec. III-B, IV "Implementation Details"); every other value here is ours
 //! and documented as such.
 
+use super::rules::{Driver, MetaRule};
+pub use super::sub_config::{IntrinsicConfig, SubEpsilonConfig};
+use super::task_reward::TaskRewardConfig;
 use crate::error::LearnError;
-use crate::rl::{DqnConfig, GoalEpsilon, LinearSchedule};
+use crate::rl::{DqnConfig, LinearSchedule};
 use serde::{Deserialize, Serialize};
-
-/// Intrinsic reward of the sub-controller, per decision (h-DQN's critic
-/// reward for reaching the subgoal, plus dense terms we add).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct IntrinsicConfig {
-    /// Reward for reaching the subgoal (the option ends, terminal for the
-    /// sub-controller). Ours: 1.0 (Kulkarni et al. give 1 for reaching).
-    pub reach_bonus: f64,
-    /// Cost of each decision (subtracted), so faster is better. Ours: 0.01.
-    pub step_cost: f64,
-    /// Reward per metre of progress toward the subgoal during the decision
-    /// (negative when moving away). Ours: 0.5, so a 10 m option earns about
-    /// 5 from progress against 1 from the reach bonus.
-    pub progress_weight: f64,
-    /// Multiplies the paper's `R_obstacle` (`toponav.reward.r_obstacle`,
-    /// the `r_ob` term) for each new contact during the decision. Ours: 1.0
-    /// (the penalty is the paper's constant).
-    pub collision_weight: f64,
-}
-
-impl Default for IntrinsicConfig {
-    fn default() -> Self {
-        Self {
-            reach_bonus: 1.0,
-            step_cost: 0.01,
-            progress_weight: 0.5,
-            collision_weight: 1.0,
-        }
-    }
-}
-
-/// h-DQN's per-goal exploration of the sub-controller ([`GoalEpsilon`])
-/// over the subgoal categories (goal, landmark, frontier, generated).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct SubEpsilonConfig {
-    /// Attempts per category remembered for the success rate. Ours: 100.
-    pub window: usize,
-    /// Floor of epsilon. Ours: 0.05.
-    pub eps_min: f32,
-    /// Ceiling (the value of an untried category). Ours: 1.0 (Kulkarni et al.).
-    pub eps_max: f32,
-    /// Attempts of a category over which its ramp falls from `eps_max` to
-    /// `eps_min` (0 = success rate only). Ours: 300 (on the test world,
-    /// 2 000 left the sub-controller exploring at random for most of 600
-    /// training episodes; 300 reached 60-75 % option success by then).
-    pub anneal_attempts: u64,
-}
-
-impl Default for SubEpsilonConfig {
-    fn default() -> Self {
-        Self {
-            window: 100,
-            eps_min: 0.05,
-            eps_max: 1.0,
-            anneal_attempts: 300,
-        }
-    }
-}
-
-impl SubEpsilonConfig {
-    /// The tracker for `n` categories.
-    pub fn build(&self, n: usize) -> GoalEpsilon {
-        GoalEpsilon::new(
-            n,
-            self.window,
-            self.eps_min,
-            self.eps_max,
-            self.anneal_attempts,
-        )
-    }
-}
 
 /// Settings of the learned TopoNav agent.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -90,10 +20,13 @@ pub struct HdqnConfig {
     /// Its transitions are options (SMDP); its epsilon schedule counts
     /// options. Defaults: the paper's Adam 1e-4 and batch 128; ours: hidden
     /// `[256, 256]` (of the scorer shared by the slots, see
-    /// [`super::slotq`]), replay 20 000 options, learning from 256 options,
-    /// epsilon 1 -> 0.05 over 10 000 options (about two thirds of the
-    /// paper's 1 M steps at ~60 steps per option; the test-world probe, a
-    /// few hundred thousand steps, used 2 000), Double DQN.
+    /// [`super::slotq`]), replay 3 000 options (a 1 M-step run collects
+    /// about 10 000, so the buffer turns over about three times and stops
+    /// holding the options of the near-random early sub-controller),
+    /// learning from 256 options, epsilon 1 -> 0.05 over 4 000 options
+    /// (about 40 % of what a 1 M-step run collects), Double DQN, discount
+    /// 0.998 per decision (horizon 1 / (1 - gamma) = 500 decisions = 150 s,
+    /// longer than the 120 s time limit; it was 0.99, a 30 s horizon).
     pub meta: DqnConfig,
     /// The sub-controller `Q(s, a; g)`: one Q-value per motion primitive.
     /// Defaults: [`DqnConfig::default`] (paper's Adam 1e-4, batch 128;
@@ -149,23 +82,46 @@ pub struct HdqnConfig {
     /// An option (subgoal) is abandoned after this long, seconds. It is
     /// also abandoned, earlier, when the distance to the subgoal has not
     /// shrunk by `toponav.stuck_progress_m` within `toponav.stuck_timeout_s`.
-    /// Ours: 20 s.
+    /// Ours: 20 s. The timeout of an option is
+    /// `min(option_timeout_s, option_timeout_base_s + option_timeout_per_m_s
+    /// * d)` for a subgoal `d` metres away when chosen.
     pub option_timeout_s: f64,
+    /// Timeout of an option at distance 0, seconds. Ours: 5 s.
+    pub option_timeout_base_s: f64,
+    /// Timeout per metre of distance to the subgoal, seconds per metre.
+    /// Ours: 2.5 s/m (2.5 times the time at the 1 m/s top speed).
+    pub option_timeout_per_m_s: f64,
     /// Map nodes farther than this from the robot are not candidates,
     /// metres. Ours: 20 m (twice the default detection range).
     pub candidate_radius_m: f64,
     /// Sub-controller decisions between meta-controller updates (Kulkarni
     /// et al. update both levels every step; the meta-controller's own
-    /// transitions are too rare to drive its updates). Ours: 4.
+    /// transitions are too rare to drive its updates). Used only when
+    /// `meta_replay_ratio` is 0 (the rule of the weights before the task
+    /// reward).
     pub meta_update_every: u32,
-    /// Extra meta-controller reward when the goal is reached, on top of
-    /// the shaped total (which already holds `alpha * R_goal`): the brief's
-    /// "total shaped reward plus the extrinsic goal reward". Ours: 10 (the
-    /// default `R_goal`).
+    /// Meta-controller updates per new option (the replay ratio): the
+    /// learner keeps pace with its data instead of with the
+    /// sub-controller's decisions. Ours: 2 (with batch 128, each option is
+    /// sampled about 256 times in its life in the buffer; the per-decision
+    /// rule replayed each option about 900 times). 0: `meta_update_every`.
+    pub meta_replay_ratio: f64,
+    /// What the meta-controller (and the flat ablation) maximises: see
+    /// [`super::task_reward`].
+    pub task_reward: TaskRewardConfig,
+    /// Hindsight relabelling (Andrychowicz et al. 2017) for the
+    /// sub-controller: the decisions of an option that failed are stored
+    /// a second time with the point actually reached as their subgoal, so
+    /// a failed option still teaches how to get somewhere. Ours: on.
+    pub hindsight: bool,
+    /// Legacy, not used: the meta-controller's goal bonus before the task
+    /// reward (`task_reward.goal_bonus` replaces it); kept so that the
+    /// `state.json` of older weights still reads.
     pub meta_goal_bonus: f64,
-    /// Weight of the shaped total (all of the paper's terms, `R_goal` and
-    /// `R_milestone` included) in the meta-controller's reward; 1 with
-    /// `meta_goal_bonus = 0` is the paper's reward as is. Ours: 0.1. Why:
+    /// Legacy, not used (`task_reward.shaped_weight` replaces it). Before
+    /// the task reward: the weight of the shaped total (all of the paper's
+    /// terms, `R_goal` and `R_milestone` included) in the meta-controller's
+    /// reward. Why it was 0.1:
     /// with the default reward weights, new ground pays about 0.7 per metre
     /// (`beta * r_in` over the visit cells), so wandering until the time
     /// limit earns about what reaching the goal does, and reaching it ends
@@ -179,11 +135,10 @@ pub struct HdqnConfig {
     /// The sub-controller's per-category exploration.
     pub sub_epsilon: SubEpsilonConfig,
     /// `false`: the "w/o Hierarchy" ablation, a flat DQN over the
-    /// primitives driving to the goal (no meta-controller). It gets the
-    /// rewards both levels of the hierarchy get: the intrinsic reward with
-    /// the goal as its subgoal, plus, per decision, what the
-    /// meta-controller would have earned (`meta_shaped_weight` times the
-    /// shaped total, and `meta_goal_bonus` at the goal).
+    /// primitives driving to the goal (no meta-controller). It learns from
+    /// the task reward per decision, the meta-controller's reward of the
+    /// same trajectory (the harness also gives it the meta-controller's
+    /// discount, `hdqn.meta.gamma`).
     pub hierarchy: bool,
     /// `false`: the "w/o Topo Map" ablation: candidates only from the
     /// current detections, the generated subgoal, free directions and the
@@ -196,6 +151,12 @@ pub struct HdqnConfig {
     /// progress, reach, step or collision terms and no shaped terms. This
     /// is the `dqn` method, the paper's starting point. Default `false`.
     pub extrinsic_only: bool,
+    /// The meta-policy: learned (default) or Algorithm 1 over the same
+    /// candidates (`toponav-heuristic`); see [`super::rules`].
+    pub meta_rule: MetaRule,
+    /// The driver: the learned sub-controller (default) or the DWA
+    /// (`toponav-heuristic`).
+    pub driver: Driver,
 }
 
 /// A list of `[v, w]` pairs of exactly two numbers each.
@@ -220,10 +181,11 @@ impl Default for HdqnConfig {
     fn default() -> Self {
         Self {
             meta: DqnConfig {
-                replay_capacity: 20_000,
+                replay_capacity: 3_000,
                 learning_starts: 256,
                 train_every: 1,
-                epsilon: LinearSchedule::new(1.0, 0.05, 10_000),
+                gamma: 0.998,
+                epsilon: LinearSchedule::new(1.0, 0.05, 4_000),
                 double_dqn: true,
                 ..DqnConfig::default()
             },
@@ -242,8 +204,13 @@ impl Default for HdqnConfig {
             feature_dims: 8,
             projection_seed: 0x70_90_4a_76,
             option_timeout_s: 20.0,
+            option_timeout_base_s: 5.0,
+            option_timeout_per_m_s: 2.5,
             candidate_radius_m: 20.0,
             meta_update_every: 4,
+            meta_replay_ratio: 2.0,
+            task_reward: TaskRewardConfig::default(),
+            hindsight: true,
             meta_goal_bonus: 10.0,
             meta_shaped_weight: 0.1,
             intrinsic: IntrinsicConfig::default(),
@@ -251,6 +218,8 @@ impl Default for HdqnConfig {
             hierarchy: true,
             use_map: true,
             extrinsic_only: false,
+            meta_rule: MetaRule::Learned,
+            driver: Driver::Learned,
         }
     }
 }
@@ -292,6 +261,24 @@ impl HdqnConfig {
         }
         pos("scan_clip_m", self.scan_clip_m)?;
         pos("option_timeout_s", self.option_timeout_s)?;
+        pos("option_timeout_base_s", self.option_timeout_base_s)?;
+        if !(self.option_timeout_per_m_s.is_finite()
+            && (0.0..=100.0).contains(&self.option_timeout_per_m_s))
+        {
+            return Err(err(
+                "option_timeout_per_m_s",
+                "must be a finite number in [0, 100]",
+            ));
+        }
+        if !(self.meta_replay_ratio.is_finite() && (0.0..=64.0).contains(&self.meta_replay_ratio)) {
+            return Err(err(
+                "meta_replay_ratio",
+                "must be a finite number in [0, 64]",
+            ));
+        }
+        self.task_reward
+            .validate("hdqn.task_reward")
+            .map_err(|(field, message)| LearnError::Config { field, message })?;
         pos("candidate_radius_m", self.candidate_radius_m)?;
         if !(2..=64).contains(&self.max_candidates) {
             return Err(err("max_candidates", "must be 2..=64 (slot 0 is the goal)"));
@@ -309,6 +296,14 @@ impl HdqnConfig {
             return Err(err(
                 "extrinsic_only",
                 "applies to the flat variant only (set hierarchy = false)",
+            ));
+        }
+        if !self.hierarchy
+            && (self.meta_rule != MetaRule::Learned || self.driver != Driver::Learned)
+        {
+            return Err(err(
+                "meta_rule",
+                "meta_rule = algorithm1 and driver = dwa need the hierarchy (hierarchy = true)",
             ));
         }
         if self.meta_update_every == 0 {
@@ -337,11 +332,12 @@ impl HdqnConfig {
         }
         if !((0.0..=1.0).contains(&e.eps_min)
             && (0.0..=1.0).contains(&e.eps_max)
+            && (0.0..=1.0).contains(&e.adaptive_ceiling)
             && e.eps_min <= e.eps_max)
         {
             return Err(err(
                 "sub_epsilon",
-                "eps_min and eps_max must be in [0, 1], eps_min <= eps_max",
+                "eps_min, eps_max and adaptive_ceiling must be in [0, 1], eps_min <= eps_max",
             ));
         }
         Ok(())

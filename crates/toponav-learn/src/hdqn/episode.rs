@@ -5,6 +5,7 @@
 use super::agent::{mix, HdqnAgent};
 use super::candidates::Candidate;
 use super::external::PendingRewards;
+use super::task_reward::TaskReward;
 use crate::rl::OptionRun;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -28,6 +29,26 @@ pub(super) struct ActiveOption {
     pub best_since_s: f64,
     /// Decisions taken under it.
     pub decisions: u32,
+    /// When it is abandoned, seconds after `started_s` (scaled by the
+    /// subgoal's distance when chosen).
+    pub timeout_s: f64,
+    /// Its decisions (training with hindsight only).
+    pub trace: Vec<TraceStep>,
+}
+
+/// One sub-controller decision of an option, kept for hindsight relabelling.
+#[derive(Debug, Clone)]
+pub(super) struct TraceStep {
+    /// The sub-controller's scan sectors (normalised ranges).
+    pub sectors: Vec<f32>,
+    /// Robot pose, odom frame.
+    pub pose: Pose2,
+    /// Measured velocity, robot frame.
+    pub twist: Twist,
+    /// The primitive taken.
+    pub action: usize,
+    /// The shield's mask at the decision.
+    pub mask: Vec<bool>,
 }
 
 /// A sub-controller decision whose transition is still open.
@@ -37,6 +58,8 @@ pub(super) struct PendingDecision {
     pub action: usize,
     /// Distance to the subgoal's target point when decided, metres.
     pub d_start: f64,
+    /// The task reward's potential `Phi` when the decision was taken.
+    pub phi_start: f64,
 }
 
 /// Everything that lives for one episode.
@@ -89,6 +112,10 @@ pub(super) struct Episode {
     pub shield_masked: u64,
     /// Rewards for an external policy since its last decision.
     pub ext: PendingRewards,
+    /// The task reward's bookkeeping (cap, per-part sums).
+    pub task: TaskReward,
+    /// Map nodes reached as subgoals this episode (milestones pay once).
+    pub reached_nodes: HashSet<u32>,
 }
 
 impl Episode {
@@ -132,6 +159,8 @@ impl Episode {
             landmark_subgoals: 0,
             shield_masked: 0,
             ext: PendingRewards::default(),
+            task: TaskReward::default(),
+            reached_nodes: HashSet::new(),
         }
     }
 }
@@ -157,6 +186,9 @@ impl HdqnAgent {
             0.1
         };
         ep.hold_steps = ((self.cfg.decision_period_s / ep.dt).round() as u32).max(1);
+        if let Some(d) = self.dwa_driver.as_mut() {
+            d.set_control_period(ep.dt);
+        }
         let f = vec![0.0; self.nav.map.feature_len];
         ep.prev_node = ep
             .map

@@ -37,10 +37,9 @@ impl HdqnAgent {
             _ => {
                 let reached = reached_goal.unwrap_or_else(|| self.predicted_reach());
                 if reached {
-                    let rc = &self.nav.reward;
-                    self.ep.acc_meta +=
-                        self.cfg.meta_shaped_weight * rc.weight_extrinsic * rc.r_goal
-                            + self.cfg.meta_goal_bonus;
+                    let bonus = self.cfg.task_reward.goal_bonus;
+                    self.ep.acc_meta += bonus;
+                    self.ep.task.sums.goal += bonus;
                 }
                 self.close_episode(None, reached);
             }
@@ -102,9 +101,9 @@ impl HdqnAgent {
                 let cands = self.candidates(obs, pose);
                 let mask = self.meta_state(obs, twist, &cands);
                 let next = self.scratch.meta_state.clone();
-                self.meta
-                    .observe(&run.finish(next, reached_goal, Some(mask)));
+                self.meta_observe(&run.finish(next, reached_goal, Some(mask)));
             }
         }
+        self.counters.last_task_reward = self.ep.task.sums;
     }
 }

@@ -81,12 +81,15 @@ pub const META_DIST_SCALE: f64 = 10.0;
 /// Values of the sub-controller's subgoal block.
 pub const SUB_TARGET_LEN: usize = 4;
 /// Global meta values besides the scan sectors: goal (3), velocity (2),
-/// map summary (3), time (1), last option failed (1).
+/// map summary (3: nodes, frontiers, explored area, each squashed so that
+/// the state does not depend on the arena's size), time (1), last option
+/// failed (1).
 pub const META_GLOBAL_FIXED: usize = 10;
 /// Per-slot meta values besides the projected feature: valid (1),
 /// position (3), `N(l)` (1), `GD(l)` (1), distance to the goal (1),
-/// category one-hot (4), frontier (1), edge (3), tried (1).
-pub const META_SLOT_FIXED: usize = 16;
+/// category one-hot (4), frontier (1), edge (3), tried (1), line of
+/// sight (1), visits around it (1).
+pub const META_SLOT_FIXED: usize = 18;
 
 /// Length of the sub-controller's state.
 pub fn sub_state_dim(cfg: &HdqnConfig) -> usize {

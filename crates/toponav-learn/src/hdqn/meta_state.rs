@@ -69,6 +69,9 @@ impl Projection {
     }
 }
 
+/// Scale of the explored-area feature, m^2.
+pub const EXPLORED_SCALE_M2: f64 = 200.0;
+
 /// What the meta-controller's global block is made of.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct MetaGlobal {
@@ -82,8 +85,10 @@ pub struct MetaGlobal {
     pub nodes: usize,
     /// Frontier nodes (0 without the map).
     pub frontiers: usize,
-    /// Explored area over the environment's area, `[0, 1]` (0 without the map).
-    pub explored_fraction: f64,
+    /// Explored area, m^2 (0 without the map); the state holds
+    /// `a / (a + 200 m^2)`, not a fraction of the arena, so that it does
+    /// not depend on the arena's size.
+    pub explored_m2: f64,
     /// Episode time, seconds.
     pub time_s: f64,
     /// Whether the previous option of this episode failed.
@@ -130,7 +135,7 @@ pub fn meta_features(
     }));
     out.push(g.nodes as f32 / (g.nodes as f32 + 20.0));
     out.push(g.frontiers as f32 / (g.frontiers as f32 + 10.0));
-    out.push(fin(g.explored_fraction.clamp(0.0, 1.0)));
+    out.push(squash(g.explored_m2, EXPLORED_SCALE_M2));
     out.push(squash(g.time_s, 60.0));
     out.push(g.last_option_failed as u8 as f32);
     let slot = meta_slot_dim(cfg);
@@ -163,6 +168,8 @@ pub fn meta_features(
                     None => out.extend_from_slice(&[0.0, 0.0, 0.0]),
                 }
                 out.push(c.tried as u8 as f32);
+                out.push(c.line_of_sight as u8 as f32);
+                out.push(c.area_visits as f32 / (c.area_visits as f32 + 5.0));
                 proj.project_into(&c.feature, out);
             }
         }

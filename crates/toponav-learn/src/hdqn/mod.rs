@@ -8,11 +8,11 @@
 //!   subgoal among up to `max_candidates` candidates ([`candidates`]: the
 //!   goal, Algorithm 2's generated subgoal, the map's landmark and frontier
 //!   nodes, free directions) whenever the previous option ends; it learns
-//!   from SMDP transitions whose reward is the paper's total shaped reward
-//!   (`RewardShaper`: `alpha r_ex + beta (...) + gamma (...)`, with the
-//!   extrinsic `R_goal` and `R_milestone`), weighted by
-//!   `meta_shaped_weight`, plus `meta_goal_bonus` at the goal, summed over
-//!   the option with discounting.
+//!   from SMDP transitions whose reward is the task reward
+//!   ([`task_reward`]: a time cost, the paper's shaped terms with first
+//!   visits only and capped per episode, a goal bonus, and potential-based
+//!   goal progress), summed over the option with discounting; it makes
+//!   `meta_replay_ratio` updates per new option.
 //! - The sub-controller `Q(s, a; g)` picks one of the discrete motion
 //!   primitives every `decision_period_s` from a scan summary, the subgoal
 //!   in the robot frame and the velocity, learning from an intrinsic reward
@@ -42,12 +42,17 @@
 //!   patch's non-traversable cells, as for the DWA.
 //! - Training is off-policy DQN with the shield in the loop: the stored
 //!   action is the executed one and the next-state mask is the shield's.
-//! - The meta-controller's reward scales the shaped total down (0.1) and
-//!   adds a goal bonus (see [`HdqnConfig::meta_shaped_weight`]): with the
-//!   default reward weights the exploration terms pay about as much for
-//!   wandering as `R_goal` does for arriving, and the learned
-//!   meta-controller then explores instead of arriving. `1` and `0` give
-//!   the paper's reward as is.
+//! - The meta-controller's reward is the task reward, not the paper's total
+//!   as is: read literally, the exploration terms pay for wandering (new
+//!   ground, every subgoal reached, revisits included) about as much as
+//!   `R_goal` pays for arriving, with no time cost, and a learned
+//!   meta-controller then explores instead of arriving. The task reward
+//!   keeps the paper's terms, bounded (see [`task_reward`]).
+//! - Candidates also come from openings in the current scan
+//!   ([`openings`]), the LiDAR's frontier, and the slots are not cut by
+//!   Euclidean goal-directedness alone (see [`candidate_pool`]).
+//! - The sub-controller also learns from hindsight relabelling of failed
+//!   options (Andrychowicz et al. 2017).
 //! - Options also end when they stall (no progress for
 //!   `toponav.stuck_timeout_s`, the heuristic agent's rule), not only at
 //!   the subgoal or the time-out; the paper gives no termination rule.
@@ -60,11 +65,14 @@ pub mod agent;
 mod episode;
 mod episode_end;
 pub mod external;
+mod hindsight;
 mod options;
+pub mod rules;
 mod step;
 // Subgoal candidates: one candidate, and the pool of a decision.
 pub mod candidate_pool;
 pub mod candidates;
+pub mod openings;
 // State vectors: dimensions and the sub-controller's state, the
 // meta-controller's state with the feature projection.
 pub mod features;
@@ -75,9 +83,13 @@ pub mod persist;
 pub mod shield;
 pub mod slotq;
 pub mod stats;
+pub mod sub_config;
+pub mod task_reward;
 
 pub use agent::HdqnAgent;
 pub use config::{default_primitives, HdqnConfig, IntrinsicConfig, SubEpsilonConfig};
 pub use external::{ExternalPolicy, Level, MetaQuery, PendingRewards, SharedPolicy, SubQuery};
 pub use features::Category;
+pub use rules::{Driver, MetaRule};
 pub use stats::{CategoryStats, HdqnStats};
+pub use task_reward::{TaskRewardConfig, TaskRewardSums};

@@ -7,6 +7,7 @@ use super::agent::HdqnAgent;
 use super::candidates::{self, Candidate, CandidateContext};
 use super::episode::ActiveOption;
 use super::features::{meta_features, Category, MetaGlobal};
+use super::rules::{algorithm1_slot, MetaRule};
 use super::step::ODOM_GOAL_FRACTION;
 use crate::rl::OptionRun;
 use toponav_core::{Observation, Pose2, Twist, Vec2};
@@ -27,7 +28,7 @@ impl HdqnAgent {
             opt.best_d = d;
             opt.best_since_s = t;
         }
-        let timed_out = t - opt.started_s > self.cfg.option_timeout_s;
+        let timed_out = t - opt.started_s > opt.timeout_s;
         let stuck = t - opt.best_since_s > self.nav.stuck_timeout_s;
         (timed_out || stuck).then_some(false)
     }
@@ -70,11 +71,7 @@ impl HdqnAgent {
             sectors: self.scratch.meta_sectors.clone(),
             nodes: if use_map { map.len() } else { 0 },
             frontiers: if use_map { map.frontier_count() } else { 0 },
-            explored_fraction: if use_map {
-                map.explored_area_m2() / self.nav.area_total_m2
-            } else {
-                0.0
-            },
+            explored_m2: if use_map { map.explored_area_m2() } else { 0.0 },
             time_s: obs.time,
             last_option_failed: self.ep.last_option_failed,
         };
@@ -102,22 +99,30 @@ impl HdqnAgent {
         let p = pose.position();
         let t = if obs.time.is_finite() { obs.time } else { 0.0 };
         let finished = self.ep.option.take();
+        let had_option = finished.as_ref().map(|o| o.target.category);
         if let Some(opt) = &finished {
             self.end_option(opt, success, true);
+            if self.training && self.cfg.hindsight && !success {
+                let sectors = self.scratch.sectors.clone();
+                let sub_mask = self.shield_mask(twist).allowed;
+                self.relabel_failed(opt, pose, &sectors, twist, &sub_mask);
+            }
         }
         let cands = self.candidates(obs, pose);
         let mask = self.meta_state(obs, twist, &cands);
         let state = &self.scratch.meta_state;
         if let Some(run) = finished.and_then(|o| o.run) {
             if self.training {
-                self.meta
-                    .observe(&run.finish(state.clone(), false, Some(mask.clone())));
+                let tr = run.finish(state.clone(), false, Some(mask.clone()));
+                self.meta_observe(&tr);
             }
         }
         let ext = self.external_meta(&mask, &cands, success, pose, t);
         let state = &self.scratch.meta_state;
         let slot = if let Some(s) = ext {
             Some(s)
+        } else if self.cfg.meta_rule == MetaRule::Algorithm1 {
+            Some(algorithm1_slot(&cands, had_option.is_none_or(|_| success)))
         } else if self.training {
             self.meta.act(state, Some(&mask), &mut self.explore_rng)
         } else {
@@ -125,8 +130,8 @@ impl HdqnAgent {
         }
         .filter(|&s| s < cands.len())
         .unwrap_or(0);
-        let run = self
-            .training
+        // A rule (Algorithm 1) learns nothing, in training mode too.
+        let run = (self.training && self.cfg.meta_rule == MetaRule::Learned)
             .then(|| OptionRun::start(state.clone(), slot, self.meta.learner.cfg.gamma));
         let mut c = cands
             .into_iter()
@@ -154,9 +159,15 @@ impl HdqnAgent {
         if let Some(id) = c.node {
             self.ep.tried.insert(id);
         }
-        self.ep
-            .subgoals
-            .push(c.target_point(p, self.nav.landmark_standoff));
+        let target = c.target_point(p, self.nav.landmark_standoff);
+        let d = p.dist(target);
+        let timeout_s = if d.is_finite() {
+            (self.cfg.option_timeout_base_s + self.cfg.option_timeout_per_m_s * d)
+                .min(self.cfg.option_timeout_s)
+        } else {
+            self.cfg.option_timeout_s
+        };
+        self.ep.subgoals.push(target);
         self.counters.options_started[c.category.index()] += 1;
         self.ep.options += 1;
         self.ep.option_reached = false;
@@ -168,6 +179,8 @@ impl HdqnAgent {
             best_d: f64::INFINITY,
             best_since_s: t,
             decisions: 0,
+            timeout_s,
+            trace: Vec::new(),
         });
     }
 

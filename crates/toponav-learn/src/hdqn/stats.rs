@@ -2,6 +2,7 @@
 //! of them.
 
 use super::features::{Category, N_CATEGORIES};
+use super::task_reward::TaskRewardSums;
 use serde::{Deserialize, Serialize};
 
 /// Weight of the newest loss in the running mean (about the last 100 updates).
@@ -56,6 +57,12 @@ pub struct Counters {
     pub meta_loss: LossTrack,
     /// Sub-controller losses.
     pub sub_loss: LossTrack,
+    /// Sub-controller transitions stored by hindsight relabelling.
+    #[serde(default)]
+    pub hindsight_transitions: u64,
+    /// The task reward's parts summed over the last finished episode.
+    #[serde(default)]
+    pub last_task_reward: TaskRewardSums,
 }
 
 /// Per-category counters in [`HdqnStats`].
@@ -117,6 +124,11 @@ pub struct HdqnStats {
     pub shield_all_masked: u64,
     /// New contacts inferred from the scan.
     pub collisions: u64,
+    /// Sub-controller transitions stored by hindsight relabelling.
+    pub hindsight_transitions: u64,
+    /// The task reward's parts (time, progress, intrinsic, penalty, goal)
+    /// summed over the last finished episode.
+    pub last_task_reward: TaskRewardSums,
 }
 
 impl Counters {

@@ -6,9 +6,11 @@
 
 use super::agent::HdqnAgent;
 use super::candidates::Candidate;
-use super::episode::{ActiveOption, PendingDecision};
+use super::episode::{ActiveOption, PendingDecision, TraceStep};
 use super::features::{sector_ranges, sub_features, Category};
+use super::rules::Driver;
 use super::shield::ShieldVerdict;
+use super::task_reward::TaskStep;
 use crate::rl::Transition;
 use toponav_core::{EpisodeStart, Observation, Pose2, Twist};
 use toponav_nav::dwa::{add_elevation_obstacles, obstacles_from_scan};
@@ -55,6 +57,11 @@ impl HdqnAgent {
             self.close_episode(Some(obs), true);
             self.ep.finished = true;
             return Twist::ZERO;
+        }
+        if self.cfg.driver == Driver::Dwa {
+            self.rule_step(obs);
+            self.ep.command = self.dwa_command(obs);
+            return self.ep.command;
         }
         if self.ep.pending.is_none()
             || self.ep.since_decision >= self.ep.hold_steps
@@ -131,6 +138,7 @@ impl HdqnAgent {
         }
         // The subgoal reached (a milestone).
         let mut milestone = false;
+        let mut first_milestone = false;
         if let Some(opt) = &ep.option {
             if !ep.option_reached
                 && opt.target.category != Category::Goal
@@ -138,6 +146,7 @@ impl HdqnAgent {
             {
                 ep.option_reached = true;
                 milestone = true;
+                first_milestone = opt.target.node.is_none_or(|id| ep.reached_nodes.insert(id));
             }
         }
         let hit = obs.scan.min_range() < (self.dwa.robot_radius + 0.03) as f32;
@@ -160,14 +169,18 @@ impl HdqnAgent {
             selected_subgoal: selected.as_deref(),
             hit_obstacle: new_hit,
         });
-        if terms.total.is_finite() {
-            ep.acc_meta += self.cfg.meta_shaped_weight * terms.total;
-        }
+        ep.acc_meta += ep.task.step(
+            &self.cfg.task_reward,
+            &nav.reward,
+            &terms,
+            TaskStep {
+                dt: ep.dt,
+                reached_goal,
+                first_milestone,
+            },
+        );
         if terms.r_ex.is_finite() {
             ep.acc_extrinsic += terms.r_ex;
-        }
-        if reached_goal {
-            ep.acc_meta += self.cfg.meta_goal_bonus;
         }
         if new_hit {
             ep.acc_hits += 1;
@@ -241,6 +254,8 @@ impl HdqnAgent {
                 best_d: f64::INFINITY,
                 best_since_s: t,
                 decisions: 0,
+                timeout_s: f64::INFINITY,
+                trace: Vec::new(),
             });
         }
         let Some(opt) = self.ep.option.as_ref() else {
@@ -276,10 +291,23 @@ impl HdqnAgent {
         }
         .unwrap_or(fallback);
         let d_start = if rel.is_finite() { rel.norm() } else { 0.0 };
+        let phi_start = self.cfg.task_reward.potential(p.dist(self.ep.goal));
+        if self.training && self.cfg.hindsight && self.cfg.hierarchy {
+            if let Some(opt) = self.ep.option.as_mut() {
+                opt.trace.push(TraceStep {
+                    sectors: self.scratch.sectors.clone(),
+                    pose,
+                    twist,
+                    action: a,
+                    mask: verdict.allowed.clone(),
+                });
+            }
+        }
         self.ep.pending = Some(PendingDecision {
             state: state.clone(),
             action: a,
             d_start,
+            phi_start,
         });
         let prim = self.cfg.primitives[a];
         self.ep.command = Twist::new(prim[0], prim[1]);
@@ -288,6 +316,7 @@ impl HdqnAgent {
         self.ep.decisions += 1;
         if self.training
             && self.cfg.hierarchy
+            && self.cfg.meta_replay_ratio == 0.0
             && self
                 .counters
                 .decisions
@@ -311,7 +340,7 @@ impl HdqnAgent {
         goal_reached: bool,
     ) {
         let hits = std::mem::take(&mut self.ep.acc_hits);
-        let acc = std::mem::take(&mut self.ep.acc_meta);
+        let mut acc = std::mem::take(&mut self.ep.acc_meta);
         let extrinsic = std::mem::take(&mut self.ep.acc_extrinsic);
         let Some(pend) = self.ep.pending.take() else {
             return;
@@ -329,6 +358,17 @@ impl HdqnAgent {
         };
         let reached =
             self.ep.option_reached || (opt.target.category == Category::Goal && goal_reached);
+        // Potential-based goal progress (Phi = 0 at the goal, terminal).
+        let phi_now = if goal_reached {
+            0.0
+        } else {
+            self.cfg.task_reward.potential(p.dist(self.ep.goal))
+        };
+        let shaping = self.meta.learner.cfg.gamma as f64 * phi_now - pend.phi_start;
+        if shaping.is_finite() {
+            acc += shaping;
+            self.ep.task.add_progress(shaping);
+        }
         let ic = &self.cfg.intrinsic;
         let mut r = -ic.step_cost + ic.progress_weight * (pend.d_start - d_now);
         if reached {
@@ -336,12 +376,12 @@ impl HdqnAgent {
         }
         r += ic.collision_weight * self.nav.reward.r_obstacle * hits as f64;
         if !self.cfg.hierarchy {
-            // The flat variants: the meta-controller's reward too, or
-            // (`dqn`) the sparse extrinsic reward alone.
+            // The flat variants: the meta-controller's reward of the same
+            // trajectory, or (`dqn`) the sparse extrinsic reward alone.
             r = if self.cfg.extrinsic_only {
                 extrinsic
             } else {
-                r + acc
+                acc
             };
         }
         if let Some(run) = opt.run.as_mut() {

@@ -116,6 +116,10 @@ pub struct GoalEpsilon {
     /// Attempts of a goal over which its ramp goes from `eps_max` to
     /// `eps_min` (0: no ramp).
     pub anneal_attempts: u64,
+    /// After the ramp, epsilon still follows the failure rate up to this
+    /// ceiling (0: the ramp caps it for good; older checkpoints read 0).
+    #[serde(default)]
+    pub adaptive_ceiling: f32,
     history: Vec<VecDeque<bool>>,
     totals: Vec<u64>,
 }
@@ -134,9 +138,20 @@ impl GoalEpsilon {
             eps_min,
             eps_max,
             anneal_attempts,
+            adaptive_ceiling: 0.0,
             history: vec![VecDeque::new(); n_goals],
             totals: vec![0; n_goals],
         }
+    }
+
+    /// The same with an adaptive ceiling (see the field).
+    pub fn with_adaptive_ceiling(mut self, c: f32) -> Self {
+        self.adaptive_ceiling = if c.is_finite() {
+            c.clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        self
     }
 
     /// Records one attempt at `goal`: whether it was reached.
@@ -168,13 +183,14 @@ impl GoalEpsilon {
         s as f32 / self.window as f32
     }
 
-    /// `clamp(min(1 - success_rate, ramp(attempts)), eps_min, eps_max)`.
+    /// `clamp(min(1 - success_rate, max(ramp(attempts), adaptive_ceiling)),
+    /// eps_min, eps_max)`.
     pub fn epsilon(&self, goal: usize) -> f32 {
         let ramp = match self.anneal_attempts {
             0 => self.eps_max,
             n => LinearSchedule::new(self.eps_max, self.eps_min, n).value(self.attempts(goal)),
         };
-        let e = (1.0 - self.success_rate(goal)).min(ramp);
+        let e = (1.0 - self.success_rate(goal)).min(ramp.max(self.adaptive_ceiling));
         e.max(self.eps_min).min(self.eps_max)
     }
 }
@@ -238,6 +254,16 @@ mod tests {
             r.record(0, false);
         }
         assert_eq!(r.epsilon(0), 0.1);
+        // With an adaptive ceiling, failures bring exploration back.
+        let mut a = GoalEpsilon::new(1, 4, 0.05, 1.0, 10).with_adaptive_ceiling(0.3);
+        for _ in 0..20 {
+            a.record(0, true);
+        }
+        assert_eq!(a.epsilon(0), 0.05);
+        for _ in 0..4 {
+            a.record(0, false);
+        }
+        assert!((a.epsilon(0) - 0.3).abs() < 1e-6, "{}", a.epsilon(0));
         let back: GoalEpsilon = serde_json::from_str(&serde_json::to_string(&g).unwrap()).unwrap();
         assert_eq!(back, g);
     }
