@@ -1,7 +1,7 @@
 //! Landmark detections on the robot: the same learned detector the
 //! harness plugs into the simulator (`toponav_eval::perception`), run on
 //! the frames that arrive on the image topic. Methods that use the
-//! simulator's oracle in evaluation (`toponav-heuristic`, `dwa`, ...) get no
+//! simulator's oracle in evaluation (`toponav-alg2`, `dwa`, ...) get no
 //! detector here: there is no oracle on a robot, so their observations
 //! carry empty detections.
 
