@@ -9,10 +9,12 @@ use toponav_nav::{
     VingAgent,
 };
 
-/// Every method name of the contract (DESIGN.md), implemented or not.
-pub const CONTRACT_METHODS: [&str; 13] = [
+/// Every method name of the project's contract (the names `--methods`,
+/// `results.json` and REPORT.md use), implemented or not.
+pub const CONTRACT_METHODS: [&str; 14] = [
     "toponav",
     "toponav-heuristic",
+    "toponav-alg2",
     "toponav-no-map",
     "toponav-no-hierarchy",
     "toponav-no-attention",
@@ -28,8 +30,10 @@ pub const CONTRACT_METHODS: [&str; 13] = [
 
 /// Implemented methods that a plain `toponav eval` leaves out (they run
 /// when named with `--methods`): `frontier-nearest`, Yamauchi's own rule
-/// beside the goal-directed `frontier`, is not a Table I row.
-pub const OPT_IN_METHODS: [&str; 1] = ["frontier-nearest"];
+/// beside the goal-directed `frontier`, is not a Table I row; nor is
+/// `toponav-alg2`, the earlier reading of Algorithm 2 with its own
+/// candidates.
+pub const OPT_IN_METHODS: [&str; 2] = ["frontier-nearest", "toponav-alg2"];
 
 /// Methods implemented in this build, in report order.
 pub fn available_methods() -> Vec<&'static str> {
@@ -39,6 +43,7 @@ pub fn available_methods() -> Vec<&'static str> {
         "toponav-no-hierarchy",
         "toponav-no-attention",
         "toponav-heuristic",
+        "toponav-alg2",
         "placenav",
         "topomap",
         "ving",

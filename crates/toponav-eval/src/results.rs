@@ -1,5 +1,5 @@
-//! Aggregation of episode records into `results.json` rows (the contract in
-//! DESIGN.md): rates in [0, 1], times and lengths over successful episodes.
+//! Aggregation of episode records into `results.json` rows (the project's
+//! contract): rates in [0, 1], times and lengths over successful episodes.
 
 use crate::metrics::EpisodeRecord;
 use crate::stats::{bootstrap_mean_ci95, mean, stable_hash, wilson_ci95};

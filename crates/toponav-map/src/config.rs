@@ -16,7 +16,7 @@ pub const MAX_FEATURE_LEN: usize = 65_536;
 #[serde(deny_unknown_fields, default)]
 pub struct TopoMapConfig {
     /// Length of every node feature vector `f` (the detector's `f_ROI`).
-    /// The project contract fixes the default at 64 (DESIGN.md); the paper
+    /// The project contract fixes the default at 64; the paper
     /// ("Topological Mapping") only says each node carries a feature vector.
     pub feature_len: usize,
     /// `IsNewNode` threshold on `sim` (Eq. "similarity", Section "Reward

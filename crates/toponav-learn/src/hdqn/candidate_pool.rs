@@ -151,7 +151,9 @@ pub fn build(ctx: &CandidateContext<'_>) -> Vec<Candidate> {
             c.feature.clone_from(&n.feature);
         }
         c.line_of_sight = line_of_sight(&ctx.obs.scan, ctx.pose, c.anchor);
-        if c.source != Source::Goal {
+        // Generated points and openings got theirs when made; a node's
+        // slot feature is the visits around it, not its own count.
+        if c.source == Source::Node {
             c.area_visits = visits(c.anchor);
         }
     }
@@ -244,35 +246,34 @@ fn allocate(ctx: &CandidateContext<'_>, mut pool: Vec<Candidate>, out: &mut Vec<
             out.push(pool[i].clone());
         }
     }
-    let (mut a, mut b) = (0usize, 0usize);
-    let mut turn = false;
-    while out.len() < ctx.max_candidates && (a < pool.len() || b < by_novelty.len()) {
-        let next = if turn {
-            let mut pick = None;
-            while b < by_novelty.len() && pick.is_none() {
-                let i = by_novelty[b];
-                b += 1;
-                if !taken[i] {
-                    pick = Some(i);
-                }
-            }
-            pick
+    // Both orders hold every index, so when one runs dry every candidate
+    // has been taken.
+    let mut by_score = 0..pool.len();
+    let mut by_novelty = by_novelty.into_iter();
+    let mut novelty_turn = false;
+    while out.len() < ctx.max_candidates {
+        let order: &mut dyn Iterator<Item = usize> = if novelty_turn {
+            &mut by_novelty
         } else {
-            let mut pick = None;
-            while a < pool.len() && pick.is_none() {
-                if !taken[a] {
-                    pick = Some(a);
-                }
-                a += 1;
-            }
-            pick
+            &mut by_score
         };
-        turn = !turn;
-        if let Some(i) = next {
-            taken[i] = true;
-            if fits(&pool[i], out) {
-                out.push(pool[i].clone());
-            }
+        let Some(i) = first_untaken(order, &taken) else {
+            break;
+        };
+        novelty_turn = !novelty_turn;
+        taken[i] = true;
+        if fits(&pool[i], out) {
+            out.push(pool[i].clone());
+        }
+    }
+}
+
+/// The next index of `order` not yet taken.
+fn first_untaken(order: &mut dyn Iterator<Item = usize>, taken: &[bool]) -> Option<usize> {
+    loop {
+        let i = order.next()?;
+        if !taken[i] {
+            return Some(i);
         }
     }
 }

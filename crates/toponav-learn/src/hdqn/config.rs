@@ -276,9 +276,7 @@ impl HdqnConfig {
                 "must be a finite number in [0, 64]",
             ));
         }
-        self.task_reward
-            .validate("hdqn.task_reward")
-            .map_err(|(field, message)| LearnError::Config { field, message })?;
+        self.task_reward.validate("hdqn.task_reward")?;
         pos("candidate_radius_m", self.candidate_radius_m)?;
         if !(2..=64).contains(&self.max_candidates) {
             return Err(err("max_candidates", "must be 2..=64 (slot 0 is the goal)"));

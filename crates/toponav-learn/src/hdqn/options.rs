@@ -93,8 +93,16 @@ impl HdqnAgent {
 
     /// Ends the active option (if any) with `success`, stores its SMDP
     /// transition (training), lets the meta-controller choose the next
-    /// subgoal and starts it.
-    pub(super) fn switch_option(&mut self, obs: &Observation, success: bool, twist: Twist) {
+    /// subgoal and starts it. `sub_mask`: the shield's mask at this
+    /// decision (the sub-controller's view for hindsight relabelling; `None`
+    /// with the DWA driver, which records no decisions).
+    pub(super) fn switch_option(
+        &mut self,
+        obs: &Observation,
+        success: bool,
+        twist: Twist,
+        sub_mask: Option<&[bool]>,
+    ) {
         let pose = obs.odom.pose;
         let p = pose.position();
         let t = if obs.time.is_finite() { obs.time } else { 0.0 };
@@ -102,10 +110,11 @@ impl HdqnAgent {
         let had_option = finished.as_ref().map(|o| o.target.category);
         if let Some(opt) = &finished {
             self.end_option(opt, success, true);
-            if self.training && self.cfg.hindsight && !success {
+            if let (true, true, false, Some(m)) =
+                (self.training, self.cfg.hindsight, success, sub_mask)
+            {
                 let sectors = self.scratch.sectors.clone();
-                let sub_mask = self.shield_mask(twist).allowed;
-                self.relabel_failed(opt, pose, &sectors, twist, &sub_mask);
+                self.relabel_failed(opt, pose, &sectors, twist, m);
             }
         }
         let cands = self.candidates(obs, pose);

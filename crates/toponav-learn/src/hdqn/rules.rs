@@ -116,7 +116,7 @@ impl HdqnAgent {
         if self.ep.option.is_none() || end.is_some() {
             let twist = clean_twist(obs.odom.twist);
             self.fill_obstacles(obs);
-            self.switch_option(obs, end.unwrap_or(false), twist);
+            self.switch_option(obs, end.unwrap_or(false), twist, None);
         }
     }
 

@@ -243,7 +243,7 @@ impl HdqnAgent {
         if self.cfg.hierarchy {
             let end = self.option_end(p, t);
             if self.ep.option.is_none() || end.is_some() {
-                self.switch_option(obs, end.unwrap_or(false), twist);
+                self.switch_option(obs, end.unwrap_or(false), twist, Some(&verdict.allowed));
             }
         } else if self.ep.option.is_none() {
             let goal = Candidate::goal(self.ep.goal);

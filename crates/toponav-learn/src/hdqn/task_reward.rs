@@ -23,6 +23,7 @@
 //! Summed with discounting over an option this is exactly `gamma^k
 //! Phi(s_k) - Phi(s_0)`. At the goal `Phi = 0` (terminal).
 
+use crate::error::LearnError;
 use serde::{Deserialize, Serialize};
 use toponav_nav::reward::{RewardConfig, RewardTerms};
 
@@ -60,8 +61,8 @@ impl Default for TaskRewardConfig {
 }
 
 impl TaskRewardConfig {
-    /// Checks ranges; the message names the field under `prefix`.
-    pub fn validate(&self, prefix: &str) -> Result<(), (String, String)> {
+    /// Checks ranges; the error names the field under `prefix`.
+    pub fn validate(&self, prefix: &str) -> Result<(), LearnError> {
         for (k, v) in [
             ("time_cost_per_s", self.time_cost_per_s),
             ("progress_weight", self.progress_weight),
@@ -70,10 +71,10 @@ impl TaskRewardConfig {
             ("intrinsic_cap", self.intrinsic_cap),
         ] {
             if !(v.is_finite() && (0.0..=1000.0).contains(&v)) {
-                return Err((
-                    format!("{prefix}.{k}"),
-                    format!("must be a finite number in [0, 1000], got {v}"),
-                ));
+                return Err(LearnError::Config {
+                    field: format!("{prefix}.{k}"),
+                    message: format!("must be a finite number in [0, 1000], got {v}"),
+                });
             }
         }
         Ok(())
@@ -251,9 +252,10 @@ mod tests {
             goal_bonus: -1.0,
             ..cfg
         };
-        assert_eq!(
-            bad.validate("hdqn.task_reward").unwrap_err().0,
-            "hdqn.task_reward.goal_bonus"
+        let e = bad.validate("hdqn.task_reward").unwrap_err();
+        assert!(
+            matches!(&e, LearnError::Config { field, .. } if field == "hdqn.task_reward.goal_bonus"),
+            "{e}"
         );
     }
 }

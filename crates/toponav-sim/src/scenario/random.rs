@@ -1,4 +1,4 @@
-//! Random circle fields for benchmarks (the reference world of DESIGN.md:
+//! Random circle fields for benchmarks (the benchmarks' reference world:
 //! 40 m x 40 m with 200 obstacles; 200 m worlds with 50 to 20,000).
 
 use super::WorldBuilder;
