@@ -5,6 +5,7 @@
 //! | method | h-DQN variant | detector |
 //! |---|---|---|
 //! | `toponav` | hierarchy + map | CNN with CBAM |
+//! | `toponav-grid` | hierarchy + map + occupancy grid (not in the paper) | CNN with CBAM |
 //! | `toponav-no-attention` | hierarchy + map | CNN without CBAM |
 //! | `toponav-no-map` | hierarchy, subgoals from current detections only | CNN with CBAM |
 //! | `toponav-no-hierarchy` | flat DQN over the primitives, the same rewards | CNN with CBAM |
@@ -93,6 +94,9 @@ pub fn hdqn_config_for(method: &str, cfg: &TopoNavConfig) -> Result<HdqnConfig, 
     let mut h = cfg.hdqn.clone();
     match method {
         "toponav" | "toponav-no-attention" => {}
+        // A deviation from the paper: the agent also keeps a metric
+        // occupancy grid (see `toponav_learn::hdqn::grid_memory`).
+        "toponav-grid" => h.grid = true,
         "toponav-no-map" => h.use_map = false,
         "toponav-no-hierarchy" => {
             // The flat ablation optimises the meta-controller's task
@@ -109,6 +113,12 @@ pub fn hdqn_config_for(method: &str, cfg: &TopoNavConfig) -> Result<HdqnConfig, 
         "toponav-heuristic" => {
             h.meta_rule = MetaRule::Algorithm1;
             h.driver = Driver::Dwa;
+        }
+        // The same over `toponav-grid`'s candidates.
+        "toponav-grid-heuristic" => {
+            h.meta_rule = MetaRule::Algorithm1;
+            h.driver = Driver::Dwa;
+            h.grid = true;
         }
         m => {
             return Err(EvalError::Invalid(format!(

@@ -11,9 +11,11 @@ use toponav_nav::{
 
 /// Every method name of the project's contract (the names `--methods`,
 /// `results.json` and REPORT.md use), implemented or not.
-pub const CONTRACT_METHODS: [&str; 14] = [
+pub const CONTRACT_METHODS: [&str; 16] = [
     "toponav",
     "toponav-heuristic",
+    "toponav-grid",
+    "toponav-grid-heuristic",
     "toponav-alg2",
     "toponav-no-map",
     "toponav-no-hierarchy",
@@ -32,8 +34,12 @@ pub const CONTRACT_METHODS: [&str; 14] = [
 /// when named with `--methods`): `frontier-nearest`, Yamauchi's own rule
 /// beside the goal-directed `frontier`, is not a Table I row; nor is
 /// `toponav-alg2`, the earlier reading of Algorithm 2 with its own
-/// candidates.
-pub const OPT_IN_METHODS: [&str; 2] = ["frontier-nearest", "toponav-alg2"];
+/// candidates; nor are `toponav-grid` and `toponav-grid-heuristic`, the
+/// occupancy-grid variant (a deviation from the paper) and its Algorithm 1
+/// twin, which would push the default run past 15 minutes on 2 cores (run
+/// them with `--methods`; REPORT.md's grid section says how).
+pub const OPT_IN_METHODS: [&str; 3] =
+    ["frontier-nearest", "toponav-alg2", "toponav-grid-heuristic"];
 
 /// Methods implemented in this build, in report order.
 pub fn available_methods() -> Vec<&'static str> {
@@ -43,6 +49,7 @@ pub fn available_methods() -> Vec<&'static str> {
         "toponav-no-hierarchy",
         "toponav-no-attention",
         "toponav-heuristic",
+        "toponav-grid-heuristic",
         "toponav-alg2",
         "placenav",
         "topomap",
@@ -102,6 +109,8 @@ pub fn make_agent(name: &str, cfg: &TopoNavConfig) -> Result<Box<dyn Agent>, Eva
                 .map_err(|e| EvalError::Invalid(format!("ltvn: {e}")))?,
         )),
         "toponav-heuristic" => Ok(Box::new(crate::learned::heuristic_agent(cfg)?)),
+        // Its twin over `toponav-grid`'s candidates (the grid variant).
+        "toponav-grid-heuristic" => Ok(Box::new(crate::learned::fresh_agent(name, cfg, 0)?)),
         // Algorithm 2 read literally, with its own candidates (the
         // `toponav-heuristic` of earlier reports); selectable, not in the
         // default plan.

@@ -62,7 +62,7 @@ pub fn detector_for(method: &str) -> DetectorChoice {
         "toponav" | "toponav-no-map" | "toponav-no-hierarchy" => DetectorChoice::Cnn,
         // Algorithm 1 over the learned agent's candidates: the same
         // detector, so the map and the slots are built from the same input.
-        "toponav-heuristic" => DetectorChoice::Cnn,
+        "toponav-heuristic" | "toponav-grid" | "toponav-grid-heuristic" => DetectorChoice::Cnn,
         // The experience-based baselines use TopoNav's detector features.
         "placenav" | "ving" | "ltvn" => DetectorChoice::Cnn,
         "toponav-no-attention" => DetectorChoice::CnnNoAttention,

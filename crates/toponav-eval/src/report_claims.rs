@@ -108,19 +108,20 @@ fn fmt(d: &Diff, pct: bool) -> String {
     )
 }
 
-/// `toponav` against `other` in every scenario: success (points) and SPL
+/// `ours` against `other` in every scenario: success (points) and SPL
 /// differences; and whether it is ahead in success or SPL everywhere,
 /// and never significantly behind in either.
 fn versus(
     records: &[EpisodeRecord],
     scenarios: &[String],
+    ours: &str,
     other: &str,
 ) -> Option<(String, bool, bool)> {
     let mut cells = Vec::new();
     let (mut ahead_all, mut never_behind) = (true, true);
     for sc in scenarios {
-        let s = world_diff(records, sc, "toponav", other, success)?;
-        let p = world_diff(records, sc, "toponav", other, spl)?;
+        let s = world_diff(records, sc, ours, other, success)?;
+        let p = world_diff(records, sc, ours, other, spl)?;
         ahead_all &= s.mean > 0.0 || p.mean > 0.0;
         never_behind &= s.ci[1] >= 0.0 && p.ci[1] >= 0.0;
         cells.push(format!(
@@ -139,7 +140,7 @@ pub fn claims_section(records: &[EpisodeRecord], scenarios: &[String]) -> String
     }
     let mut s = String::from("## Claims\n\n");
     s.push_str(
-        "Each claim of the paper, tested on this run. Differences are `toponav` minus the \
+        "Each claim of the paper, tested on this run. Differences are `toponav` (in the rows of the opt-in grid variant, `toponav-grid`) minus the \
          other method, paired by episode; brackets are 95 % intervals from a bootstrap over \
          worlds (episodes of one world are not independent). Command: `toponav eval` (the \
          default plan; evaluation seeds). Setup deviations common to all rows: our seeded \
@@ -148,18 +149,15 @@ pub fn claims_section(records: &[EpisodeRecord], scenarios: &[String]) -> String
     );
     s.push_str("| claim | deviation | result | verdict |\n|---|---|---|---|\n");
     let mut line = |claim: &str, dev: &str, other: &str, rule: &str| {
-        let Some((cells, ahead, never_behind)) = versus(records, scenarios, other) else {
-            let _ = writeln!(s, "| {claim} | {dev} | `{other}` not run | not tested |");
-            return;
-        };
-        let verdict = match rule {
-            "ahead" if ahead && never_behind => "holds",
-            "ahead" if ahead => "holds in part (ahead in success or SPL everywhere, but significantly behind somewhere)",
-            "ahead" => "does not hold everywhere",
-            _ if never_behind => "holds (ahead or not significantly behind)",
-            _ => "does not hold: significantly behind somewhere",
-        };
-        let _ = writeln!(s, "| {claim} | {dev} | {cells} | {verdict} |");
+        claim_row(
+            &mut s,
+            records,
+            scenarios,
+            ["toponav", other],
+            claim,
+            dev,
+            rule,
+        );
     };
     line(
         "Learning helps: the learned meta-controller beats Algorithm 1 on identical candidates",
@@ -199,6 +197,7 @@ pub fn claims_section(records: &[EpisodeRecord], scenarios: &[String]) -> String
             "not_behind",
         );
     }
+    grid_rows(&mut s, records, scenarios);
     // It works: success in every scenario.
     let mut cells = Vec::new();
     let mut all = true;
@@ -222,6 +221,72 @@ pub fn claims_section(records: &[EpisodeRecord], scenarios: &[String]) -> String
         if all { "holds (at least 95 % everywhere)" } else { "does not hold: below 95 % somewhere" }
     );
     s
+}
+
+/// One row: `pair[0]` against `pair[1]` under `rule` ("ahead": ahead in
+/// success or SPL everywhere; else: never significantly behind).
+fn claim_row(
+    s: &mut String,
+    records: &[EpisodeRecord],
+    scenarios: &[String],
+    pair: [&str; 2],
+    claim: &str,
+    dev: &str,
+    rule: &str,
+) {
+    let Some((cells, ahead, never_behind)) = versus(records, scenarios, pair[0], pair[1]) else {
+        let _ = writeln!(
+            s,
+            "| {claim} | {dev} | `{}` not run | not tested |",
+            pair[1]
+        );
+        return;
+    };
+    let verdict = match rule {
+        "ahead" if ahead && never_behind => "holds",
+        "ahead" if ahead => {
+            "holds in part (ahead in success or SPL everywhere, but significantly behind somewhere)"
+        }
+        "ahead" => "does not hold everywhere",
+        _ if never_behind => "holds (ahead or not significantly behind)",
+        _ => "does not hold: significantly behind somewhere",
+    };
+    let _ = writeln!(s, "| {claim} | {dev} | {cells} | {verdict} |");
+}
+
+/// The rows of the occupancy-grid variant, when the run has it (it is
+/// opt-in): `toponav-grid` against its Algorithm 1 twin, against the
+/// paper-faithful `toponav`, and against the map-based baselines.
+fn grid_rows(s: &mut String, records: &[EpisodeRecord], scenarios: &[String]) {
+    if !records.iter().any(|r| r.method == "toponav-grid") {
+        return;
+    }
+    let dev = "`toponav-grid` (not in the paper) also keeps a LiDAR occupancy grid: goal-directedness, the potential and one candidate through it";
+    let rows = [
+        (
+            "toponav-grid-heuristic",
+            "Learning helps on the grid variant's candidates",
+            "ahead",
+        ),
+        (
+            "toponav",
+            "The occupancy grid helps (our deviation, not a paper claim)",
+            "ahead",
+        ),
+        ("topomap", "`toponav-grid` beats `topomap`", "not_behind"),
+        ("frontier", "`toponav-grid` beats `frontier`", "not_behind"),
+    ];
+    for (other, claim, rule) in rows {
+        claim_row(
+            s,
+            records,
+            scenarios,
+            ["toponav-grid", other],
+            claim,
+            dev,
+            rule,
+        );
+    }
 }
 
 #[cfg(test)]
@@ -273,5 +338,26 @@ mod tests {
             "{s}"
         );
         assert!(s.contains("`toponav-heuristic` not run"), "{s}");
+        assert!(
+            !s.contains("| Learning helps on the grid variant"),
+            "no grid rows without it"
+        );
+        // The opt-in grid variant gets its own rows, against its twin.
+        for w in 0..10 {
+            for p in 0..5 {
+                r.push(rec("toponav-grid", w, p, true));
+                r.push(rec("toponav-grid-heuristic", w, p, p == 0));
+            }
+        }
+        let s = claims_section(&r, &["open".to_string()]);
+        let row = s
+            .lines()
+            .find(|l| l.starts_with("| Learning helps on the grid variant"))
+            .unwrap();
+        assert!(
+            row.contains("open: +80 [") && row.ends_with("| holds |"),
+            "{row}"
+        );
+        assert!(s.contains("`topomap` not run"), "{s}");
     }
 }

@@ -25,6 +25,14 @@ fn each_learned_method_is_its_variant() {
     assert_eq!(flags("toponav-no-map"), (true, false, false));
     assert_eq!(flags("toponav-no-hierarchy"), (false, true, false));
     assert_eq!(flags("dqn"), (false, true, true));
+    // Only the grid variant and its Algorithm 1 twin keep the grid.
+    for m in ["toponav-grid", "toponav-grid-heuristic"] {
+        let h = hdqn_config_for(m, &cfg).unwrap();
+        assert!(h.grid && h.hierarchy && h.use_map, "{m}");
+    }
+    for m in ["toponav", "toponav-heuristic", "toponav-no-map", "dqn"] {
+        assert!(!hdqn_config_for(m, &cfg).unwrap().grid, "{m}");
+    }
     assert!(hdqn_config_for("dwa", &cfg).is_err());
     for m in LEARNED_METHODS {
         assert!(available_methods().contains(&m), "{m}");

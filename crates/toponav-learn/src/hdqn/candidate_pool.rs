@@ -29,6 +29,7 @@
 
 use super::candidates::{Candidate, EdgeInfo, Source};
 use super::features::Category;
+use super::grid_memory::GridMemory;
 use super::openings::{line_of_sight, scan_openings};
 use std::collections::HashSet;
 use toponav_core::{Observation, Pose2, Vec2};
@@ -71,6 +72,9 @@ pub struct CandidateContext<'a> {
     /// Options toward the goal that failed this episode: the goal's
     /// `visits` (so `N(goal)` falls with each failure) and `tried` flag.
     pub goal_failures: u32,
+    /// The occupancy grid's goal field (`toponav-grid` only): the grid
+    /// path's candidate, and goal-directedness through the grid.
+    pub grid: Option<&'a GridMemory>,
 }
 
 /// Height of the range jump that makes an opening, metres
@@ -144,6 +148,18 @@ pub fn build(ctx: &CandidateContext<'_>) -> Vec<Candidate> {
     for i in 0..k {
         let a = i as f64 * std::f64::consts::TAU / k as f64;
         pool.extend(generated(a, nav.detection_range * 0.5, Source::Escape));
+    }
+    if let Some(grid) = ctx.grid {
+        if let Some(q) = grid.path_point(ctx.obs, ctx.pose, nav.detection_range) {
+            let mut c = Candidate::point(Category::Generated, q, 0, p, ctx.goal, sel);
+            c.source = Source::GridPath;
+            pool.push(c);
+        }
+        for c in &mut pool {
+            c.goal_directedness = grid.goal_directedness(p, c.anchor);
+            c.score = sel.w_novelty * c.novelty + sel.w_goal_directedness * c.goal_directedness;
+        }
+        out[0].goal_directedness = grid.goal_straightness(p);
     }
     allocate(ctx, pool, &mut out);
     for c in &mut out {
@@ -232,6 +248,7 @@ fn allocate(ctx: &CandidateContext<'_>, mut pool: Vec<Candidate>, out: &mut Vec<
     };
     for src in [
         Source::TowardGoal,
+        Source::GridPath,
         Source::Opening,
         Source::Node,
         Source::Escape,
@@ -355,6 +372,7 @@ mod tests {
             tried: &tried,
             detections: &[],
             goal_failures: 2,
+            grid: None,
         };
         let c = build(&ctx);
         assert_eq!(c.len(), 8);

@@ -72,6 +72,8 @@ pub enum Source {
     Opening,
     /// A free direction at a fixed angle.
     Escape,
+    /// The occupancy grid's path toward the goal (`toponav-grid` only).
+    GridPath,
 }
 
 impl Candidate {

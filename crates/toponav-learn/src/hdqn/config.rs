@@ -145,6 +145,16 @@ pub struct HdqnConfig {
     /// goal, and no visits, frontiers, edges or map summary in the state.
     /// (The map is still built for the reward terms and the summary.)
     pub use_map: bool,
+    /// `true`: the `toponav-grid` variant, a deviation from the paper. The
+    /// agent also keeps a metric occupancy grid built from the LiDAR (and
+    /// the elevation patch) and its optimistic distance to the goal
+    /// (unknown space free; [`super::grid_memory`]): that distance replaces
+    /// the straight line in every candidate's goal-directedness and in the
+    /// task reward's potential, and the grid's path toward the goal is one
+    /// more candidate source. The paper's topological map has no
+    /// geometric memory of where the robot cannot pass; this variant
+    /// credits a win to the grid, not to the map. Default `false`.
+    pub grid: bool,
     /// `true` (flat variant only, `hierarchy = false`): the sub-controller
     /// learns from the paper's sparse extrinsic reward `r_ex` alone
     /// (`R_goal` on reaching the goal; a flat agent has no milestones): no
@@ -217,6 +227,7 @@ impl Default for HdqnConfig {
             sub_epsilon: SubEpsilonConfig::default(),
             hierarchy: true,
             use_map: true,
+            grid: false,
             extrinsic_only: false,
             meta_rule: MetaRule::Learned,
             driver: Driver::Learned,

@@ -5,6 +5,7 @@
 use super::agent::{mix, HdqnAgent};
 use super::candidates::Candidate;
 use super::external::PendingRewards;
+use super::grid_memory::GridMemory;
 use super::task_reward::TaskReward;
 use crate::rl::OptionRun;
 use rand::SeedableRng;
@@ -116,6 +117,8 @@ pub(super) struct Episode {
     pub task: TaskReward,
     /// Map nodes reached as subgoals this episode (milestones pay once).
     pub reached_nodes: HashSet<u32>,
+    /// The occupancy grid and its goal field (`toponav-grid` only).
+    pub grid: Option<GridMemory>,
 }
 
 impl Episode {
@@ -161,6 +164,16 @@ impl Episode {
             ext: PendingRewards::default(),
             task: TaskReward::default(),
             reached_nodes: HashSet::new(),
+            grid: None,
+        }
+    }
+
+    /// The distance still to go from `p`, metres: through the grid
+    /// (`toponav-grid`), else the straight line (the task reward's `Phi`).
+    pub(super) fn distance_to_go(&self, p: Vec2) -> f64 {
+        match &self.grid {
+            Some(g) => g.distance_to_go(p),
+            None => p.dist(self.goal),
         }
     }
 }
@@ -196,6 +209,9 @@ impl HdqnAgent {
             .ok();
         if start.goal.is_finite() {
             let _ = ep.map.add_node(NodeKind::Goal, start.goal, f, 0.0, None);
+        }
+        if self.cfg.grid {
+            ep.grid = Some(GridMemory::new(start.goal));
         }
         ep.started = true;
         self.ep = ep;

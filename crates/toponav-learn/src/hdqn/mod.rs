@@ -65,6 +65,7 @@ pub mod agent;
 mod episode;
 mod episode_end;
 pub mod external;
+pub mod grid_memory;
 mod hindsight;
 mod options;
 pub mod rules;

@@ -51,6 +51,7 @@ impl HdqnAgent {
             tried: &self.ep.tried,
             detections: &self.ep.detections,
             goal_failures: self.ep.goal_failures,
+            grid: self.ep.grid.as_ref(),
         })
     }
 
@@ -116,6 +117,9 @@ impl HdqnAgent {
                 let sectors = self.scratch.sectors.clone();
                 self.relabel_failed(opt, pose, &sectors, twist, m);
             }
+        }
+        if let Some(g) = self.ep.grid.as_mut() {
+            g.prepare(pose.position());
         }
         let cands = self.candidates(obs, pose);
         let mask = self.meta_state(obs, twist, &cands);

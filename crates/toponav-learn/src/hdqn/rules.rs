@@ -90,11 +90,23 @@ impl DwaDriver {
     }
 }
 
-/// The rule's slot: the goal (slot 0) when `goal_next`, else the non-goal
+/// The goal's slot is taken after a success only while its
+/// goal-directedness is at least this. The goal's is 1 but in
+/// `toponav-grid`, where it is the straightness of the way to go through
+/// the occupancy grid (see [`super::grid_memory`]): the rule does not
+/// drive at a goal that a wall it has seen stands in front of. Ours: 0.9.
+pub const GOAL_STRAIGHT_MIN: f64 = 0.9;
+
+/// The rule's slot: the goal (slot 0) when `goal_next` (and its
+/// goal-directedness is at least [`GOAL_STRAIGHT_MIN`]), else the non-goal
 /// slot of highest Algorithm 1 score (ties: the lower slot); the goal when
 /// there is no other.
 pub fn algorithm1_slot(cands: &[Candidate], goal_next: bool) -> usize {
-    if goal_next {
+    if goal_next
+        && cands
+            .first()
+            .is_some_and(|g| g.goal_directedness >= GOAL_STRAIGHT_MIN)
+    {
         return 0;
     }
     let mut best: Option<usize> = None;

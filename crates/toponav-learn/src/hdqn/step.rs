@@ -97,6 +97,9 @@ impl HdqnAgent {
             ep.driven_m += lp.position().dist(p);
         }
         ep.last_pose = Some(pose);
+        if let Some(g) = ep.grid.as_mut() {
+            g.observe(pose, obs, t);
+        }
         // U(s) before marking, then the frontiers reached.
         let r = nav.sensing_radius;
         let uncertainty = ep.map.unexplored_fraction(p, r);
@@ -291,7 +294,7 @@ impl HdqnAgent {
         }
         .unwrap_or(fallback);
         let d_start = if rel.is_finite() { rel.norm() } else { 0.0 };
-        let phi_start = self.cfg.task_reward.potential(p.dist(self.ep.goal));
+        let phi_start = self.cfg.task_reward.potential(self.ep.distance_to_go(p));
         if self.training && self.cfg.hindsight && self.cfg.hierarchy {
             if let Some(opt) = self.ep.option.as_mut() {
                 opt.trace.push(TraceStep {
@@ -345,10 +348,11 @@ impl HdqnAgent {
         let Some(pend) = self.ep.pending.take() else {
             return;
         };
+        let p = pose.position();
+        let to_go = self.ep.distance_to_go(p);
         let Some(opt) = self.ep.option.as_mut() else {
             return;
         };
-        let p = pose.position();
         let target = opt.target.target_point(p, self.nav.landmark_standoff);
         let d_now = p.dist(target);
         let d_now = if d_now.is_finite() {
@@ -362,7 +366,7 @@ impl HdqnAgent {
         let phi_now = if goal_reached {
             0.0
         } else {
-            self.cfg.task_reward.potential(p.dist(self.ep.goal))
+            self.cfg.task_reward.potential(to_go)
         };
         let shaping = self.meta.learner.cfg.gamma as f64 * phi_now - pend.phi_start;
         if shaping.is_finite() {

@@ -306,7 +306,7 @@ impl OccupancyGrid {
 /// elevation patch whose header `seq` is the one integrated last is not
 /// integrated again.
 #[derive(Debug, Clone, Copy, Default)]
-pub(crate) struct GridFeed {
+pub struct GridFeed {
     scan_seq: Option<u64>,
     elevation_seq: Option<u64>,
 }
@@ -314,7 +314,7 @@ pub(crate) struct GridFeed {
 impl GridFeed {
     /// Integrates the scan and then the elevation patch of `obs`, taken at
     /// `pose`, into `grid`, each only when it is new.
-    pub(crate) fn integrate(&mut self, grid: &mut OccupancyGrid, pose: Pose2, obs: &Observation) {
+    pub fn integrate(&mut self, grid: &mut OccupancyGrid, pose: Pose2, obs: &Observation) {
         if self.scan_seq != Some(obs.scan.header.seq) {
             self.scan_seq = Some(obs.scan.header.seq);
             grid.integrate_scan(pose, &obs.scan);

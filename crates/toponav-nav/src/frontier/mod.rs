@@ -84,6 +84,7 @@
 mod agent;
 mod config;
 mod geom;
+mod goal_field;
 mod grid;
 mod path;
 mod planner;
@@ -95,8 +96,8 @@ pub use agent::{FrontierAgent, FRONTIER_AGENT_NAME, FRONTIER_NEAREST_AGENT_NAME}
 pub use config::FrontierConfig;
 pub(crate) use geom::{line_cells, mappable};
 pub use geom::{GridGeom, MAX_COORD_M};
-pub(crate) use grid::GridFeed;
-pub use grid::{CellState, OccupancyGrid};
+pub use goal_field::GoalField;
+pub use grid::{CellState, GridFeed, OccupancyGrid};
 pub use path::PathFollower;
 pub use planner::GridPlanner;
 pub use regions::{FrontierFinder, FrontierRegion};
