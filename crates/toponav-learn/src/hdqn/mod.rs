@@ -51,6 +51,9 @@
 //! - Candidates also come from openings in the current scan
 //!   ([`openings`]), the LiDAR's frontier, and the slots are not cut by
 //!   Euclidean goal-directedness alone (see [`candidate_pool`]).
+//! - `hdqn.grid` (the `toponav-grid` variant, not the paper's method) adds
+//!   a metric occupancy grid and the distance to the goal through it
+//!   ([`grid_memory`]); the paper-faithful `toponav` has none.
 //! - The sub-controller also learns from hindsight relabelling of failed
 //!   options (Andrychowicz et al. 2017).
 //! - Options also end when they stall (no progress for

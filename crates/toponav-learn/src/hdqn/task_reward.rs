@@ -18,8 +18,10 @@
 //! goal-progress shaping `gamma Phi(s') - Phi(s)` (Ng et al. 1999: it
 //! leaves the optimal policy unchanged), with `Phi(s) = -progress_weight *
 //! d(s)`, `d` the agent's own estimate of the distance still to go: the
-//! straight-line distance from its odometry pose to the goal (the map
-//! holds no metric free space, so every unknown stretch is optimistic).
+//! straight-line distance from its odometry pose to the goal (the
+//! topological map holds no metric free space, so every unknown stretch
+//! is optimistic); in the `toponav-grid` variant, the distance through its
+//! occupancy grid with unknown space free ([`super::grid_memory`]).
 //! Summed with discounting over an option this is exactly `gamma^k
 //! Phi(s_k) - Phi(s_0)`. At the goal `Phi = 0` (terminal).
 
