@@ -42,7 +42,20 @@ enum Command {
     EvalDetector(cmd::eval_detector::EvalDetectorArgs),
 }
 
+/// Restores the default action of SIGPIPE, which Rust's runtime ignores:
+/// `toponav run ... | head -1` then ends quietly when `head` closes the
+/// pipe, as Unix tools do, instead of panicking in `println!`.
+fn default_sigpipe() {
+    #[cfg(unix)]
+    // SAFETY: `signal` with a valid signal number and `SIG_DFL`, before
+    // any thread is started.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
+}
+
 fn main() {
+    default_sigpipe();
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Run(a) => cmd::run::run(a),

@@ -357,3 +357,33 @@ fn run_animate_writes_a_gif_and_the_same_episode() {
     };
     assert_eq!(ep(&a), ep(&b), "--animate changes nothing in the episode");
 }
+
+#[cfg(unix)]
+#[test]
+fn a_closed_stdout_ends_the_program_quietly() {
+    use std::os::unix::process::ExitStatusExt;
+    use std::process::Stdio;
+    // The reader goes away before the program writes (`toponav ... | head -0`).
+    let mut child = bin()
+        .args(["map", "info", TB3])
+        .current_dir(root())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stdout.take());
+    let o = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!err.contains("panicked"), "{err}");
+    assert!(
+        o.status.success() || o.status.signal() == Some(libc_sigpipe()),
+        "{:?}: {err}",
+        o.status
+    );
+}
+
+/// SIGPIPE's number on every Unix the project builds on.
+#[cfg(unix)]
+fn libc_sigpipe() -> i32 {
+    13
+}
