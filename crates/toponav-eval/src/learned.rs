@@ -25,8 +25,9 @@ use toponav_learn::hdqn::{Driver, HdqnAgent, HdqnConfig, MetaRule};
 use toponav_nav::{DwaConfig, TopoNavAgentConfig};
 
 /// The learned methods, in report order.
-pub const LEARNED_METHODS: [&str; 5] = [
+pub const LEARNED_METHODS: [&str; 6] = [
     "toponav",
+    "toponav-grid",
     "toponav-no-attention",
     "toponav-no-map",
     "toponav-no-hierarchy",

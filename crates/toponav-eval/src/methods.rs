@@ -38,8 +38,12 @@ pub const CONTRACT_METHODS: [&str; 16] = [
 /// occupancy-grid variant (a deviation from the paper) and its Algorithm 1
 /// twin, which would push the default run past 15 minutes on 2 cores (run
 /// them with `--methods`; REPORT.md's grid section says how).
-pub const OPT_IN_METHODS: [&str; 3] =
-    ["frontier-nearest", "toponav-alg2", "toponav-grid-heuristic"];
+pub const OPT_IN_METHODS: [&str; 4] = [
+    "frontier-nearest",
+    "toponav-alg2",
+    "toponav-grid",
+    "toponav-grid-heuristic",
+];
 
 /// Methods implemented in this build, in report order.
 pub fn available_methods() -> Vec<&'static str> {
@@ -49,6 +53,7 @@ pub fn available_methods() -> Vec<&'static str> {
         "toponav-no-hierarchy",
         "toponav-no-attention",
         "toponav-heuristic",
+        "toponav-grid",
         "toponav-grid-heuristic",
         "toponav-alg2",
         "placenav",
