@@ -164,6 +164,14 @@ pub fn run(a: EvalArgs) -> Result<()> {
     if methods.is_empty() {
         return Err(bad("--methods: give at least one method"));
     }
+    // A name given twice would run (and report) the same rows twice.
+    for (flag, names) in [("--methods", &methods), ("--scenarios", &scenario_names)] {
+        if let Some(d) = first_repeated(names) {
+            return Err(bad(format!(
+                "{flag}: `{d}` is given more than once; list each name once"
+            )));
+        }
+    }
     let jobs = a.jobs.unwrap_or_else(|| {
         std::thread::available_parallelism()
             .map(|n| n.get())
@@ -427,4 +435,10 @@ fn example_pictures(
         }
     }
     Ok(out)
+}
+
+/// The first name of `names` that appears again later (after trimming).
+fn first_repeated(names: &[String]) -> Option<&str> {
+    let mut seen = std::collections::HashSet::new();
+    names.iter().map(|n| n.trim()).find(|n| !seen.insert(*n))
 }
