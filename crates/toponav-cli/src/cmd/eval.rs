@@ -25,6 +25,10 @@ use toponav_eval::{EvalError, TopoNavConfig};
 use toponav_sim::faults::FaultConfig;
 use toponav_sim::Env;
 
+/// Most episodes per scenario and method one evaluation may ask for (a
+/// sweep of 10 000 fits ten times over; each episode keeps a record).
+pub const MAX_EPISODES: usize = 100_000;
+
 /// Arguments of `toponav eval`.
 #[derive(Args, Debug)]
 pub struct EvalArgs {
@@ -36,7 +40,7 @@ pub struct EvalArgs {
     /// but frontier-nearest, which runs when named).
     #[arg(long, value_delimiter = ',')]
     methods: Option<Vec<String>>,
-    /// Episodes per scenario and method (10 worlds x 10 start/goal pairs = 100).
+    /// Episodes per scenario and method (10 worlds x 10 start/goal pairs = 100; at most 100000).
     #[arg(long)]
     episodes: Option<usize>,
     /// First world seed (evaluation seeds: 2000000..2999999) [default: 2000000].
@@ -136,6 +140,19 @@ pub fn run(a: EvalArgs) -> Result<()> {
         (None, false, Some(s)) => s.episodes,
         (None, false, None) => 100,
     };
+    if episodes > MAX_EPISODES {
+        return Err(bad(format!(
+            "--episodes: {episodes} is more than the cap of {MAX_EPISODES} per scenario and method"
+        )));
+    }
+    // World seeds run from `seed` upwards, at most one per episode: they
+    // must not wrap past the end of u64 (into the training seeds).
+    if seed.checked_add(episodes as u64).is_none() {
+        return Err(bad(format!(
+            "--seed: {seed} with {episodes} episodes runs past the largest seed ({})",
+            u64::MAX
+        )));
+    }
     // Where the worlds come from: the flags, else the resumed run's.
     let explicit = a.scenarios.is_some() || a.map.is_some() || a.world.is_some();
     let (scenario_names, map, world) = match saved.as_ref().filter(|_| !explicit) {
