@@ -76,7 +76,9 @@ pub fn sample_pairs<R: Rng>(
 }
 
 /// Checks user-given pairs (from a world file or `--start/--goal`) and fills
-/// in their shortest path lengths; an unreachable pair is an error.
+/// in their shortest path lengths; an unreachable pair is an error, and so
+/// is a goal within `sim.episode.goal_radius` of its start (the episode
+/// would be "solved" before the robot moved, with an SPL of 0 / 0).
 pub fn assign_pairs(
     world: &World,
     cfg: &SimConfig,
@@ -87,6 +89,14 @@ pub fn assign_pairs(
         .iter()
         .enumerate()
         .map(|(i, &(start, goal))| {
+            let gap = start.position().dist(goal);
+            if !(gap > cfg.episode.goal_radius) {
+                return Err(SimError::NoPath(format!(
+                    "{}: goal {i} ({:.2}, {:.2}) is {gap:.2} m from its start, within the goal radius \
+                     (sim.episode.goal_radius = {} m): the pair tests nothing",
+                    world.name, goal.x, goal.y, cfg.episode.goal_radius
+                )));
+            }
             if !world.is_free(start.position(), cfg.robot.radius) {
                 return Err(SimError::NoPath(format!(
                     "{}: start {} ({:.2}, {:.2}) is inside an obstacle or off the map",
