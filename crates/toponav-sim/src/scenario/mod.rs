@@ -6,6 +6,7 @@ mod builder;
 mod generators;
 mod mapworld;
 mod pairs;
+mod polygon_check;
 mod random;
 mod worldfile;
 
@@ -14,6 +15,7 @@ pub use builder::WorldBuilder;
 pub use generators::{edge_landmarks, features, open, terrain};
 pub use mapworld::{cell_layer, load_map_world};
 pub use pairs::{assign_pairs, sample_pairs};
+pub use polygon_check::{first_crossing, MAX_POLYGON_VERTICES};
 pub use random::{free_start, random_circles};
 pub use worldfile::load_world_file;
 

@@ -231,15 +231,30 @@ pub fn load_world_file(path: &Path, cfg: &SimConfig, seed: u64) -> Result<World,
         );
     }
     for (i, p) in f.polygon.iter().enumerate() {
-        if p.vertices.len() < 3 {
+        let nv = p.vertices.len();
+        if !(3..=super::MAX_POLYGON_VERTICES).contains(&nv) {
             return Err(err(format!(
-                "polygon[{i}].vertices: need at least 3, got {}",
-                p.vertices.len()
+                "polygon[{i}].vertices: need 3 to {} vertices, got {nv}",
+                super::MAX_POLYGON_VERTICES
             )));
         }
         for (j, q) in p.vertices.iter().enumerate() {
             finite(q, &format!("polygon[{i}].vertices[{j}]"))?;
             inside(q, &format!("polygon[{i}].vertices[{j}]"))?;
+        }
+        let outline: Vec<Vec2> = p.vertices.iter().map(|&q| v(q)).collect();
+        if let Some((e1, e2)) = super::first_crossing(&outline) {
+            let next = (e1 + 1) % nv;
+            if outline[e1] == outline[next] {
+                return Err(err(format!(
+                    "polygon[{i}].vertices: vertices {e1} and {next} are the same point (the \
+                     outline closes by itself: do not repeat the first vertex at the end)"
+                )));
+            }
+            return Err(err(format!(
+                "polygon[{i}].vertices: edges {e1} and {e2} cross or touch (edge k runs \
+                 from vertex k to the next); the outline must be simple"
+            )));
         }
         let a = super::sample_appearance(&mut rng, p.class);
         b.polygon(p.vertices.iter().map(|&q| v(q)).collect(), a);
