@@ -206,6 +206,20 @@ pub fn run(a: EvalArgs) -> Result<()> {
         &cfg,
         seed,
     )?;
+    // A fixed world (a world file, a map) has its own pairs: more episodes
+    // than pairs would repeat episodes and count them as new.
+    for src in &scenarios {
+        if let ScenarioSource::Fixed { label, world, .. } = src {
+            if world.pairs.len() < episodes {
+                return Err(bad(format!(
+                    "--episodes: {episodes} asked for, but {label} has {} start/goal pair(s); \
+                     ask for at most {} (each pair is one episode)",
+                    world.pairs.len(),
+                    world.pairs.len()
+                )));
+            }
+        }
+    }
     let invocation = Invocation {
         scenarios: scenario_names,
         // Absolute, so that a resume from another folder finds them.
