@@ -140,6 +140,24 @@ pub fn out_dir(out: Option<PathBuf>, name: &str) -> PathBuf {
     out.unwrap_or_else(|| PathBuf::from("runs").join(name))
 }
 
+/// Creates the output folder `dir` and proves it writable (a probe file
+/// written and removed) before any work starts: a folder that cannot be
+/// written is bad input (exit 2, naming it), found before minutes of
+/// simulation rather than after.
+pub fn prepare_out_dir(dir: &Path) -> Result<()> {
+    let fail = |e: std::io::Error| {
+        bad(format!(
+            "{}: cannot write the output folder here: {e}",
+            dir.display()
+        ))
+    };
+    std::fs::create_dir_all(dir).map_err(fail)?;
+    let probe = dir.join(".toponav-write-probe");
+    std::fs::write(&probe, b"").map_err(fail)?;
+    std::fs::remove_file(&probe).map_err(fail)?;
+    Ok(())
+}
+
 /// A short description of this machine.
 pub fn machine() -> String {
     let cpu = std::fs::read_to_string("/proc/cpuinfo")

@@ -4,7 +4,8 @@
 //! `--resume DIR` continues an interrupted run without rerunning them.
 
 use super::common::{
-    commit, load_config, machine, out_dir, sources, warn_seed, write_config, EVAL_DEFAULT_SEED,
+    commit, load_config, machine, out_dir, prepare_out_dir, sources, warn_seed, write_config,
+    EVAL_DEFAULT_SEED,
 };
 use crate::exit::bad;
 use anyhow::Result;
@@ -242,12 +243,7 @@ pub fn run(a: EvalArgs) -> Result<()> {
             &format!("eval-{}{}", seed, if a.quick { "-quick" } else { "" }),
         ),
     };
-    std::fs::create_dir_all(&dir).map_err(|e| {
-        bad(format!(
-            "{}: cannot create output folder: {e}",
-            dir.display()
-        ))
-    })?;
+    prepare_out_dir(&dir)?;
     // config.toml and the journal first, so that the run can be resumed
     // (a resumed run's config.toml is rewritten only once it matches).
     let journal_path = dir.join(JOURNAL_FILE);

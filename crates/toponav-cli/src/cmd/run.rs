@@ -1,7 +1,8 @@
 //! `toponav run`: one episode, with its record, map and picture.
 
 use super::common::{
-    commit, load_config, note_run_seed, out_dir, pt, sources, write_config, RUN_DEFAULT_SEED,
+    commit, load_config, note_run_seed, out_dir, prepare_out_dir, pt, sources, write_config,
+    RUN_DEFAULT_SEED,
 };
 use crate::exit::bad;
 use anyhow::Result;
@@ -105,6 +106,12 @@ pub fn run(a: RunArgs) -> Result<()> {
             a.pair
         )));
     }
+    let safe = label.replace([':', '/', ' '], "_");
+    let dir = out_dir(
+        a.out.clone(),
+        &format!("run-{safe}-{}-{}-{}", a.method, a.seed, a.pair),
+    );
+    prepare_out_dir(&dir)?;
     let mut agent = make_agent(&a.method, &cfg)?;
     if let Some(prior) = &a.prior_map {
         let text = prior_map_json(prior, world.pairs[a.pair].start)?;
@@ -139,17 +146,6 @@ pub fn run(a: RunArgs) -> Result<()> {
                 anim.observe(env, agent, done);
             }
         })?;
-    let safe = label.replace([':', '/', ' '], "_");
-    let dir = out_dir(
-        a.out,
-        &format!("run-{safe}-{}-{}-{}", a.method, a.seed, a.pair),
-    );
-    std::fs::create_dir_all(&dir).map_err(|e| {
-        bad(format!(
-            "{}: cannot create output folder: {e}",
-            dir.display()
-        ))
-    })?;
     let pair = world.pairs[a.pair];
     let traj: Vec<[f64; 4]> = env
         .trajectory()

@@ -5,9 +5,9 @@
 //! optimisers, replay and the loop's position, swapped in atomically every
 //! `--checkpoint-every` steps; `--resume` continues from it exactly).
 
-use super::common::{commit, load_config, write_config};
+use super::common::{commit, load_config, prepare_out_dir, write_config};
 use crate::exit::bad;
-use anyhow::{Context, Result};
+use anyhow::Result;
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 use serde_json::json;
@@ -141,7 +141,7 @@ pub fn run(a: TrainArgs) -> Result<()> {
         }
         TrainState::default()
     };
-    std::fs::create_dir_all(&a.out).with_context(|| format!("creating {}", a.out.display()))?;
+    prepare_out_dir(&a.out)?;
     if a.resume {
         remove_stale_temporaries(&a.out);
     }
