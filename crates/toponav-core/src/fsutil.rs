@@ -58,3 +58,74 @@ mod tests {
         std::fs::remove_dir_all(&dir).unwrap();
     }
 }
+
+/// Reads the file at `path` whole, refusing what is not a regular file
+/// after following symlinks (a device such as `/dev/zero` would be read
+/// for ever, a FIFO would block) and files of more than `max_bytes`
+/// (checked on the size first and again while reading), so that no input
+/// can make a loader exhaust memory. The errors are `InvalidInput` with a
+/// message that says which rule the file broke.
+pub fn read_regular(path: &Path, max_bytes: u64) -> std::io::Result<Vec<u8>> {
+    use std::io::{Error, ErrorKind, Read};
+    let meta = std::fs::metadata(path)?;
+    if !meta.is_file() {
+        return Err(Error::new(
+            ErrorKind::InvalidInput,
+            "not a regular file (a folder, device, FIFO or socket)",
+        ));
+    }
+    let too_big = |n: u64| {
+        Error::new(
+            ErrorKind::InvalidInput,
+            format!(
+                "{n} bytes or more, larger than the cap of {max_bytes} bytes for this kind of file"
+            ),
+        )
+    };
+    if meta.len() > max_bytes {
+        return Err(too_big(meta.len()));
+    }
+    let mut out = Vec::with_capacity(meta.len() as usize);
+    std::fs::File::open(path)?
+        .take(max_bytes + 1)
+        .read_to_end(&mut out)?;
+    if out.len() as u64 > max_bytes {
+        return Err(too_big(out.len() as u64));
+    }
+    Ok(out)
+}
+
+/// [`read_regular`] as UTF-8 text.
+pub fn read_regular_string(path: &Path, max_bytes: u64) -> std::io::Result<String> {
+    String::from_utf8(read_regular(path, max_bytes)?).map_err(|e| {
+        std::io::Error::new(
+            std::io::ErrorKind::InvalidData,
+            format!("not valid UTF-8 text ({})", e.utf8_error()),
+        )
+    })
+}
+
+/// Byte cap of a text input (configs, world files, map YAML), 16 MiB.
+pub const MAX_TEXT_BYTES: u64 = 16 << 20;
+
+#[cfg(test)]
+mod read_tests {
+    use super::*;
+
+    #[test]
+    fn devices_folders_and_oversized_files_are_refused() {
+        let e = read_regular(Path::new("/dev/zero"), 1 << 20).unwrap_err();
+        assert!(e.to_string().contains("not a regular file"), "{e}");
+        let e = read_regular(Path::new("/"), 1 << 20).unwrap_err();
+        assert!(e.to_string().contains("not a regular file"), "{e}");
+        let dir = std::env::temp_dir().join(format!("toponav-read-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let f = dir.join("ten.txt");
+        std::fs::write(&f, b"0123456789").unwrap();
+        assert_eq!(read_regular(&f, 10).unwrap(), b"0123456789");
+        let e = read_regular(&f, 9).unwrap_err();
+        assert!(e.to_string().contains("cap of 9 bytes"), "{e}");
+        assert_eq!(read_regular_string(&f, 10).unwrap(), "0123456789");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+}

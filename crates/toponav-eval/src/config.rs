@@ -38,10 +38,12 @@ pub struct TopoNavConfig {
 impl TopoNavConfig {
     /// Reads and validates a TOML file; errors name the file and the field.
     pub fn load(path: &Path) -> Result<Self, EvalError> {
-        let text = std::fs::read_to_string(path).map_err(|e| EvalError::Input {
-            path: path.to_path_buf(),
-            message: format!("cannot read: {e}"),
-        })?;
+        let text =
+            toponav_core::fsutil::read_regular_string(path, toponav_core::fsutil::MAX_TEXT_BYTES)
+                .map_err(|e| EvalError::Input {
+                path: path.to_path_buf(),
+                message: format!("cannot read: {e}"),
+            })?;
         let cfg: TopoNavConfig = toml::from_str(&text).map_err(|e| EvalError::Input {
             path: path.to_path_buf(),
             message: toponav_core::textpos::toml_error_line(&text, e.span(), e.message()),

@@ -95,10 +95,12 @@ impl PgmImage {
     /// Reads and decodes the PGM file at `path`.
     pub fn load(path: impl AsRef<Path>) -> Result<PgmImage, MapError> {
         let path = path.as_ref();
-        let bytes = std::fs::read(path).map_err(|source| MapError::ImageIo {
-            path: path.to_path_buf(),
-            source,
-        })?;
+        let bytes = crate::regular::read_capped(path, crate::regular::MAX_IMAGE_BYTES).map_err(
+            |source| MapError::ImageIo {
+                path: path.to_path_buf(),
+                source,
+            },
+        )?;
         PgmImage::decode(&bytes, path)
     }
 

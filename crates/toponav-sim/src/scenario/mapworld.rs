@@ -117,7 +117,9 @@ fn read_sidecar<R: Rng>(path: &Path, rng: &mut R) -> Result<Vec<Landmark>, SimEr
         path: path.to_path_buf(),
         message,
     };
-    let text = std::fs::read_to_string(path).map_err(|e| err(format!("cannot read: {e}")))?;
+    let text =
+        toponav_core::fsutil::read_regular_string(path, toponav_core::fsutil::MAX_TEXT_BYTES)
+            .map_err(|e| err(format!("cannot read: {e}")))?;
     let s: Sidecar = toml::from_str(&text).map_err(|e| {
         err(toponav_core::textpos::toml_error_line(
             &text,
