@@ -95,12 +95,11 @@ impl PgmImage {
     /// Reads and decodes the PGM file at `path`.
     pub fn load(path: impl AsRef<Path>) -> Result<PgmImage, MapError> {
         let path = path.as_ref();
-        let bytes = crate::regular::read_capped(path, crate::regular::MAX_IMAGE_BYTES).map_err(
-            |source| MapError::ImageIo {
+        let bytes = toponav_core::fsutil::read_regular(path, crate::regular::MAX_IMAGE_BYTES)
+            .map_err(|source| MapError::ImageIo {
                 path: path.to_path_buf(),
                 source,
-            },
-        )?;
+            })?;
         PgmImage::decode(&bytes, path)
     }
 

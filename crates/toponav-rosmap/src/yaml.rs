@@ -89,12 +89,11 @@ impl MapYaml {
     /// Reads and validates the YAML file at `path`.
     pub fn load(path: impl AsRef<Path>) -> Result<MapYaml, MapError> {
         let path = path.as_ref();
-        let bytes = crate::regular::read_capped(path, crate::regular::MAX_YAML_BYTES).map_err(
-            |source| MapError::YamlIo {
+        let bytes = toponav_core::fsutil::read_regular(path, crate::regular::MAX_YAML_BYTES)
+            .map_err(|source| MapError::YamlIo {
                 path: path.to_path_buf(),
                 source,
-            },
-        )?;
+            })?;
         MapYaml::from_bytes(&bytes, path)
     }
 
