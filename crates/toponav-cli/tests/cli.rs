@@ -376,14 +376,8 @@ fn a_closed_stdout_ends_the_program_quietly() {
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(!err.contains("panicked"), "{err}");
     assert!(
-        o.status.success() || o.status.signal() == Some(libc_sigpipe()),
+        o.status.success() || o.status.signal() == Some(libc::SIGPIPE),
         "{:?}: {err}",
         o.status
     );
-}
-
-/// SIGPIPE's number on every Unix the project builds on.
-#[cfg(unix)]
-fn libc_sigpipe() -> i32 {
-    13
 }

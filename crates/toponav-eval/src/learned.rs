@@ -117,8 +117,7 @@ pub fn hdqn_config_for(method: &str, cfg: &TopoNavConfig) -> Result<HdqnConfig, 
         }
         // The same over `toponav-grid`'s candidates.
         "toponav-grid-heuristic" => {
-            h.meta_rule = MetaRule::Algorithm1;
-            h.driver = Driver::Dwa;
+            h = hdqn_config_for("toponav-heuristic", cfg)?;
             h.grid = true;
         }
         m => {

@@ -44,7 +44,6 @@ mod error;
 mod flat_yaml;
 mod grid;
 mod pgm;
-mod regular;
 mod yaml;
 
 pub use classify::{FREE, OCCUPIED, UNKNOWN};

@@ -44,6 +44,11 @@ struct Reader<'a> {
     pos: usize,
 }
 
+/// Cap of a map image, bytes (512 MiB: a 20 000 x 20 000 PGM at 8 bits).
+/// It is read with [`toponav_core::fsutil::read_regular`], which also
+/// refuses what is not a regular file (a device, a FIFO).
+pub const MAX_IMAGE_BYTES: u64 = 512 << 20;
+
 impl Reader<'_> {
     /// Skips whitespace and `#` comments (to the end of the line).
     fn skip_space_and_comments(&mut self) {
@@ -95,10 +100,12 @@ impl PgmImage {
     /// Reads and decodes the PGM file at `path`.
     pub fn load(path: impl AsRef<Path>) -> Result<PgmImage, MapError> {
         let path = path.as_ref();
-        let bytes = toponav_core::fsutil::read_regular(path, crate::regular::MAX_IMAGE_BYTES)
-            .map_err(|source| MapError::ImageIo {
-                path: path.to_path_buf(),
-                source,
+        let bytes =
+            toponav_core::fsutil::read_regular(path, MAX_IMAGE_BYTES).map_err(|source| {
+                MapError::ImageIo {
+                    path: path.to_path_buf(),
+                    source,
+                }
             })?;
         PgmImage::decode(&bytes, path)
     }

@@ -30,6 +30,11 @@ pub enum Mode {
     Raw,
 }
 
+/// Cap of a map YAML file, bytes (1 MiB: map_server's YAML is a few
+/// lines). It is read with [`toponav_core::fsutil::read_regular`], which
+/// also refuses what is not a regular file (a device, a FIFO).
+pub const MAX_YAML_BYTES: u64 = 1 << 20;
+
 impl Mode {
     /// Parses the YAML spelling (`trinary`, `scale`, `raw`; case-sensitive as in map_server).
     pub fn parse(text: &str) -> Option<Mode> {
@@ -89,11 +94,12 @@ impl MapYaml {
     /// Reads and validates the YAML file at `path`.
     pub fn load(path: impl AsRef<Path>) -> Result<MapYaml, MapError> {
         let path = path.as_ref();
-        let bytes = toponav_core::fsutil::read_regular(path, crate::regular::MAX_YAML_BYTES)
-            .map_err(|source| MapError::YamlIo {
+        let bytes = toponav_core::fsutil::read_regular(path, MAX_YAML_BYTES).map_err(|source| {
+            MapError::YamlIo {
                 path: path.to_path_buf(),
                 source,
-            })?;
+            }
+        })?;
         MapYaml::from_bytes(&bytes, path)
     }
 

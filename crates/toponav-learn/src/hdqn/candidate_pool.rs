@@ -156,10 +156,9 @@ pub fn build(ctx: &CandidateContext<'_>) -> Vec<Candidate> {
             pool.push(c);
         }
         for c in &mut pool {
-            c.goal_directedness = grid.goal_directedness(p, c.anchor);
-            c.score = sel.w_novelty * c.novelty + sel.w_goal_directedness * c.goal_directedness;
+            c.set_goal_directedness(grid.goal_directedness(p, c.anchor), sel);
         }
-        out[0].goal_directedness = grid.goal_straightness(p);
+        out[0].set_goal_directedness(grid.goal_straightness(p), sel);
     }
     allocate(ctx, pool, &mut out);
     for c in &mut out {

@@ -129,13 +129,19 @@ impl Candidate {
 
     pub(super) fn rescore(&mut self, p: Vec2, goal: Vec2, sel: &SelectionConfig) {
         self.novelty = novelty(self.visits, sel.novelty_decay);
-        self.goal_directedness = if self.category == Category::Goal {
+        let gd = if self.category == Category::Goal {
             1.0
         } else {
             goal_directedness(p, self.anchor, goal)
         };
-        self.score =
-            sel.w_novelty * self.novelty + sel.w_goal_directedness * self.goal_directedness;
+        self.set_goal_directedness(gd, sel);
+    }
+
+    /// Sets `GD(l)` (another estimate than the straight line's, as the
+    /// grid variant's) and Algorithm 1's score with it.
+    pub(super) fn set_goal_directedness(&mut self, gd: f64, sel: &SelectionConfig) {
+        self.goal_directedness = gd;
+        self.score = sel.w_novelty * self.novelty + sel.w_goal_directedness * gd;
     }
 
     /// Where the robot drives for this subgoal from `p`: the anchor, or for

@@ -74,11 +74,11 @@ impl GridMemory {
     /// recomputes the field when it is due at episode time `t` seconds.
     pub fn observe(&mut self, pose: Pose2, obs: &Observation, t: f64) {
         self.feed.integrate(&mut self.grid, pose, obs);
-        let due = match self.computed_s {
-            None => true,
-            Some(s) => !(t - s < GRID_FIELD_PERIOD_S && t >= s),
-        };
-        if due {
+        // Due when never computed, after the period, or when time went back.
+        if !self
+            .computed_s
+            .is_some_and(|s| t >= s && t - s < GRID_FIELD_PERIOD_S)
+        {
             self.field.compute(&self.grid, self.goal);
             self.computed_s = Some(t);
         }
@@ -149,29 +149,16 @@ mod tests {
     /// A full scan from the origin with a wall along y = 3 for x < 4
     /// (returns where the beams meet it), nothing elsewhere.
     fn wall_scan() -> LaserScan {
-        let n = 720;
-        let inc = std::f64::consts::TAU / n as f64;
-        let ranges = (0..n)
-            .map(|i| {
-                let a = -std::f64::consts::PI + i as f64 * inc;
-                let (c, s) = (a.cos(), a.sin());
-                if s > 1e-6 {
-                    let r = 3.0 / s;
-                    if r * c < 4.0 && r < 9.0 {
-                        return r as f32;
-                    }
+        super::super::openings::full_scan(720, |a| {
+            let (c, s) = (a.cos(), a.sin());
+            if s > 1e-6 {
+                let r = 3.0 / s;
+                if r * c < 4.0 && r < 9.0 {
+                    return r as f32;
                 }
-                f32::INFINITY
-            })
-            .collect();
-        LaserScan {
-            angle_min: -std::f64::consts::PI,
-            angle_increment: inc,
-            range_min: 0.1,
-            range_max: 30.0,
-            ranges,
-            ..Default::default()
-        }
+            }
+            f32::INFINITY
+        })
     }
 
     #[test]

@@ -113,6 +113,23 @@ pub fn line_of_sight(scan: &LaserScan, pose: Pose2, q: Vec2) -> bool {
     d < 0.3 || free_distance(scan, rel.y.atan2(rel.x)) >= d - 0.3
 }
 
+/// A full scan of `n` beams from -pi, beam `i`'s range `range(angle)`
+/// (robot frame; range limits 0.1 and 30 m), for tests.
+#[cfg(test)]
+pub(super) fn full_scan(n: usize, range: impl Fn(f64) -> f32) -> LaserScan {
+    let inc = std::f64::consts::TAU / n as f64;
+    LaserScan {
+        angle_min: -std::f64::consts::PI,
+        angle_increment: inc,
+        range_min: 0.1,
+        range_max: 30.0,
+        ranges: (0..n)
+            .map(|i| range(-std::f64::consts::PI + i as f64 * inc))
+            .collect(),
+        ..Default::default()
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -120,32 +137,18 @@ mod tests {
     /// A 360-beam scan of a wall 3 m ahead (x = 3) with a gap at
     /// y in [-0.6, 0.6], open behind.
     fn wall_with_gap() -> LaserScan {
-        let n = 360;
-        let inc = std::f64::consts::TAU / n as f64;
-        let ranges = (0..n)
-            .map(|i| {
-                let a = -std::f64::consts::PI + i as f64 * inc;
-                let (c, s) = (a.cos(), a.sin());
-                if c <= 1e-6 {
-                    return f32::INFINITY;
-                }
-                let t = 3.0 / c;
-                let y = t * s;
-                if y.abs() < 0.6 {
-                    f32::INFINITY
-                } else {
-                    t as f32
-                }
-            })
-            .collect();
-        LaserScan {
-            angle_min: -std::f64::consts::PI,
-            angle_increment: inc,
-            range_min: 0.1,
-            range_max: 30.0,
-            ranges,
-            ..Default::default()
-        }
+        full_scan(360, |a| {
+            let (c, s) = (a.cos(), a.sin());
+            if c <= 1e-6 {
+                return f32::INFINITY;
+            }
+            let t = 3.0 / c;
+            if (t * s).abs() < 0.6 {
+                f32::INFINITY
+            } else {
+                t as f32
+            }
+        })
     }
 
     #[test]

@@ -22,30 +22,9 @@
 //! the goal's cell (the goal may lie in space the grid has not reached yet).
 
 use super::grid::{CellState, OccupancyGrid};
-use std::cmp::Ordering;
+use super::planner::Entry;
 use std::collections::BinaryHeap;
 use toponav_core::Vec2;
-
-#[derive(Debug, Clone, Copy, PartialEq)]
-struct Entry {
-    d: f32,
-    k: u32,
-}
-
-impl Eq for Entry {}
-
-impl Ord for Entry {
-    /// Reversed (min-heap on `d`), lower index first on ties: deterministic.
-    fn cmp(&self, o: &Self) -> Ordering {
-        o.d.total_cmp(&self.d).then_with(|| o.k.cmp(&self.k))
-    }
-}
-
-impl PartialOrd for Entry {
-    fn partial_cmp(&self, o: &Self) -> Option<Ordering> {
-        Some(self.cmp(o))
-    }
-}
 
 /// Unknown cells this close to a blocked cell are blocked, metres. Ours:
 /// 0.6 m, about the spacing of returns on a wall seen at a grazing angle
@@ -83,6 +62,8 @@ pub struct GoalField {
     blocked: Vec<bool>,
     /// A blocked cell among the 8 neighbours.
     near_wall: Vec<bool>,
+    /// Holds a cell seen free (scratch of [`Self::compute`]).
+    seen_free: Vec<bool>,
     dist: Vec<f32>,
     heap: BinaryHeap<Entry>,
 }
@@ -138,7 +119,9 @@ impl GoalField {
         let n = self.nx * self.ny;
         self.blocked.clear();
         self.blocked.resize(n, false);
-        let mut seen_free = vec![false; n];
+        let mut seen_free = std::mem::take(&mut self.seen_free);
+        seen_free.clear();
+        seen_free.resize(n, false);
         for k in 0..g.len() {
             let state = grid.state(k);
             if state == CellState::Unknown {
@@ -154,6 +137,7 @@ impl GoalField {
             }
         }
         self.block_unknown_near_walls(&seen_free);
+        self.seen_free = seen_free;
         self.near_wall.clear();
         self.near_wall.resize(n, false);
         for k in (0..n).filter(|&k| self.blocked[k]) {
@@ -199,10 +183,10 @@ impl GoalField {
         self.heap.clear();
         self.dist[start] = 0.0;
         self.heap.push(Entry {
-            d: 0.0,
+            f: 0.0,
             k: start as u32,
         });
-        while let Some(Entry { d, k }) = self.heap.pop() {
+        while let Some(Entry { f: d, k }) = self.heap.pop() {
             let k = k as usize;
             if d > self.dist[k] {
                 continue;
@@ -232,7 +216,7 @@ impl GoalField {
                 };
                 if nd < self.dist[j] {
                     self.dist[j] = nd;
-                    self.heap.push(Entry { d: nd, k: j as u32 });
+                    self.heap.push(Entry { f: nd, k: j as u32 });
                 }
             }
         }

@@ -8,10 +8,12 @@ use std::collections::BinaryHeap;
 use std::f64::consts::SQRT_2;
 use toponav_core::Vec2;
 
+/// A heap entry of the grid searches (this planner and
+/// [`super::GoalField`]): cost `f` of cell `k`.
 #[derive(Debug, Clone, Copy, PartialEq)]
-struct Entry {
-    f: f32,
-    k: u32,
+pub(super) struct Entry {
+    pub(super) f: f32,
+    pub(super) k: u32,
 }
 
 impl Eq for Entry {}

@@ -13,7 +13,7 @@ pub const MAX_POLYGON_VERTICES: usize = 4096;
 
 /// Twice the signed area of the triangle `a b c` (> 0: counter-clockwise).
 fn orient(a: Vec2, b: Vec2, c: Vec2) -> f64 {
-    (b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x)
+    (b - a).cross(c - a)
 }
 
 /// Whether `q` lies on the segment `a b` (given that the three are collinear).
