@@ -281,11 +281,13 @@ fn detector_figures(quick: bool) -> Result<Vec<Fig>> {
         };
         let m = DetectorModel::new(&cfg)?;
         let x = m.input(&rgb)?;
-        let _ = m.detect(&x);
+        // As the control loop runs it: one cache of buffers, reused.
+        let mut cache = Default::default();
+        let _ = m.detect_in(&x, &mut cache);
         let mut times = Vec::with_capacity(reps);
         for _ in 0..reps {
             let t0 = Instant::now();
-            std::hint::black_box(m.detect(&x));
+            std::hint::black_box(m.detect_in(&x, &mut cache));
             times.push(t0.elapsed().as_secs_f64() * 1e3);
         }
         figs.push(Fig {
@@ -293,8 +295,9 @@ fn detector_figures(quick: bool) -> Result<Vec<Fig>> {
             value: median(times),
             unit: "ms",
             note: format!(
-                "one 128x64 image, {} windows, {:.1} M multiply-adds, median (target <= 5 ms)",
+                "one 128x64 image, {} windows ({} distinct sets of bins), {:.1} M multiply-adds, median (target <= 5 ms)",
                 m.windows.len(),
+                m.plan().distinct_sets(),
                 m.forward_macs() as f64 / 1e6
             ),
         });
@@ -304,7 +307,7 @@ fn detector_figures(quick: bool) -> Result<Vec<Fig>> {
             let n = reps.div_ceil(16).max(2);
             for _ in 0..n {
                 for xi in &batch {
-                    std::hint::black_box(m.detect(xi));
+                    std::hint::black_box(m.detect_in(xi, &mut cache));
                 }
             }
             figs.push(Fig {

@@ -8,6 +8,7 @@
 //! unit length as the node feature (so `IsNewNode`'s threshold is a
 //! distance on the unit sphere, 0..2).
 
+use super::backbone::BackboneCache;
 use super::data::resize_to;
 use super::model::DetectorModel;
 use super::persist::load_detector;
@@ -24,6 +25,8 @@ use toponav_core::{
 pub struct CnnDetector {
     model: Arc<DetectorModel>,
     name: String,
+    /// The backbone's buffers, reused from frame to frame.
+    scratch: BackboneCache,
 }
 
 impl CnnDetector {
@@ -32,6 +35,7 @@ impl CnnDetector {
         Self {
             model,
             name: name.into(),
+            scratch: BackboneCache::default(),
         }
     }
 
@@ -98,7 +102,7 @@ impl Detector for CnnDetector {
         let Ok(x) = x else { return };
         let sx = image.width as f64 / cfg.input_width as f64;
         let half_beam = scan.angle_increment.abs() / 2.0;
-        for d in self.model.detect(&x) {
+        for d in self.model.detect_in(&x, &mut self.scratch) {
             let (c0, c1) = (d.bbox[0] as f64 * sx, d.bbox[2] as f64 * sx);
             let bearing = camera.column_bearing((c0 + c1) / 2.0);
             let half = ((camera.column_bearing(c0) - camera.column_bearing(c1)).abs() / 2.0)

@@ -7,7 +7,7 @@ use crate::nn::{relu, relu_backward, FeatureMap, Linear, ParamStore};
 use rand::Rng;
 
 /// Feature cells of one pooling bin: rows `y0..y1`, columns `x0..x1`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub struct Bin {
     /// First row.
     pub y0: u16,
@@ -132,10 +132,7 @@ impl RoiHead {
                 }
             }
         }
-        let mut f_roi = self.fc.forward(p, &pooled, rows);
-        relu(&mut f_roi);
-        let logits = self.cls.forward(p, &f_roi, rows);
-        let reg = self.reg.forward(p, &f_roi, rows);
+        let (f_roi, logits, reg) = self.layers(p, &pooled, rows);
         HeadOut {
             rows,
             pooled,
@@ -144,6 +141,16 @@ impl RoiHead {
             logits,
             reg,
         }
+    }
+
+    /// The fully connected layers on `rows` pooled inputs: `f_ROI`
+    /// (after its ReLU), the classifier logits and the box regression.
+    pub fn layers(&self, p: &[f32], pooled: &[f32], rows: usize) -> (Vec<f32>, Vec<f32>, Vec<f32>) {
+        let mut f_roi = self.fc.forward(p, pooled, rows);
+        relu(&mut f_roi);
+        let logits = self.cls.forward(p, &f_roi, rows);
+        let reg = self.reg.forward(p, &f_roi, rows);
+        (f_roi, logits, reg)
     }
 
     /// Backward pass from the logit and regression gradients (plus an

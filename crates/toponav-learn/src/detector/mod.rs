@@ -13,6 +13,7 @@ pub mod persist;
 pub mod sample;
 pub mod step;
 pub mod train;
+pub mod window_plan;
 pub mod windows;
 
 pub use assess::{assess, Assessment, ThresholdChoice};
@@ -24,4 +25,5 @@ pub use model::{Detected, DetectorModel, LossParts};
 pub use persist::{load_detector, save_detector, LoadedDetector};
 pub use sample::{iou, GtBox, LabeledImage, ScoredBox};
 pub use train::{evaluate, DetectorTrainer, EpochRecord, TrainConfig};
+pub use window_plan::WindowPlan;
 pub use windows::Sampling;

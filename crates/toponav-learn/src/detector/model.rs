@@ -6,6 +6,7 @@ use super::backbone::{Backbone, BackboneCache};
 use super::config::DetectorConfig;
 use super::head::{Bin, RoiHead};
 use super::sample::iou;
+use super::window_plan::WindowPlan;
 use super::windows::{decode, windows};
 use crate::error::LearnError;
 use crate::nn::{sigmoid, FeatureMap, ParamStore};
@@ -66,6 +67,8 @@ pub struct DetectorModel {
     /// Sliding windows, input pixels.
     pub windows: Vec<[f32; 4]>,
     pub(crate) bins: Vec<Vec<Bin>>,
+    /// Inference work shared between windows with the same bins.
+    plan: WindowPlan,
     fmap: (usize, usize),
 }
 
@@ -88,7 +91,8 @@ impl DetectorModel {
         let bins = windows
             .iter()
             .map(|w| head.bins_of(w, backbone.stride, fmap.0, fmap.1))
-            .collect();
+            .collect::<Vec<_>>();
+        let plan = WindowPlan::new(&bins);
         Ok(Self {
             cfg: cfg.clone(),
             store,
@@ -96,8 +100,14 @@ impl DetectorModel {
             head,
             windows,
             bins,
+            plan,
             fmap,
         })
+    }
+
+    /// How inference shares work between windows.
+    pub fn plan(&self) -> &WindowPlan {
+        &self.plan
     }
 
     /// Feature-map rows and columns.
@@ -127,29 +137,48 @@ impl DetectorModel {
     /// Detects landmarks with parameters `p` (normally `self.store.data`):
     /// every window scored, boxes regressed, thresholded, NMS, best first.
     pub fn detect_with(&self, p: &[f32], x: &FeatureMap) -> Vec<Detected> {
-        self.detect_params(p, x, self.cfg.score_threshold)
+        self.detect_params(
+            p,
+            x,
+            self.cfg.score_threshold,
+            &mut BackboneCache::default(),
+        )
     }
 
     /// [`DetectorModel::detect`] keeping everything scored at or above
     /// `threshold` (for precision-recall curves).
     pub fn detect_with_threshold(&self, x: &FeatureMap, threshold: f32) -> Vec<Detected> {
-        self.detect_params(&self.store.data, x, threshold)
+        let p = &self.store.data;
+        self.detect_params(p, x, threshold, &mut BackboneCache::default())
     }
 
-    fn detect_params(&self, p: &[f32], x: &FeatureMap, threshold: f32) -> Vec<Detected> {
-        let mut cache = BackboneCache::default();
-        let f = self.backbone.forward(p, x, &mut cache);
-        let all: Vec<&[Bin]> = self.bins.iter().map(|b| b.as_slice()).collect();
-        let out = self.head.forward(p, &f, &all);
+    /// [`DetectorModel::detect`] reusing the buffers of `cache` (a frame
+    /// loop keeps one cache and allocates nothing per frame for the
+    /// backbone's im2col matrices; the result does not depend on what the
+    /// cache held before).
+    pub fn detect_in(&self, x: &FeatureMap, cache: &mut BackboneCache) -> Vec<Detected> {
+        self.detect_params(&self.store.data, x, self.cfg.score_threshold, cache)
+    }
+
+    fn detect_params(
+        &self,
+        p: &[f32],
+        x: &FeatureMap,
+        threshold: f32,
+        cache: &mut BackboneCache,
+    ) -> Vec<Detected> {
+        let f = self.backbone.forward(p, x, cache);
+        let out = self.plan.forward(&self.head, p, &f);
         let (w, h) = (self.cfg.input_width as f32, self.cfg.input_height as f32);
         let fl = self.cfg.feature_len;
-        let mut cands: Vec<Detected> = (0..out.rows)
+        let mut cands: Vec<Detected> = (0..self.windows.len())
             .filter_map(|r| {
-                let score = sigmoid(out.logits[r]);
+                let s = self.plan.set_of(r);
+                let score = sigmoid(out.logits[s]);
                 (score >= threshold).then(|| Detected {
-                    bbox: decode(&self.windows[r], &out.reg[r * 4..r * 4 + 4], w, h),
+                    bbox: decode(&self.windows[r], &out.reg[s * 4..s * 4 + 4], w, h),
                     score,
-                    feature: out.f_roi[r * fl..(r + 1) * fl].to_vec(),
+                    feature: out.f_roi[s * fl..(s + 1) * fl].to_vec(),
                 })
             })
             .collect();
@@ -175,7 +204,8 @@ impl DetectorModel {
     }
 
     /// Multiply-accumulates of one forward pass (backbone convolutions and
-    /// head layers over every window).
+    /// head layers once per distinct set of pooling bins, see
+    /// [`WindowPlan`]).
     pub fn forward_macs(&self) -> usize {
         let (mut h, mut w) = (
             self.cfg.input_height as usize,
@@ -197,6 +227,6 @@ impl DetectorModel {
             }
         }
         let hd = &self.head;
-        macs + self.windows.len() * (hd.fc.inputs * hd.fc.outputs + hd.fc.outputs * 5)
+        macs + self.plan.distinct_sets() * (hd.fc.inputs * hd.fc.outputs + hd.fc.outputs * 5)
     }
 }

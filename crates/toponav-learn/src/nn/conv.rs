@@ -31,6 +31,10 @@ pub struct ConvCache {
     pub in_shape: (usize, usize, usize),
     /// The im2col matrix `(cin * k * k) x (oh * ow)`.
     pub cols: Vec<f32>,
+    /// Input shape and geometry `(c, h, w, k, stride, pad)` whose padding
+    /// zeros `cols` holds (im2col overwrites every other entry, so a cache
+    /// reused for the same layout needs no zeroing).
+    zeroed_for: Option<[usize; 6]>,
 }
 
 impl Conv2d {
@@ -87,11 +91,9 @@ impl Conv2d {
         (lo.min(hi), hi)
     }
 
-    fn im2col(&self, x: &FeatureMap, oh: usize, ow: usize, cols: &mut Vec<f32>) {
+    fn im2col(&self, x: &FeatureMap, oh: usize, ow: usize, cols: &mut [f32]) {
         let (k, s, p) = (self.k, self.stride, self.pad);
         let n = oh * ow;
-        cols.clear();
-        cols.resize(self.cin * k * k * n, 0.0);
         for c in 0..self.cin {
             let plane = &x.data[c * x.h * x.w..(c + 1) * x.h * x.w];
             for ky in 0..k {
@@ -154,6 +156,13 @@ impl Conv2d {
     pub fn forward(&self, params: &[f32], x: &FeatureMap, cache: &mut ConvCache) -> FeatureMap {
         assert_eq!(x.c, self.cin, "Conv2d: wrong input channels");
         let (oh, ow) = self.out_hw(x.h, x.w);
+        let layout = [x.c, x.h, x.w, self.k, self.stride, self.pad];
+        let len = self.cin * self.k * self.k * oh * ow;
+        if cache.zeroed_for != Some(layout) || cache.cols.len() != len {
+            cache.cols.clear();
+            cache.cols.resize(len, 0.0);
+            cache.zeroed_for = Some(layout);
+        }
         self.im2col(x, oh, ow, &mut cache.cols);
         cache.in_shape = (x.c, x.h, x.w);
         let n = oh * ow;
