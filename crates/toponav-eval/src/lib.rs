@@ -24,6 +24,7 @@ pub mod report_agreement;
 pub mod report_claims;
 pub mod report_faults;
 pub mod report_learning;
+pub mod report_lifelong;
 pub mod report_perception;
 pub mod report_seeds;
 pub mod report_teach;

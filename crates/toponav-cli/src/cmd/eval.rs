@@ -341,6 +341,12 @@ pub fn run(a: EvalArgs) -> Result<()> {
         &cfg,
         &toponav_eval::teach::taught_worlds(),
     ));
+    report.push_str(&toponav_eval::report_lifelong::lifelong_section(
+        &records,
+        &labels,
+        &plan.methods,
+        &cfg,
+    ));
     report.push_str(&toponav_eval::report_learning::learning_section(
         &plan.methods,
         &cfg,
