@@ -46,15 +46,12 @@ pub struct ExperienceConfig {
     /// `placenav`: the Bayesian filter's observation temperature: the
     /// likelihood of a place is `exp(-distance / filter_temperature)`.
     pub filter_temperature: f64,
-    /// `placenav`: the motion model moves belief at most this many edges per
-    /// filter update.
-    pub filter_hops: usize,
-    /// `placenav`: belief kept at the same place per update, in `[0, 1]`
-    /// (the rest spreads over the places within `filter_hops`).
-    pub filter_stay: f64,
-    /// `placenav`: standard deviation of the filter's odometry term around
-    /// the position odometry gives (map frame), metres.
-    pub odometry_sigma_m: f64,
+    /// `placenav`: standard deviation of the filter's motion model, metres:
+    /// how far the advance along the route may differ from the odometry
+    /// displacement since the last update (about a quarter of the place
+    /// spacing, so that one update rarely moves the belief by more than the
+    /// odometry says).
+    pub motion_sigma_m: f64,
     /// Standard deviation of the initial belief around the given initial
     /// pose, metres (`placenav`; `ving` and `ltvn` localise by reachability).
     pub initial_sigma_m: f64,
@@ -96,10 +93,8 @@ impl Default for ExperienceConfig {
             revisit_m: 1.5,
             revisit_appearance: 0.25,
             filter_temperature: 0.1,
-            filter_hops: 1,
-            filter_stay: 0.5,
+            motion_sigma_m: 0.25,
             initial_sigma_m: 1.0,
-            odometry_sigma_m: 2.0,
             horizon_s: 15.0,
             negative_radius_m: 5.0,
             edge_max_s: 6.0,
@@ -124,7 +119,7 @@ impl ExperienceConfig {
         positive("experience.revisit_m", self.revisit_m)?;
         positive("experience.filter_temperature", self.filter_temperature)?;
         positive("experience.initial_sigma_m", self.initial_sigma_m)?;
-        positive("experience.odometry_sigma_m", self.odometry_sigma_m)?;
+        positive("experience.motion_sigma_m", self.motion_sigma_m)?;
         positive("experience.horizon_s", self.horizon_s)?;
         positive("experience.negative_radius_m", self.negative_radius_m)?;
         positive("experience.edge_max_s", self.edge_max_s)?;
@@ -134,7 +129,6 @@ impl ExperienceConfig {
         for (field, v) in [
             ("experience.goal_stop_fraction", self.goal_stop_fraction),
             ("experience.revisit_appearance", self.revisit_appearance),
-            ("experience.filter_stay", self.filter_stay),
         ] {
             if !(v.is_finite() && (0.0..=1.0).contains(&v)) {
                 return Err(NavError::config(field, "must be in [0, 1]"));
@@ -165,8 +159,11 @@ mod tests {
     fn defaults_are_valid_and_bad_values_name_their_field() {
         ExperienceConfig::default().validate().unwrap();
         let mut c = ExperienceConfig::default();
-        c.filter_stay = 1.5;
-        assert_eq!(bad_field(c.validate()), "experience.filter_stay");
+        c.revisit_appearance = 1.5;
+        assert_eq!(bad_field(c.validate()), "experience.revisit_appearance");
+        let mut c = ExperienceConfig::default();
+        c.motion_sigma_m = 0.0;
+        assert_eq!(bad_field(c.validate()), "experience.motion_sigma_m");
         let mut c = ExperienceConfig::default();
         c.edge_max_s = 100.0;
         assert_eq!(bad_field(c.validate()), "experience.edge_max_s");

@@ -8,7 +8,9 @@ use crate::experience::{
     graph_summary, places_from, ExperienceConfig, PlaceDescriptor, PlaceGraph, RouteEvent,
     RouteFollower,
 };
-use toponav_core::{Agent, AgentSummary, EpisodeStart, Experience, Observation, Pose2, Twist};
+use toponav_core::{
+    Agent, AgentSummary, EpisodeStart, Experience, Observation, Pose2, Twist, Vec2,
+};
 
 /// Contract method name of this agent.
 pub const PLACENAV_AGENT_NAME: &str = "placenav";
@@ -23,6 +25,9 @@ pub struct PlaceNavAgent {
     filter: Option<PlaceFilter>,
     follow: RouteFollower,
     started: bool,
+    /// Map-frame position at the last filter update, metres (odometry
+    /// displacements are taken from it).
+    last_position: Vec2,
     relocalisations: u64,
     failed_edges: u64,
 }
@@ -38,6 +43,7 @@ impl PlaceNavAgent {
             removed: Vec::new(),
             filter: None,
             started: false,
+            last_position: Vec2::new(0.0, 0.0),
             relocalisations: 0,
             failed_edges: 0,
             cfg,
@@ -75,21 +81,37 @@ impl PlaceNavAgent {
         g
     }
 
+    /// The places the filter follows: the last place reached, then the
+    /// route's places.
+    fn route_places(follow: &RouteFollower) -> Vec<usize> {
+        follow
+            .last_place()
+            .into_iter()
+            .chain(follow.route().iter().copied())
+            .collect()
+    }
+
     fn decide(&mut self, obs: &Observation, now: f64) {
         let Some(filter) = self.filter.as_mut() else {
             return;
         };
         let desc = PlaceDescriptor::new(&obs.scan, &obs.detections.items);
         let p = self.follow.map_pose(obs).position();
-        if !self.started {
-            filter.init_at(&self.graph, p, self.cfg.initial_sigma_m);
+        let here = if self.started {
+            let moved = p - self.last_position;
+            filter.set_route(&self.graph, &Self::route_places(&self.follow));
+            filter.update(&self.graph, &desc, moved);
+            filter.best()
+        } else {
             self.started = true;
-        }
-        filter.update(&self.graph, &desc, Some((p, self.cfg.odometry_sigma_m)));
-        let Some(here) = filter.best() else { return };
+            filter.initial_place(&self.graph, p, self.cfg.initial_sigma_m, &desc)
+        };
+        self.last_position = p;
+        let Some(here) = here else { return };
         if self.follow.localised(&self.graph, here, now) {
             self.relocalisations += 1;
         }
+        filter.set_route(&self.graph, &Self::route_places(&self.follow));
     }
 }
 
@@ -120,14 +142,8 @@ impl Agent for PlaceNavAgent {
         for (a, b, w) in self.removed.drain(..) {
             self.graph.set_edge(a, b, w);
         }
-        self.filter = (!self.graph.is_empty()).then(|| {
-            PlaceFilter::new(
-                &self.graph,
-                self.cfg.filter_hops,
-                self.cfg.filter_stay,
-                self.cfg.filter_temperature,
-            )
-        });
+        self.filter = (!self.graph.is_empty())
+            .then(|| PlaceFilter::new(self.cfg.filter_temperature, self.cfg.motion_sigma_m));
         // A bad control period keeps the last one.
         let _ = self.follow.reset(start);
         self.started = false;

@@ -8,9 +8,11 @@
 //! Per control step ([`PlaceNavAgent`]):
 //! 1. every `decision_period_s` the current scan and detections become a
 //!    [`PlaceDescriptor`](crate::experience::PlaceDescriptor) and a
-//!    discrete Bayesian filter over the map's places ([`PlaceFilter`])
-//!    predicts (the robot moves along the map) and corrects (appearance
-//!    likelihood); its most probable place is where the robot is;
+//!    discrete Bayesian filter over the places of the route being followed
+//!    ([`PlaceFilter`]) predicts (PlaceNav's forward window, -1..+2 places,
+//!    weighted by the odometry displacement along the route) and corrects
+//!    (appearance likelihood); its most probable place is where the robot
+//!    is;
 //! 2. the subgoal is the next place after it on the shortest route to the
 //!    place nearest the goal (re-planned when localisation leaves the
 //!    route, skipped ahead when it is further along);
@@ -22,7 +24,8 @@
 //!   teach run's images (here: scans and detections) in order.
 //! - Localisation is place recognition of the current observation against
 //!   the places' descriptors, made temporally consistent by a discrete
-//!   Bayesian filter whose motion model only moves belief along the map.
+//!   Bayesian filter over the route's places whose motion model is
+//!   PlaceNav's window: from a place, one place back to two ahead.
 //! - The next place on the route is the subgoal of the local controller.
 //!
 //! # Adapted or simplified, and why
@@ -41,16 +44,23 @@
 //! - **Revisit edges.** Besides consecutive places, places recorded within
 //!   `revisit_m` of each other that look alike are joined (loop closures),
 //!   so the teach tour is a graph and not only a route.
-//! - **Odometry in the filter.** Our descriptors are far weaker than a
-//!   learned place-recognition network: on a training world the filter
-//!   with appearance alone moved its belief to look-alike places 10 m away
-//!   within seconds and the robot circled. The observation model therefore
-//!   also has a Gaussian term (`odometry_sigma_m`) around the position that
-//!   odometry and the initial pose give; appearance decides between the
-//!   places odometry allows.
-//! - **Initial belief** is a Gaussian around the given initial pose instead
-//!   of global place recognition (the same information `ving` and `ltvn`
-//!   get).
+//! - **Odometry in the filter.** Within the window, the motion model
+//!   weights each place by how well its distance along the route matches
+//!   the odometry displacement along the route (`motion_sigma_m`), so
+//!   odometry enters once, as relative motion. Until 2026-12-20 the filter
+//!   instead spread belief symmetrically over the graph and multiplied in
+//!   an absolute odometry likelihood (2 m) at every update, which counted
+//!   the same odometry again and again and made localisation mostly
+//!   odometry; on validation seeds (`toponav eval --methods placenav
+//!   --episodes 50 --seed 1000000`) that version reached 100 / 98 / 78 %
+//!   (open / features / terrain) against 100 / 96 / 68 % for this one: with
+//!   belief held to the route, the filter cannot relocalise the robot off
+//!   it after a detour, and re-plans only when the route watchdog gives an
+//!   edge up.
+//! - **Initial place**: the place most probable under a Gaussian around
+//!   the given initial pose times the appearance likelihood, instead of
+//!   global place recognition alone (the same information `ving` and
+//!   `ltvn` get); the route is planned from it.
 //! - An edge that makes no progress for `progress_timeout_s` is avoided for
 //!   the rest of the episode (PlaceNav has no repair; without it the robot
 //!   would push against the same obstacle until the time limit).
