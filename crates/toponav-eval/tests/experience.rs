@@ -166,6 +166,24 @@ fn ltvn_keeps_learning_across_the_episodes_of_a_world() {
 }
 
 #[test]
+fn ltvn_adds_the_edges_it_drove_that_the_graph_lacked() {
+    let cfg = cfg();
+    let (_, mask, mut env) = setup(Scenario::Terrain, "ltvn", &cfg);
+    let mut agent = make_agent("ltvn", &cfg).unwrap();
+    let mut given = false;
+    let mut added = Vec::new();
+    for pair in 0..4 {
+        episode(&mut env, agent.as_mut(), &mask, &cfg, pair, &mut given);
+        let c = agent.summary().counters;
+        added.push(c.iter().find(|c| c.0 == "edges_added").unwrap().1);
+    }
+    // In the terrain world the robot leaves its route (detours around
+    // slopes) and localises at places the graph had not joined to where it
+    // came from: those traversals become edges.
+    assert!(added[3] > 0.0, "{added:?}");
+}
+
+#[test]
 fn lifelong_results_do_not_depend_on_the_number_of_threads() {
     let cfg = cfg();
     let plan = EvalPlan {

@@ -22,6 +22,7 @@ struct Lifelong {
     edges_removed: u64,
     edges_penalised: u64,
     edges_confirmed: u64,
+    edges_added: u64,
     places_added: u64,
 }
 
@@ -132,7 +133,21 @@ impl LtvnAgent {
             }
             return;
         }
-        self.follow.localised(&self.graph, here, now);
+        let last = self.follow.last_place();
+        let since = self.follow.since_last_place(now);
+        if self.follow.localised(&self.graph, here, now) {
+            // Confidently at a place the graph does not join to the one
+            // the robot came from: the robot just drove that way, so the
+            // traversal becomes an edge weighted by the time it took
+            // (LTVN adds edges from its own successful traversals; a bad
+            // one loses confidence and goes like any other).
+            if let Some(a) = last.filter(|&a| {
+                a != here && t <= self.cfg.sparsify_s && self.graph.edge(a, here).is_none()
+            }) {
+                self.graph.set_edge(a, here, since.max(0.0));
+                self.life.edges_added += 1;
+            }
+        }
     }
 }
 
@@ -204,8 +219,8 @@ impl Agent for LtvnAgent {
                 to,
                 elapsed_s,
             }) if a != to => {
-                // A successful traversal: the edge now carries the time it
-                // really took (added if the head had pruned it).
+                // A successful traversal of a route edge: the edge now
+                // carries the time it really took.
                 self.graph.set_edge(a, to, elapsed_s.max(0.0));
                 self.failures.remove(&(a.min(to), a.max(to)));
                 self.life.edges_confirmed += 1;
@@ -227,6 +242,7 @@ impl Agent for LtvnAgent {
                 ("edges_removed", self.life.edges_removed as f64),
                 ("edges_penalised", self.life.edges_penalised as f64),
                 ("edges_confirmed", self.life.edges_confirmed as f64),
+                ("edges_added", self.life.edges_added as f64),
                 ("places_added", self.life.places_added as f64),
             ],
         )

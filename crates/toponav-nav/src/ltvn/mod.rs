@@ -21,8 +21,11 @@
 //! - an edge the robot fails to traverse (no progress for
 //!   `progress_timeout_s`) loses confidence: it costs `horizon_s` more, and
 //!   a second failure without a success in between removes it;
-//! - an edge it traverses gets the time it really took as its weight (and
-//!   is added if the head had pruned it);
+//! - an edge it traverses gets the time it really took as its weight;
+//! - when localisation puts the robot, confidently (within `sparsify_s`),
+//!   at a place the graph does not join to the place it came from, that
+//!   traversal becomes an edge weighted by the time it took (an edge the
+//!   head had pruned, or never predicted);
 //! - where the robot is farther than `add_place_s` (predicted) from every
 //!   place, its current place joins the graph, linked to the last place by
 //!   the driving time and to its neighbours by the head.
