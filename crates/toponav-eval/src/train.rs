@@ -82,7 +82,8 @@ pub struct TrainState {
     pub last_checkpoint: u64,
     /// Best validation score so far: the best moving average of
     /// [`SELECTION_WINDOW`] consecutive rounds' scores (each the mean of
-    /// success rate and SPL); fewer rounds while the run is young.
+    /// success rate and SPL); while the run is too young for a full window,
+    /// the best of its shorter windows (forgotten at the first full one).
     pub best_score: Option<f64>,
     /// Steps at which the best score was reached.
     pub best_at_steps: Option<u64>,
@@ -92,6 +93,28 @@ pub struct TrainState {
 }
 
 impl TrainState {
+    /// Records the score of a validation round at `env_steps` under the
+    /// checkpoint rule; true when these are the weights to ship now (the
+    /// best moving average so far).
+    pub fn record_round(&mut self, score: f64) -> bool {
+        self.recent_scores.push(score);
+        if self.recent_scores.len() > SELECTION_WINDOW {
+            self.recent_scores.remove(0);
+        } else if self.recent_scores.len() == SELECTION_WINDOW {
+            // The first full window: the shorter windows of a young run
+            // (one or two rounds, far noisier) stop competing, or a lucky
+            // first round would beat every full window after it.
+            self.best_score = None;
+        }
+        let ma = self.recent_scores.iter().sum::<f64>() / self.recent_scores.len() as f64;
+        if self.best_score.is_none_or(|b| ma > b) {
+            self.best_score = Some(ma);
+            self.best_at_steps = Some(self.env_steps);
+            return true;
+        }
+        false
+    }
+
     /// Consistency of a state read back: the step marks lie within the
     /// steps trained, the best score is a finite fraction in [0, 1] (mean of
     /// success rate and SPL), and comes with its step count.
@@ -331,14 +354,7 @@ pub fn train(
         {
             state.last_validation = state.env_steps;
             let v = validate(agent, cfg, plan, state.env_steps)?;
-            state.recent_scores.push(v.score);
-            if state.recent_scores.len() > SELECTION_WINDOW {
-                state.recent_scores.remove(0);
-            }
-            let ma = state.recent_scores.iter().sum::<f64>() / state.recent_scores.len() as f64;
-            if state.best_score.is_none_or(|b| ma > b) {
-                state.best_score = Some(ma);
-                state.best_at_steps = Some(state.env_steps);
+            if state.record_round(v.score) {
                 write_best(agent, out)?;
             }
             on(TrainEvent::Validated(&v));
@@ -382,5 +398,35 @@ mod tests {
         assert!(e.check().unwrap_err().contains("best_score"));
         let e = serde_json::from_str::<TrainState>(r#"{"env_steps": 1, "colour": 2}"#);
         assert!(e.unwrap_err().to_string().contains("colour"));
+    }
+
+    #[test]
+    fn a_lucky_first_round_does_not_beat_every_full_window() {
+        // toponav-grid, training seed 2: a good first round, the dip, the
+        // recovery. The first round alone (0.885) is above every 3-round
+        // window; the rule ships the best full window (rounds 8-10).
+        let scores = [
+            0.8853, 0.6895, 0.3731, 0.4104, 0.4939, 0.4806, 0.7485, 0.8875, 0.8252, 0.9193,
+        ];
+        let mut st = TrainState::default();
+        let mut picked = Vec::new();
+        for (i, &sc) in scores.iter().enumerate() {
+            st.env_steps = 100_000 * (i as u64 + 1);
+            if st.record_round(sc) {
+                picked.push(i + 1);
+            }
+        }
+        // Round 1 is shipped while it is all there is; from round 3 on only
+        // full windows compete.
+        assert_eq!(picked, vec![1, 3, 8, 9, 10]);
+        assert_eq!(st.best_at_steps, Some(1_000_000));
+        assert!((st.best_score.unwrap() - (0.8875 + 0.8252 + 0.9193) / 3.0).abs() < 1e-12);
+        // A short run with fewer rounds than the window still ships its best.
+        let mut st = TrainState::default();
+        st.env_steps = 10;
+        assert!(st.record_round(0.4));
+        st.env_steps = 20;
+        assert!(!st.record_round(0.2));
+        assert_eq!(st.best_at_steps, Some(10));
     }
 }

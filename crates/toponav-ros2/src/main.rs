@@ -15,7 +15,7 @@ use toponav_ros2::shutdown::Shutdown;
 ///
 /// Run the simulator and the node in two terminals:
 ///
-///   toponav-ros2 sim --scenario open --seed 2000000
+///   toponav-ros2 sim --scenario open --seed 1000000
 ///
 ///   toponav-ros2 node --method toponav
 ///

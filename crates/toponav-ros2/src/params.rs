@@ -209,7 +209,7 @@ impl Default for SimParams {
     fn default() -> Self {
         Self {
             scenario: "open".into(),
-            seed: 2_000_000,
+            seed: 1_000_000,
             pair: 0,
             speed: 1.0,
             camera: false,

@@ -7,9 +7,9 @@ use common::{joined_dds_multicast, scratch, CmdVelProbe, Proc};
 use std::time::{Duration, Instant};
 
 /// The learned TopoNav agent drives the simulated robot to the goal of an
-/// easy open world (pair 0 of the first evaluation seed: 9.2 m, reached in
-/// 11.4 s by `toponav run`); SIGTERM then ends the node cleanly with its
-/// map saved.
+/// easy open world (pair 0 of validation seed 1000001, 10.9 m, reached in
+/// 15.1 s by `toponav run --method toponav`); SIGTERM then ends the node
+/// cleanly with its map saved.
 #[test]
 fn toponav_drives_the_sim_to_the_goal() {
     let dir = scratch("closed-loop");
@@ -17,6 +17,8 @@ fn toponav_drives_the_sim_to_the_goal() {
     let sim = Proc::spawn(
         &[
             "sim",
+            "--seed",
+            "1000001",
             "--domain-id",
             "171",
             "--speed",

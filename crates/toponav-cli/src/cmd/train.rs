@@ -311,7 +311,7 @@ pub fn run(a: TrainArgs) -> Result<()> {
         "wall_time_s": total_wall_s(&log, t0.elapsed().as_secs_f64()),
         "best_validation_score": final_state.best_score,
         "best_at_steps": final_state.best_at_steps,
-        "validation_rule": "greedy episodes on validation seeds 1000000-1499999 (two pairs per world); score = (success rate + SPL) / 2; shipped: the last round of the best 3-round moving average",
+        "validation_rule": "greedy episodes on validation seeds 1000000-1499999 (two pairs per world); score = (success rate + SPL) / 2; shipped: the last round of the best 3-round moving average (once a run has 3 rounds, only full windows compete)",
         "train_pairs_per_world": a.train_pairs,
         "validation_episodes_per_scenario": a.validation_episodes,
         // validation.csv holds every sitting's rounds.

@@ -66,7 +66,11 @@ pub struct ExperienceConfig {
     /// unreachable).
     pub edge_max_s: f64,
     /// `ving`, `ltvn`: only places this close are tested for an edge,
-    /// metres (a cheap pre-filter before the head).
+    /// metres (a pre-filter before the head; localisation searches within
+    /// twice this). Tuned on validation seeds over 2, 3, 4 and 6 m
+    /// (`configs/tuning/experience.edge_candidate_m.toml`): 3 m and more
+    /// give the same episodes; 2 m scores higher only because `ltvn`'s graph
+    /// falls apart and the robot drives straight at the goal.
     pub edge_candidate_m: f64,
     /// `ltvn`: a sampled place joins the sparse graph only when no place
     /// already in it is predicted within this many seconds.
