@@ -69,6 +69,10 @@ struct Step {
     poke: Option<String>,
     tensor: Option<String>,
     index: Option<usize>,
+    /// Append the lines of `source` (`{tmp}/...`) after its first line (a
+    /// journal's records without its header) to this file.
+    append: Option<String>,
+    source: Option<String>,
     /// Remove this file.
     remove: Option<String>,
     /// Run the binary with these arguments; it must succeed.
@@ -179,6 +183,14 @@ fn apply(step: &Step, tmp: &Path, name: &str) {
         let x: f32 = step.value.as_ref().unwrap().parse().unwrap();
         b[at..at + 4].copy_from_slice(&x.to_le_bytes());
         std::fs::write(&p, b).unwrap();
+    } else if let Some(f) = &step.append {
+        let src = expand(step.source.as_ref().expect("append needs source"), tmp);
+        let text = std::fs::read_to_string(&src).unwrap();
+        let body: String = text.lines().skip(1).map(|l| format!("{l}\n")).collect();
+        let p = tmp.join(f);
+        let mut old = std::fs::read_to_string(&p).unwrap();
+        old.push_str(&body);
+        std::fs::write(p, old).unwrap();
     } else if let Some(f) = &step.remove {
         std::fs::remove_file(tmp.join(f)).unwrap();
     } else if let Some(args) = &step.toponav {

@@ -6,10 +6,16 @@
 //! fingerprint of the plan and configuration (exactly the `config` value of
 //! `results.json`, see [`fingerprint`]) and, opaque to this crate, how the
 //! caller built the plan (the CLI keeps its flags there). Every further line
-//! is one finished episode, `{"episode": K, "record": {...}}`, where `K` is
-//! the episode's index (0-based, plan order) within its (scenario, method)
-//! and `record` the [`EpisodeRecord`] (if an episode appears twice, as when
-//! a lifelong method's world runs again whole, the later line counts). Each line is written with one
+//! is one finished episode, `{"episode": K, "record": {...}, "check": H}`,
+//! where `K` is the episode's index (0-based, plan order) within its
+//! (scenario, method), `record` the [`EpisodeRecord`] and `H` its checksum
+//! (FNV-1a, 64 bits, in hex, of the line's `{"episode", "record"}` as this
+//! crate serialises them). Resuming refuses a record that does not match its
+//! checksum (edited or corrupt), one outside the plan of the header's
+//! fingerprint (scenario, method or episode index), and two lines for one
+//! episode that disagree; an episode may appear twice only with the same
+//! record (a lifelong method's world run again whole). The checksum detects
+//! edits and corruption, not a forger: it is not a signature. Each line is written with one
 //! `write` and synced before the run goes on, so a run killed at any moment
 //! loses at most the episodes in flight; a last line cut short by the kill
 //! is ignored with a warning (and cut off before new lines are appended).
@@ -39,6 +45,9 @@ pub const JOURNAL_FILE: &str = "episodes.jsonl";
 /// Value of [`JournalHeader::journal`].
 const KIND: &str = "toponav-eval-journal";
 
+/// Format version: 2 (records carry checksums; 1 had none).
+const SCHEMA: u32 = 2;
+
 /// The fingerprint of a plan and configuration: the `config` value of
 /// `results.json`, `{"toponav": <config>, "plan": <plan record>}`.
 pub fn fingerprint(plan: &EvalPlan, cfg: &TopoNavConfig) -> Result<Value, EvalError> {
@@ -54,7 +63,7 @@ pub fn fingerprint(plan: &EvalPlan, cfg: &TopoNavConfig) -> Result<Value, EvalEr
 pub struct JournalHeader {
     /// Always `"toponav-eval-journal"`.
     pub journal: String,
-    /// Format version (1).
+    /// Format version (2).
     pub schema: u32,
     /// [`fingerprint`] of the plan and configuration the episodes belong to.
     pub fingerprint: Value,
@@ -69,6 +78,50 @@ pub struct JournalHeader {
 struct Entry {
     episode: usize,
     record: EpisodeRecord,
+    /// [`checksum`] of `episode` and `record`.
+    check: String,
+}
+
+/// What a line's checksum covers, serialised as the line holds it.
+#[derive(Serialize)]
+struct Checked<'a> {
+    episode: usize,
+    record: &'a EpisodeRecord,
+}
+
+/// The checksum of one journal record: FNV-1a (64 bits) of
+/// `{"episode": K, "record": {...}}` as serialised here, in hex.
+fn checksum(episode: usize, record: &EpisodeRecord) -> Result<String, String> {
+    let text = serde_json::to_string(&Checked { episode, record }).map_err(|e| e.to_string())?;
+    Ok(format!("{:016x}", crate::stats::stable_hash(&text)))
+}
+
+/// The journal line of finished episode `episode` (0-based, plan order
+/// within its scenario and method): what [`Journal::record`] appends, less
+/// the newline.
+pub fn entry_line(episode: usize, record: &EpisodeRecord) -> Result<String, EvalError> {
+    serde_json::to_string(&Entry {
+        episode,
+        record: record.clone(),
+        check: checksum(episode, record).map_err(EvalError::Invalid)?,
+    })
+    .map_err(|e| EvalError::Invalid(e.to_string()))
+}
+
+/// The plan a journal's fingerprint describes: scenario labels, methods and
+/// episodes per (scenario, method); `None` when the fingerprint holds no
+/// plan record.
+fn plan_of(fingerprint: &Value) -> Option<(Vec<String>, Vec<String>, usize)> {
+    let plan = fingerprint.get("plan")?;
+    let names = |k: &str| -> Option<Vec<String>> {
+        plan.get(k)?
+            .as_array()?
+            .iter()
+            .map(|v| v.as_str().map(str::to_string))
+            .collect()
+    };
+    let episodes = usize::try_from(plan.get("episodes")?.as_u64()?).ok()?;
+    Some((names("scenarios")?, names("methods")?, episodes))
 }
 
 /// (scenario, method, episode index within them).
@@ -110,11 +163,17 @@ fn io(path: &Path, source: std::io::Error) -> EvalError {
 fn parse_header(path: &Path, line: &[u8]) -> Result<JournalHeader, EvalError> {
     let h: JournalHeader = serde_json::from_slice(line)
         .map_err(|e| input(path, format!("line 1: not an eval journal header: {e}")))?;
-    if h.journal != KIND || h.schema != 1 {
+    if h.journal == KIND && h.schema == 1 {
+        return Err(input(
+            path,
+            "line 1: a journal of schema 1, written by an older toponav (its records carry no checksums, so they cannot be checked); start afresh without --resume",
+        ));
+    }
+    if h.journal != KIND || h.schema != SCHEMA {
         return Err(input(
             path,
             format!(
-                "line 1: `{}` schema {}, expected `{KIND}` schema 1",
+                "line 1: `{}` schema {}, expected `{KIND}` schema {SCHEMA}",
                 h.journal, h.schema
             ),
         ));
@@ -181,13 +240,42 @@ fn check_record(r: &EpisodeRecord) -> Result<(), String> {
     Ok(())
 }
 
+/// A parsed line against its checksum and the plan (scenario labels,
+/// methods, episodes per pair of them).
+fn check_entry(e: &Entry, plan: Option<&(Vec<String>, Vec<String>, usize)>) -> Result<(), String> {
+    let want = checksum(e.episode, &e.record)?;
+    if e.check != want {
+        return Err(format!(
+            "field `check`: the record does not match its checksum ({} written, {want} for what the line holds): it was edited or corrupted; start afresh without --resume",
+            e.check
+        ));
+    }
+    if let Some((scenarios, methods, episodes)) = plan {
+        let r = &e.record;
+        if !scenarios.contains(&r.scenario)
+            || !methods.contains(&r.method)
+            || e.episode >= *episodes
+        {
+            return Err(format!(
+                "episode {} of `{}` on `{}` is outside this evaluation's plan (scenarios {}, methods {}, episodes 0..{episodes})",
+                e.episode,
+                r.method,
+                r.scenario,
+                scenarios.join(", "),
+                methods.join(", ")
+            ));
+        }
+    }
+    Ok(())
+}
+
 impl Journal {
     /// Starts a new journal at `path` (replacing any file there) for the
     /// plan and configuration with [`fingerprint`] `fingerprint`.
     pub fn create(path: &Path, fingerprint: Value, invocation: Value) -> Result<Self, EvalError> {
         let header = JournalHeader {
             journal: KIND.into(),
-            schema: 1,
+            schema: SCHEMA,
             fingerprint,
             invocation,
         };
@@ -242,7 +330,8 @@ impl Journal {
             ));
         }
         let bytes = std::fs::read(path).map_err(|e| input(path, format!("cannot read: {e}")))?;
-        let mut finished = BTreeMap::new();
+        let plan = plan_of(fingerprint);
+        let mut finished: BTreeMap<Key, (EpisodeRecord, usize)> = BTreeMap::new();
         let mut warnings = Vec::new();
         let mut keep = bytes.len();
         let mut start = bytes
@@ -271,12 +360,22 @@ impl Journal {
                     .and_then(|e| check_record(&e.record).map(|()| e))
                 {
                     Ok(e) => {
+                        let line_err = |m: String| input(path, format!("line {line_no}: {m}"));
+                        check_entry(&e, plan.as_ref()).map_err(line_err)?;
                         let key = (
                             e.record.scenario.clone(),
                             e.record.method.clone(),
                             e.episode,
                         );
-                        finished.insert(key, e.record);
+                        if let Some((earlier, at)) = finished.get(&key) {
+                            if *earlier != e.record {
+                                return Err(line_err(format!(
+                                    "episode {} of `{}` on `{}` contradicts line {at} (two different records for one episode)",
+                                    e.episode, e.record.method, e.record.scenario
+                                )));
+                            }
+                        }
+                        finished.insert(key, (e.record, line_no));
                     }
                     // Cut short: the last line, without its newline (each
                     // line is written whole with its newline in one write).
@@ -306,7 +405,7 @@ impl Journal {
             path: path.to_path_buf(),
             header,
             file: Mutex::new(file),
-            finished: Mutex::new(finished),
+            finished: Mutex::new(finished.into_iter().map(|(k, (r, _))| (k, r)).collect()),
             warnings,
         })
     }
@@ -346,14 +445,11 @@ impl Journal {
 
     /// Appends a finished episode (one line, synced). An episode that is
     /// there already (a lifelong method's world run again whole) is
-    /// appended again; the last line of an episode is the one that counts.
+    /// appended again (with the same record: a resumed journal refuses two
+    /// lines for one episode that disagree).
     pub fn record(&self, episode: usize, rec: &EpisodeRecord) -> Result<(), EvalError> {
         let key = (rec.scenario.clone(), rec.method.clone(), episode);
-        let mut line = serde_json::to_string(&Entry {
-            episode,
-            record: rec.clone(),
-        })
-        .map_err(|e| EvalError::Invalid(e.to_string()))?;
+        let mut line = entry_line(episode, rec)?;
         line.push('\n');
         {
             let mut f = self
@@ -407,5 +503,75 @@ mod tests {
             .unwrap()
             .starts_with("plan.methods: [\"dwa\"] in the journal"));
         assert_eq!(first_difference(&a, &a.clone(), ""), None);
+    }
+
+    fn rec(method: &str) -> EpisodeRecord {
+        serde_json::from_value(json!({
+            "scenario": "open", "method": method, "world_seed": 1, "pair": 0,
+            "episode_seed": 1, "success": true, "time_s": 9.3, "path_length_m": 8.8,
+            "coverage": 0.5, "collisions": 0, "timed_out": false, "shortest_path_m": 9.2,
+            "start_goal_distance_m": 9.1, "final_goal_distance_m": 0.4, "time_limit_s": 60.0
+        }))
+        .unwrap()
+    }
+
+    /// Resumes a journal of plan (open; dwa; 2 episodes) whose lines after
+    /// the header are `lines`; the error text, or the episodes it holds.
+    fn resume_with(name: &str, lines: &[String]) -> Result<usize, String> {
+        let dir =
+            std::env::temp_dir().join(format!("toponav-journal-{name}-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join(JOURNAL_FILE);
+        let fp =
+            json!({"plan": {"scenarios": ["open"], "methods": ["dwa"], "episodes": 2, "seed": 1}});
+        Journal::create(&path, fp.clone(), Value::Null).unwrap();
+        let mut text = std::fs::read_to_string(&path).unwrap();
+        for l in lines {
+            text.push_str(l);
+            text.push('\n');
+        }
+        std::fs::write(&path, text).unwrap();
+        let r = Journal::resume(&path, &fp)
+            .map(|j| j.len())
+            .map_err(|e| e.to_string());
+        let _ = std::fs::remove_dir_all(&dir);
+        r
+    }
+
+    #[test]
+    fn a_resumed_journal_believes_only_what_checks_out() {
+        let good = entry_line(0, &rec("dwa")).unwrap();
+        assert_eq!(resume_with("good", &[good.clone(), good.clone()]), Ok(1));
+        // An edited record no longer matches its checksum.
+        let flipped = good.replacen("\"success\":true", "\"success\":false", 1);
+        let e = resume_with("flipped", &[flipped]).unwrap_err();
+        assert!(e.contains("line 2") && e.contains("checksum"), "{e}");
+        // Two different records for one episode, each with a valid checksum.
+        let mut other = rec("dwa");
+        other.time_s = 12.0;
+        let e = resume_with(
+            "contradiction",
+            &[good.clone(), entry_line(0, &other).unwrap()],
+        )
+        .unwrap_err();
+        assert!(
+            e.contains("line 3") && e.contains("contradicts line 2"),
+            "{e}"
+        );
+        // Records outside the plan: another method, an episode index past it.
+        let e = resume_with("method", &[entry_line(0, &rec("frontier")).unwrap()]).unwrap_err();
+        assert!(e.contains("outside this evaluation's plan"), "{e}");
+        let e = resume_with("index", &[entry_line(5, &rec("dwa")).unwrap()]).unwrap_err();
+        assert!(
+            e.contains("episode 5") && e.contains("episodes 0..2"),
+            "{e}"
+        );
+        // A line without its checksum (schema 1's) is refused.
+        let e = resume_with(
+            "unchecked",
+            &[json!({"episode": 0, "record": rec("dwa")}).to_string()],
+        )
+        .unwrap_err();
+        assert!(e.contains("line 2") && e.contains("check"), "{e}");
     }
 }

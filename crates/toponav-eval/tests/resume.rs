@@ -67,16 +67,18 @@ fn a_resumed_run_gives_the_uninterrupted_records() {
             serde_json::from_value(v["record"].clone()).unwrap(),
         )
     };
-    // Tampered records show which episodes were taken from the journal
-    // (the tampered value survives) and which ran again (it does not).
+    // A tampered record (with a checksum to match: the test is the forger)
+    // shows that the episode was taken from the journal (the tampered value
+    // survives). ltvn's second world is there only in part (episode 2, not
+    // 3), so it runs again whole and appends episode 2 again: the same
+    // record, as a rerun must give (two that differ would be refused).
     let tamper = |method: &str, k: usize| {
         let (_, mut r) = entry(method, k);
         r.time_s += 1000.0;
-        let line = serde_json::json!({"episode": k, "record": r}).to_string();
-        (line, r)
+        (toponav_eval::journal::entry_line(k, &r).unwrap(), r)
     };
     let (ltvn0, ltvn0_rec) = tamper("ltvn", 0);
-    let (ltvn2, _) = tamper("ltvn", 2);
+    let (ltvn2, _) = entry("ltvn", 2);
     let (dwa1_line, _) = entry("dwa", 1);
     let partial = [
         lines[0].to_string(),
@@ -125,7 +127,7 @@ fn a_resumed_run_gives_the_uninterrupted_records() {
     assert_eq!(resumed, expected);
 
     // The journal now holds every episode; the truncated line is gone and
-    // ltvn's rerun episode 2 was appended again (the later line counts).
+    // ltvn's rerun episode 2 was appended again (the same record).
     let j = Journal::resume(&path2, &fp).unwrap();
     assert!(j.warnings().is_empty(), "{:?}", j.warnings());
     assert_eq!(j.len(), 8);
