@@ -73,6 +73,8 @@ struct Step {
     /// journal's records without its header) to this file.
     append: Option<String>,
     source: Option<String>,
+    /// Make a FIFO (named pipe) here, replacing any file.
+    fifo: Option<String>,
     /// Remove this file.
     remove: Option<String>,
     /// Run the binary with these arguments; it must succeed.
@@ -191,6 +193,11 @@ fn apply(step: &Step, tmp: &Path, name: &str) {
         let mut old = std::fs::read_to_string(&p).unwrap();
         old.push_str(&body);
         std::fs::write(p, old).unwrap();
+    } else if let Some(f) = &step.fifo {
+        let p = tmp.join(f);
+        let _ = std::fs::remove_file(&p);
+        let ok = std::process::Command::new("mkfifo").arg(&p).status();
+        assert!(ok.is_ok_and(|s| s.success()), "{what}: mkfifo failed");
     } else if let Some(f) = &step.remove {
         std::fs::remove_file(tmp.join(f)).unwrap();
     } else if let Some(args) = &step.toponav {

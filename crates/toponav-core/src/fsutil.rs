@@ -59,6 +59,20 @@ mod tests {
     }
 }
 
+/// The metadata of `path` if it is a regular file after following
+/// symlinks; an `InvalidInput` error for a folder, device, FIFO or socket
+/// (check before opening: opening a FIFO blocks until a writer comes).
+pub fn regular_file(path: &Path) -> std::io::Result<std::fs::Metadata> {
+    let meta = std::fs::metadata(path)?;
+    if !meta.is_file() {
+        return Err(std::io::Error::new(
+            std::io::ErrorKind::InvalidInput,
+            "not a regular file (a folder, device, FIFO or socket)",
+        ));
+    }
+    Ok(meta)
+}
+
 /// Reads the file at `path` whole, refusing what is not a regular file
 /// after following symlinks (a device such as `/dev/zero` would be read
 /// for ever, a FIFO would block) and files of more than `max_bytes`
@@ -67,13 +81,7 @@ mod tests {
 /// message that says which rule the file broke.
 pub fn read_regular(path: &Path, max_bytes: u64) -> std::io::Result<Vec<u8>> {
     use std::io::{Error, ErrorKind, Read};
-    let meta = std::fs::metadata(path)?;
-    if !meta.is_file() {
-        return Err(Error::new(
-            ErrorKind::InvalidInput,
-            "not a regular file (a folder, device, FIFO or socket)",
-        ));
-    }
+    let meta = regular_file(path)?;
     let too_big = |n: u64| {
         Error::new(
             ErrorKind::InvalidInput,

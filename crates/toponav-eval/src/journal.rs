@@ -45,6 +45,10 @@ pub const JOURNAL_FILE: &str = "episodes.jsonl";
 /// Value of [`JournalHeader::journal`].
 const KIND: &str = "toponav-eval-journal";
 
+/// Byte cap of a journal read back: 8 GiB (a record is under 1 kB: ten
+/// million episodes).
+const MAX_JOURNAL_BYTES: u64 = 8 << 30;
+
 /// Format version: 2 (records carry checksums; 1 had none).
 const SCHEMA: u32 = 2;
 
@@ -299,12 +303,14 @@ impl Journal {
     /// Reads only the header of the journal at `path` (to learn how its
     /// plan was built before building it). Errors name the file.
     pub fn read_header(path: &Path) -> Result<JournalHeader, EvalError> {
-        let f = File::open(path).map_err(|e| {
-            input(
-                path,
-                format!("cannot read the journal ({e}); nothing to resume here"),
-            )
-        })?;
+        let f = toponav_core::fsutil::regular_file(path)
+            .and_then(|_| File::open(path))
+            .map_err(|e| {
+                input(
+                    path,
+                    format!("cannot read the journal ({e}); nothing to resume here"),
+                )
+            })?;
         let mut line = Vec::new();
         std::io::BufReader::new(f)
             .read_until(b'\n', &mut line)
@@ -329,7 +335,8 @@ impl Journal {
                 ),
             ));
         }
-        let bytes = std::fs::read(path).map_err(|e| input(path, format!("cannot read: {e}")))?;
+        let bytes = toponav_core::fsutil::read_regular(path, MAX_JOURNAL_BYTES)
+            .map_err(|e| input(path, format!("cannot read: {e}")))?;
         let plan = plan_of(fingerprint);
         let mut finished: BTreeMap<Key, (EpisodeRecord, usize)> = BTreeMap::new();
         let mut warnings = Vec::new();

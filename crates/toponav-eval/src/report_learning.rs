@@ -13,7 +13,9 @@ use std::path::Path;
 
 /// `(env_steps, success_rate, spl)` rows of a `validation.csv`.
 pub fn read_validation(path: &Path) -> Vec<(f64, f64, f64)> {
-    let text = std::fs::read_to_string(path).unwrap_or_default();
+    let text =
+        toponav_core::fsutil::read_regular_string(path, toponav_core::fsutil::MAX_TEXT_BYTES)
+            .unwrap_or_default();
     text.lines()
         .skip(1)
         .filter_map(|l| {
@@ -52,10 +54,13 @@ pub fn learning_section(methods: &[String], cfg: &TopoNavConfig, out_dir: &Path)
     let mut series = Vec::new();
     for m in &learned {
         let dir = cfg.learned.weights_dir(m);
-        let side: Value = std::fs::read_to_string(dir.join("weights.json"))
-            .ok()
-            .and_then(|t| serde_json::from_str(&t).ok())
-            .unwrap_or(Value::Null);
+        let side: Value = toponav_core::fsutil::read_regular_string(
+            &dir.join("weights.json"),
+            toponav_core::fsutil::MAX_TEXT_BYTES,
+        )
+        .ok()
+        .and_then(|t| serde_json::from_str(&t).ok())
+        .unwrap_or(Value::Null);
         let num = |k: &str, d: usize| {
             field(&side, k)
                 .as_f64()

@@ -278,9 +278,12 @@ pub fn find_checkpoint(out: &Path) -> Result<(std::path::PathBuf, TrainState), E
         let dir = out.join(name);
         let f = dir.join("train_state.json");
         if f.is_file() {
-            let text = std::fs::read_to_string(&f).map_err(|source| EvalError::Io {
-                path: f.clone(),
-                source,
+            let max = toponav_core::fsutil::MAX_TEXT_BYTES;
+            let text = toponav_core::fsutil::read_regular_string(&f, max).map_err(|source| {
+                EvalError::Io {
+                    path: f.clone(),
+                    source,
+                }
             })?;
             let st: TrainState = serde_json::from_str(&text).map_err(|e| EvalError::Input {
                 path: f.clone(),

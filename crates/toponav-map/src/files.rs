@@ -2,7 +2,7 @@
 
 use crate::error::TopoMapError;
 use std::fs::File;
-use std::io::{ErrorKind, Read, Write};
+use std::io::{ErrorKind, Write};
 use std::path::{Path, PathBuf};
 
 /// Largest map file [`TopoMap::load`](crate::TopoMap::load) reads, bytes.
@@ -58,28 +58,16 @@ fn sync_dir(dir: &Path) -> Result<(), TopoMapError> {
     }
 }
 
-/// Reads a UTF-8 file of at most `MAX_FILE_BYTES`.
+/// Reads a UTF-8 file of at most `MAX_FILE_BYTES` that is a regular file
+/// (after symlinks: a FIFO would block at open, a device be read for ever).
 pub(crate) fn read_bounded(path: &Path) -> Result<String, TopoMapError> {
-    let f = File::open(path).map_err(|e| io_err(path, e))?;
-    let len = f.metadata().map_err(|e| io_err(path, e))?.len();
-    if len > MAX_FILE_BYTES {
-        return Err(TopoMapError::invalid(
-            &path.display().to_string(),
-            "<file>",
-            format!("{len} bytes exceeds the limit of {MAX_FILE_BYTES}"),
-        ));
-    }
-    let mut bytes = Vec::with_capacity(len as usize);
-    f.take(MAX_FILE_BYTES + 1)
-        .read_to_end(&mut bytes)
-        .map_err(|e| io_err(path, e))?;
-    if bytes.len() as u64 > MAX_FILE_BYTES {
-        return Err(TopoMapError::invalid(
-            &path.display().to_string(),
-            "<file>",
-            format!("more than {MAX_FILE_BYTES} bytes"),
-        ));
-    }
+    let bytes = toponav_core::fsutil::read_regular(path, MAX_FILE_BYTES).map_err(|e| {
+        if e.kind() == ErrorKind::InvalidInput {
+            TopoMapError::invalid(&path.display().to_string(), "<file>", e.to_string())
+        } else {
+            io_err(path, e)
+        }
+    })?;
     String::from_utf8(bytes).map_err(|e| TopoMapError::Parse {
         file: path.display().to_string(),
         message: format!("not UTF-8: {e}"),

@@ -60,7 +60,8 @@ fn load_camera(path: Option<&Path>) -> Result<CameraConfig> {
         None => CameraConfig::default(),
         Some(p) => {
             let text =
-                std::fs::read_to_string(p).map_err(|e| bad(format!("{}: {e}", p.display())))?;
+                toponav_core::fsutil::read_regular_string(p, toponav_core::fsutil::MAX_TEXT_BYTES)
+                    .map_err(|e| bad(format!("{}: {e}", p.display())))?;
             toml::from_str(&text).map_err(|e| bad(format!("{}: {e}", p.display())))?
         }
     };

@@ -247,8 +247,11 @@ pub fn run(a: RunArgs) -> Result<()> {
 /// Reads a prior topological map and moves it into the odom frame of an
 /// episode starting at `start` (world frame).
 fn prior_map_json(path: &std::path::Path, start: toponav_core::Pose2) -> Result<String> {
+    // Regular files only, capped as a topomap is (a FIFO would block, a
+    // device be read for ever).
     let read = |p: &std::path::Path| {
-        std::fs::read_to_string(p).map_err(|e| bad(format!("{}: cannot read: {e}", p.display())))
+        toponav_core::fsutil::read_regular_string(p, toponav_map::files::MAX_FILE_BYTES)
+            .map_err(|e| bad(format!("{}: cannot read: {e}", p.display())))
     };
     if !path.is_dir() {
         return read(path);

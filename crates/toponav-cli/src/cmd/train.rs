@@ -149,7 +149,7 @@ pub fn run(a: TrainArgs) -> Result<()> {
     // One line per sitting, so the sidecar can say how the run was made.
     let commands_path = a.out.join("commands.txt");
     let mut commands = if a.resume {
-        std::fs::read_to_string(&commands_path).unwrap_or_default()
+        read_run_file(&commands_path).unwrap_or_default()
     } else {
         String::new()
     };
@@ -158,7 +158,7 @@ pub fn run(a: TrainArgs) -> Result<()> {
     toponav_eval::io::write_atomic(&commands_path, commands.as_bytes())?;
     let log_path = a.out.join("train_log.csv");
     let mut log = if a.resume {
-        std::fs::read_to_string(&log_path).unwrap_or_else(|_| format!("{LOG_HEADER}\n"))
+        read_run_file(&log_path).unwrap_or_else(|_| format!("{LOG_HEADER}\n"))
     } else {
         format!("{LOG_HEADER}\n")
     };
@@ -192,7 +192,7 @@ pub fn run(a: TrainArgs) -> Result<()> {
     }
     val_csv.push('\n');
     if a.resume {
-        let old = std::fs::read_to_string(a.out.join("validation.csv")).unwrap_or_default();
+        let old = read_run_file(&a.out.join("validation.csv")).unwrap_or_default();
         for l in old.lines().skip(1) {
             let f: Vec<f64> = l.split(',').filter_map(|v| v.parse().ok()).collect();
             if f.len() >= 4 && f[0] <= keep as f64 {
@@ -414,8 +414,18 @@ fn copy_files(from: &Path, to: &Path) -> Result<(), toponav_eval::EvalError> {
     }
     names.sort();
     for n in names {
-        let bytes = std::fs::read(from.join(&n)).map_err(io(&from.join(&n)))?;
+        let bytes = toponav_core::fsutil::read_regular(
+            &from.join(&n),
+            toponav_learn::nn::weights::MAX_WEIGHTS_BYTES,
+        )
+        .map_err(io(&from.join(&n)))?;
         toponav_eval::io::write_atomic(&to.join(&n), &bytes)?;
     }
     Ok(())
+}
+
+/// A text file of a run folder (its log, commands, validation rounds) read
+/// back on `--resume`: a regular file of at most 1 GiB.
+fn read_run_file(path: &Path) -> std::io::Result<String> {
+    toponav_core::fsutil::read_regular_string(path, 1 << 30)
 }

@@ -174,7 +174,8 @@ fn write_curve(path: &Path, h: &[EpochRecord]) -> Result<()> {
 }
 
 fn read_log(path: &Path) -> Result<Vec<EpochRecord>> {
-    let text = std::fs::read_to_string(path).with_context(|| format!("{}", path.display()))?;
+    let text = toponav_core::fsutil::read_regular_string(path, 1 << 30)
+        .with_context(|| format!("{}", path.display()))?;
     let mut out = Vec::new();
     for (i, line) in text.lines().enumerate().skip(1) {
         let f: Vec<&str> = line.split(',').collect();
@@ -267,8 +268,11 @@ pub fn run(a: TrainDetectorArgs) -> Result<()> {
                 let mut cfg = match &a.config {
                     None => DetectorConfig::default(),
                     Some(p) => {
-                        let text = std::fs::read_to_string(p)
-                            .map_err(|e| bad(format!("{}: {e}", p.display())))?;
+                        let text = toponav_core::fsutil::read_regular_string(
+                            p,
+                            toponav_core::fsutil::MAX_TEXT_BYTES,
+                        )
+                        .map_err(|e| bad(format!("{}: {e}", p.display())))?;
                         toml::from_str(&text).map_err(|e| bad(format!("{}: {e}", p.display())))?
                     }
                 };

@@ -211,14 +211,19 @@ fn relative_path<'a>(rel: &'a str, file: &str, field: &str) -> Result<&'a Path, 
     }
 }
 
+/// Byte cap of an image file of a dataset: 256 MiB.
+pub const MAX_IMAGE_FILE_BYTES: u64 = 256 << 20;
+
 /// Decodes a PNG file to `(width, height, rgb)`: 8-bit RGB, row-major.
 /// Gray, gray+alpha, palette and 16-bit images are converted; alpha is
 /// dropped. Sides above [`MAX_IMAGE_SIDE`] are refused before decoding.
 pub fn read_png(path: &Path) -> Result<(u32, u32, Vec<u8>), LearnError> {
     let file = path.display().to_string();
-    let bytes = std::fs::read(path).map_err(|e| LearnError::Io {
-        path: file.clone(),
-        message: e.to_string(),
+    let bytes = toponav_core::fsutil::read_regular(path, MAX_IMAGE_FILE_BYTES).map_err(|e| {
+        LearnError::Io {
+            path: file.clone(),
+            message: e.to_string(),
+        }
     })?;
     decode_png(&bytes, &file)
 }
@@ -226,9 +231,11 @@ pub fn read_png(path: &Path) -> Result<(u32, u32, Vec<u8>), LearnError> {
 /// Reads a PNG or JPEG file (told apart by their magic bytes) as 8-bit RGB.
 pub fn read_image(path: &Path) -> Result<(u32, u32, Vec<u8>), LearnError> {
     let file = path.display().to_string();
-    let bytes = std::fs::read(path).map_err(|e| LearnError::Io {
-        path: file.clone(),
-        message: e.to_string(),
+    let bytes = toponav_core::fsutil::read_regular(path, MAX_IMAGE_FILE_BYTES).map_err(|e| {
+        LearnError::Io {
+            path: file.clone(),
+            message: e.to_string(),
+        }
     })?;
     if bytes.starts_with(&[0xFF, 0xD8]) {
         decode_jpeg(&bytes, &file)

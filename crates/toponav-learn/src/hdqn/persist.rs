@@ -205,10 +205,12 @@ impl HdqnAgent {
     fn read_state(&self, path: &Path) -> Result<StateFile, LearnError> {
         let p = path.join(STATE_FILE);
         let sp = p.display().to_string();
-        let text = std::fs::read_to_string(&p).map_err(|e| LearnError::Io {
-            path: sp.clone(),
-            message: e.to_string(),
-        })?;
+        let max = toponav_core::fsutil::MAX_TEXT_BYTES;
+        let text =
+            toponav_core::fsutil::read_regular_string(&p, max).map_err(|e| LearnError::Io {
+                path: sp.clone(),
+                message: e.to_string(),
+            })?;
         let bad = |f: &str, m: String| LearnError::BadFile {
             path: sp.clone(),
             field: f.into(),

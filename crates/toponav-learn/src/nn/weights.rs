@@ -104,12 +104,20 @@ fn canonical_header(out: Vec<u8>) -> Result<Vec<u8>, String> {
     Ok(res)
 }
 
-/// Reads and checks a weight file (any safetensors file of F32 tensors).
+/// Byte cap of a weight file: 2 GiB. Shipped weights are about 1 MB; a
+/// training checkpoint with a full sub-controller replay buffer (a million
+/// transitions) is a few hundred MB.
+pub const MAX_WEIGHTS_BYTES: u64 = 2 << 30;
+
+/// Reads and checks a weight file (any safetensors file of F32 tensors): a
+/// regular file of at most [`MAX_WEIGHTS_BYTES`].
 pub fn load(path: &Path) -> Result<WeightsFile, LearnError> {
     let p = path.display().to_string();
-    let bytes = std::fs::read(path).map_err(|e| LearnError::Io {
-        path: p.clone(),
-        message: e.to_string(),
+    let bytes = toponav_core::fsutil::read_regular(path, MAX_WEIGHTS_BYTES).map_err(|e| {
+        LearnError::Io {
+            path: p.clone(),
+            message: e.to_string(),
+        }
     })?;
     parse(&p, &bytes)
 }

@@ -19,7 +19,8 @@ pub(crate) fn bad(file: &str, field: impl Into<String>, message: impl Into<Strin
 /// Reads and parses a JSON file.
 pub(crate) fn read_json(path: &Path) -> Result<Value, LearnError> {
     let file = path.display().to_string();
-    let bytes = std::fs::read(path).map_err(|e| LearnError::Io {
+    // Label files (COCO annotations) can be large: the cap is 1 GiB.
+    let bytes = toponav_core::fsutil::read_regular(path, 1 << 30).map_err(|e| LearnError::Io {
         path: file.clone(),
         message: e.to_string(),
     })?;
