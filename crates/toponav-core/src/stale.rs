@@ -73,7 +73,12 @@ impl StaleGuard {
         let scan_age = Self::age(&obs.scan.header, &mut self.scan, now);
         let odom_age = Self::age(&obs.odom.header, &mut self.odom, now);
         let limit = self.max_age_s + 1e-9;
-        let which = match (!(scan_age <= limit), !(odom_age <= limit)) {
+        // Older than the limit, or an age that is not a number: stale.
+        let stale = |age: f64| {
+            age.partial_cmp(&limit)
+                .is_none_or(|o| o == std::cmp::Ordering::Greater)
+        };
+        let which = match (stale(scan_age), stale(odom_age)) {
             (false, false) => None,
             (true, false) => Some("scan"),
             (false, true) => Some("odom"),

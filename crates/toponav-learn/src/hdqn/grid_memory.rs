@@ -104,7 +104,7 @@ impl GridMemory {
         let Some(r) = self.from_robot.distance(l) else {
             return -1.0;
         };
-        if !(r > 1e-6) {
+        if r.is_nan() || r <= 1e-6 {
             return 0.0;
         }
         ((self.distance_to_go(p) - self.distance_to_go(l)) / r).clamp(-1.0, 1.0)

@@ -62,8 +62,9 @@ fn solve(mut a: [[f64; FEATURES]; FEATURES], mut b: [f64; FEATURES]) -> [f64; FE
         for r in 0..FEATURES {
             if r != c {
                 let f = a[r][c] / piv;
-                for k in c..FEATURES {
-                    a[r][k] -= f * a[c][k];
+                let pivot_row = a[c];
+                for (x, p) in a[r][c..].iter_mut().zip(&pivot_row[c..]) {
+                    *x -= f * p;
                 }
                 b[r] -= f * b[c];
             }

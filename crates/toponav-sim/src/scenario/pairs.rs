@@ -90,7 +90,7 @@ pub fn assign_pairs(
         .enumerate()
         .map(|(i, &(start, goal))| {
             let gap = start.position().dist(goal);
-            if !(gap > cfg.episode.goal_radius) {
+            if gap.is_nan() || gap <= cfg.episode.goal_radius {
                 return Err(SimError::NoPath(format!(
                     "{}: goal {i} ({:.2}, {:.2}) is {gap:.2} m from its start, within the goal radius \
                      (sim.episode.goal_radius = {} m): the pair tests nothing",
