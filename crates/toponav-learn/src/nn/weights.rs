@@ -109,6 +109,18 @@ fn canonical_header(out: Vec<u8>) -> Result<Vec<u8>, String> {
 /// transitions) is a few hundred MB.
 pub const MAX_WEIGHTS_BYTES: u64 = 2 << 30;
 
+/// Largest magnitude a network parameter may have, [`parse`] refuses
+/// more: the shipped detector and h-DQN weights stay within 1.6, and a
+/// finite but absurd weight (say 1e30) only drives the robot into a
+/// timeout.
+pub const MAX_PARAM_ABS: f32 = 1e3;
+
+/// Whether tensor `name` holds network parameters (not optimiser moments
+/// `optim.*` or a replay buffer `replay.*`, whose values mean other things).
+fn is_parameter(name: &str) -> bool {
+    !(name.starts_with("optim.") || name.starts_with("replay."))
+}
+
 /// Reads and checks a weight file (any safetensors file of F32 tensors): a
 /// regular file of at most [`MAX_WEIGHTS_BYTES`].
 pub fn load(path: &Path) -> Result<WeightsFile, LearnError> {
@@ -154,6 +166,18 @@ pub fn parse(path: &str, bytes: &[u8]) -> Result<WeightsFile, LearnError> {
             .collect();
         if let Some(i) = vals.iter().position(|v| !v.is_finite()) {
             return Err(bad(&name, format!("element {i} is {}", vals[i])));
+        }
+        if is_parameter(&name) {
+            if let Some(i) = vals.iter().position(|v| v.abs() > MAX_PARAM_ABS) {
+                return Err(bad(
+                    &name,
+                    format!(
+                        "element {i} is {}, beyond the +-{MAX_PARAM_ABS} that any trained \
+                         weight stays within (the shipped ones stay within +-2)",
+                        vals[i]
+                    ),
+                ));
+            }
         }
         tensors.insert(name, (view.shape().to_vec(), vals));
     }
