@@ -75,6 +75,10 @@ struct Step {
     source: Option<String>,
     /// Make a FIFO (named pipe) here, replacing any file.
     fifo: Option<String>,
+    /// Make a symbolic link here pointing at `target` (which need not
+    /// exist).
+    symlink: Option<String>,
+    target: Option<String>,
     /// Remove this file.
     remove: Option<String>,
     /// Run the binary with these arguments; it must succeed.
@@ -193,6 +197,11 @@ fn apply(step: &Step, tmp: &Path, name: &str) {
         let mut old = std::fs::read_to_string(&p).unwrap();
         old.push_str(&body);
         std::fs::write(p, old).unwrap();
+    } else if let Some(f) = &step.symlink {
+        let p = tmp.join(f);
+        let _ = std::fs::remove_file(&p);
+        let t = expand(step.target.as_ref().expect("symlink needs target"), tmp);
+        std::os::unix::fs::symlink(t, &p).unwrap();
     } else if let Some(f) = &step.fifo {
         let p = tmp.join(f);
         let _ = std::fs::remove_file(&p);

@@ -73,7 +73,10 @@ pub fn load_map_world(
         .parent()
         .unwrap_or(Path::new("."))
         .join("landmarks.toml");
-    let landmarks = if sidecar.exists() {
+    // `exists` follows symlinks: a dangling link would silently mean "no
+    // sidecar". Anything at the path (a link included) is read, and a
+    // dangling link is an error naming it.
+    let landmarks = if std::fs::symlink_metadata(&sidecar).is_ok() {
         read_sidecar(&sidecar, &mut rng)?
     } else {
         place_landmarks(&layer, cfg, &mut rng)
@@ -119,7 +122,15 @@ fn read_sidecar<R: Rng>(path: &Path, rng: &mut R) -> Result<Vec<Landmark>, SimEr
     };
     let text =
         toponav_core::fsutil::read_regular_string(path, toponav_core::fsutil::MAX_TEXT_BYTES)
-            .map_err(|e| err(format!("cannot read: {e}")))?;
+            .map_err(|e| {
+                let dangling = std::fs::symlink_metadata(path).is_ok() && !path.exists();
+                let what = if dangling {
+                    " (a symbolic link to a file that does not exist)"
+                } else {
+                    ""
+                };
+                err(format!("cannot read{what}: {e}"))
+            })?;
     let s: Sidecar = toml::from_str(&text).map_err(|e| {
         err(toponav_core::textpos::toml_error_line(
             &text,
