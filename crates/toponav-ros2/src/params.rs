@@ -302,6 +302,38 @@ impl RosParams {
                 return Err(bad(format!("{name}: must not be empty")));
             }
         }
+        self.topics.validate()
+    }
+}
+
+impl TopicParams {
+    /// Every topic is named and has its own name: each carries its own
+    /// message type, so two of them remapped onto one topic (say the goal
+    /// onto `/scan`) would cross-feed messages of different types.
+    pub fn validate(&self) -> Result<()> {
+        let t = self;
+        let all = [
+            ("topics.scan", &t.scan),
+            ("topics.odom", &t.odom),
+            ("topics.goal", &t.goal),
+            ("topics.image", &t.image),
+            ("topics.cmd_vel", &t.cmd_vel),
+            ("topics.graph", &t.graph),
+            ("topics.subgoal", &t.subgoal),
+            ("topics.clock", &t.clock),
+            ("topics.tf", &t.tf),
+            ("topics.tf_static", &t.tf_static),
+        ];
+        for (i, (name, v)) in all.iter().enumerate() {
+            if v.trim().is_empty() {
+                return Err(bad(format!("{name}: must not be empty")));
+            }
+            if let Some((other, _)) = all[..i].iter().find(|(_, w)| w.trim() == v.trim()) {
+                return Err(bad(format!(
+                    "{name}: `{v}` is also {other}; every topic needs a name of its own"
+                )));
+            }
+        }
         Ok(())
     }
 }
@@ -318,6 +350,22 @@ fn positive(field: &str, v: f64) -> Result<()> {
 mod tests {
     use super::*;
     use crate::error::code_for;
+
+    #[test]
+    fn two_topics_on_one_name_are_refused() {
+        let mut p = RosParams::default();
+        p.validate().expect("defaults are valid");
+        p.topics.goal = "/scan".into();
+        let e = p.validate().expect_err("goal on /scan");
+        let m = format!("{e:#}");
+        assert!(
+            m.contains("topics.goal") && m.contains("topics.scan"),
+            "{m}"
+        );
+        let mut p = RosParams::default();
+        p.topics.cmd_vel = " ".into();
+        assert!(format!("{:#}", p.validate().unwrap_err()).contains("topics.cmd_vel"));
+    }
 
     #[test]
     fn defaults_round_trip_through_toml() {
