@@ -56,7 +56,10 @@
 //!   (open / features / terrain) against 100 / 96 / 68 % for this one: with
 //!   belief held to the route, the filter cannot relocalise the robot off
 //!   it after a detour, and re-plans only when the route watchdog gives an
-//!   edge up.
+//!   edge up. On the evaluation seeds (`toponav eval`, 100 per scenario)
+//!   the two went the other way, 100 / 96 / 83 % before and 100 / 99 / 84 %
+//!   after (SPL 0.84 / 0.76 / 0.60 and 0.86 / 0.76 / 0.63): the filter's
+//!   effect on success is within the noise of these sets.
 //! - **Initial place**: the place most probable under a Gaussian around
 //!   the given initial pose times the appearance likelihood, instead of
 //!   global place recognition alone (the same information `ving` and
