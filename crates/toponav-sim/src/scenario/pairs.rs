@@ -17,9 +17,15 @@ pub fn sample_pairs<R: Rng>(
     n: usize,
 ) -> Result<Vec<StartGoal>, SimError> {
     let g = GridPlanner::for_world(world, cfg);
-    let comp = g
-        .largest_component()
-        .ok_or_else(|| SimError::NoPath(format!("{}: no free space for the robot", world.name)))?;
+    let comp = g.largest_component().ok_or_else(|| {
+        let e = world.extent();
+        SimError::NoPath(format!(
+            "{}: no free space for the robot: field `sim.robot.radius` = {} m leaves no \
+             cell of the {:.1} x {:.1} m arena free of obstacles and walls (a radius well \
+             under half the narrowest passage is needed)",
+            world.name, cfg.robot.radius, e.x, e.y
+        ))
+    })?;
     let ext = world.extent();
     let size = ext.x.min(ext.y);
     let (dmin, dmax) = (
@@ -96,6 +102,18 @@ pub fn assign_pairs(
                      (sim.episode.goal_radius = {} m): the pair tests nothing",
                     world.name, goal.x, goal.y, cfg.episode.goal_radius
                 )));
+            }
+            let inside = |p: Vec2| {
+                p.x >= world.min.x && p.x <= world.max.x && p.y >= world.min.y && p.y <= world.max.y
+            };
+            for (what, p) in [("start", start.position()), ("goal", goal)] {
+                if !inside(p) {
+                    return Err(SimError::NoPath(format!(
+                        "{}: {what} {i} ({:.2}, {:.2}) lies outside the map, which spans x \
+                         {:.2}..{:.2} and y {:.2}..{:.2} m",
+                        world.name, p.x, p.y, world.min.x, world.max.x, world.min.y, world.max.y
+                    )));
+                }
             }
             if !world.is_free(start.position(), cfg.robot.radius) {
                 return Err(SimError::NoPath(format!(
