@@ -63,7 +63,17 @@ mod tests {
 /// symlinks; an `InvalidInput` error for a folder, device, FIFO or socket
 /// (check before opening: opening a FIFO blocks until a writer comes).
 pub fn regular_file(path: &Path) -> std::io::Result<std::fs::Metadata> {
-    let meta = std::fs::metadata(path)?;
+    let meta = std::fs::metadata(path).map_err(|e| {
+        // A link whose target is missing: say so, not just "not found".
+        if e.kind() == std::io::ErrorKind::NotFound && std::fs::symlink_metadata(path).is_ok() {
+            std::io::Error::new(
+                std::io::ErrorKind::NotFound,
+                "a symbolic link to a file that does not exist",
+            )
+        } else {
+            e
+        }
+    })?;
     if !meta.is_file() {
         return Err(std::io::Error::new(
             std::io::ErrorKind::InvalidInput,

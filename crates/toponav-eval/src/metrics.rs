@@ -98,6 +98,37 @@ impl EpisodeRecord {
     }
 }
 
+/// A finished episode for report tests: scenario `open`, shortest path
+/// 10 m, 10 s, times out when it fails.
+#[cfg(test)]
+pub(crate) fn sample_record(
+    method: &str,
+    world_seed: u64,
+    pair: usize,
+    success: bool,
+    path_length_m: f64,
+) -> EpisodeRecord {
+    EpisodeRecord {
+        scenario: "open".into(),
+        method: method.into(),
+        world_seed,
+        pair,
+        episode_seed: 0,
+        success,
+        time_s: 10.0,
+        path_length_m,
+        coverage: 0.5,
+        collisions: 0,
+        timed_out: !success,
+        shortest_path_m: 10.0,
+        start_goal_distance_m: 10.0,
+        final_goal_distance_m: 0.0,
+        time_limit_s: 60.0,
+        map_nodes: None,
+        stale_stops: 0,
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

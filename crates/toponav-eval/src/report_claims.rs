@@ -89,11 +89,13 @@ pub fn world_diff(
     })
 }
 
-fn success(r: &EpisodeRecord) -> f64 {
+/// 1 for a success, else 0 (a metric for [`world_diff`]).
+pub(crate) fn success(r: &EpisodeRecord) -> f64 {
     r.success as u8 as f64
 }
 
-fn spl(r: &EpisodeRecord) -> f64 {
+/// The episode's SPL (a metric for [`world_diff`]).
+pub(crate) fn spl(r: &EpisodeRecord) -> f64 {
     r.spl()
 }
 
@@ -294,25 +296,7 @@ mod tests {
     use super::*;
 
     fn rec(m: &str, w: u64, pair: usize, ok: bool) -> EpisodeRecord {
-        EpisodeRecord {
-            scenario: "open".into(),
-            method: m.into(),
-            world_seed: w,
-            pair,
-            episode_seed: 0,
-            success: ok,
-            time_s: 10.0,
-            path_length_m: 10.0,
-            coverage: 0.5,
-            collisions: 0,
-            timed_out: !ok,
-            shortest_path_m: 10.0,
-            start_goal_distance_m: 10.0,
-            final_goal_distance_m: 0.0,
-            time_limit_s: 60.0,
-            map_nodes: None,
-            stale_stops: 0,
-        }
+        crate::metrics::sample_record(m, w, pair, ok, 10.0)
     }
 
     #[test]

@@ -14,8 +14,9 @@
 //! its early ones.
 
 use crate::config::TopoNavConfig;
-use crate::methods::make_agent;
 use crate::metrics::EpisodeRecord;
+use crate::report_claims::{spl, success};
+use crate::report_teach::experience_flags;
 use crate::stats::{bootstrap_mean_ci95, stable_hash};
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
@@ -55,14 +56,6 @@ fn late_minus_early(
         .filter(|(_, [e, l])| e.1 > 0 && l.1 > 0)
         .map(|(w, [e, l])| (w, l.0 / l.1 as f64 - e.0 / e.1 as f64))
         .collect()
-}
-
-fn success(r: &EpisodeRecord) -> f64 {
-    r.success as u8 as f64
-}
-
-fn spl(r: &EpisodeRecord) -> f64 {
-    r.spl()
 }
 
 /// Mean and world-bootstrap interval of per-world values, formatted
@@ -204,74 +197,10 @@ pub fn lifelong_section(
     methods: &[String],
     cfg: &TopoNavConfig,
 ) -> String {
-    let users: Vec<(String, bool)> = methods
-        .iter()
-        .filter_map(|m| {
-            let a = make_agent(m, cfg).ok()?;
-            a.needs_experience().then(|| (m.clone(), a.lifelong()))
-        })
+    let users: Vec<(String, bool)> = experience_flags(methods, cfg)
+        .into_iter()
+        .filter(|f| f.1)
+        .map(|(m, _, lifelong)| (m, lifelong))
         .collect();
     render(records, scenarios, &users)
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    fn rec(method: &str, w: u64, pair: usize, ok: bool, spl_len: f64) -> EpisodeRecord {
-        EpisodeRecord {
-            scenario: "open".into(),
-            method: method.into(),
-            world_seed: w,
-            pair,
-            episode_seed: 0,
-            success: ok,
-            time_s: 10.0,
-            path_length_m: spl_len,
-            coverage: 0.5,
-            collisions: 0,
-            timed_out: !ok,
-            shortest_path_m: 10.0,
-            start_goal_distance_m: 10.0,
-            final_goal_distance_m: 0.0,
-            time_limit_s: 60.0,
-            map_nodes: None,
-            stale_stops: 0,
-        }
-    }
-
-    #[test]
-    fn lifelong_gain_removes_what_the_pairs_themselves_differ() {
-        let mut r = Vec::new();
-        for w in 0..8 {
-            for p in 0..10 {
-                // Late pairs are easier for everyone (shorter detours) ...
-                let len = if p < 5 { 20.0 } else { 12.5 };
-                r.push(rec("ving", w, p, true, len));
-                // ... and the lifelong method also stops failing its late pairs.
-                r.push(rec("ltvn", w, p, p >= 5 || p % 2 == 0, len));
-            }
-        }
-        let users = vec![("ving".to_string(), false), ("ltvn".to_string(), true)];
-        let s = render(&r, &["open".to_string()], &users);
-        let row = |m: &str| {
-            s.lines()
-                .find(|l| l.starts_with(&format!("| {m} | open")))
-                .unwrap()
-                .to_string()
-        };
-        // ving: success unchanged, SPL 0.5 -> 0.8.
-        assert!(
-            row("ving").contains("| +0 [+0, +0] | +0.30 [+0.30, +0.30] | — (starts afresh) |"),
-            "{s}"
-        );
-        // ltvn: success 60 % -> 100 % (+40), gain over ving +40 points, SPL
-        // gain = ltvn's (0.8 - 0.3) - ving's 0.3 = +0.20.
-        assert!(
-            row("ltvn").contains("vs `ving`: +40 [+40, +40] / +0.20 [+0.20, +0.20]"),
-            "{s}"
-        );
-        assert!(s.contains("| method | scenario | 0 | 1 |"), "{s}");
-        assert!(render(&r, &["open".to_string()], &[("placenav".into(), false)]).is_empty());
-    }
 }

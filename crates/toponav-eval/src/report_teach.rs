@@ -27,23 +27,29 @@ fn scenario_of(world: &str) -> &str {
     world.split(" seed ").next().unwrap_or(world)
 }
 
+/// Per method of `methods` (in order; methods that cannot be built are
+/// left out): its name, whether it needs prior experience and whether it
+/// is lifelong (one agent per method tells both).
+pub fn experience_flags(methods: &[String], cfg: &TopoNavConfig) -> Vec<(String, bool, bool)> {
+    methods
+        .iter()
+        .filter_map(|m| {
+            let a = make_agent(m, cfg).ok()?;
+            Some((m.clone(), a.needs_experience(), a.lifelong()))
+        })
+        .collect()
+}
+
 /// The section, or an empty string when no method of `methods` uses prior
 /// experience. `taught` lists the traversals recorded in this process
 /// ([`crate::teach::taught_worlds`]).
 pub fn teach_section(methods: &[String], cfg: &TopoNavConfig, taught: &[TaughtWorld]) -> String {
-    // One agent per method tells both flags.
-    let flags: Vec<(&str, bool, bool)> = methods
-        .iter()
-        .filter_map(|m| {
-            let a = make_agent(m, cfg).ok()?;
-            Some((m.as_str(), a.needs_experience(), a.lifelong()))
-        })
-        .collect();
-    let users: Vec<&str> = flags.iter().filter(|f| f.1).map(|f| f.0).collect();
+    let flags = experience_flags(methods, cfg);
+    let users: Vec<&str> = flags.iter().filter(|f| f.1).map(|f| f.0.as_str()).collect();
     if users.is_empty() {
         return String::new();
     }
-    let lifelong: Vec<&str> = flags.iter().filter(|f| f.2).map(|f| f.0).collect();
+    let lifelong: Vec<&str> = flags.iter().filter(|f| f.2).map(|f| f.0.as_str()).collect();
     let t = &cfg.teach;
     let mut s = String::from("\n## Prior experience\n\n");
     let _ = writeln!(

@@ -136,20 +136,22 @@ fn each_experience_method_reaches_most_goals_of_a_training_world() {
     }
 }
 
+/// Counter `k` of an agent's summary.
+fn counter(a: &dyn Agent, k: &str) -> f64 {
+    a.summary()
+        .counters
+        .iter()
+        .find(|c| c.0 == k)
+        .map(|c| c.1)
+        .unwrap_or_else(|| panic!("no counter {k}"))
+}
+
 #[test]
 fn ltvn_keeps_learning_across_the_episodes_of_a_world() {
     let cfg = cfg();
     let (_, mask, mut env) = setup(Scenario::Features, "ltvn", &cfg);
     let mut agent = make_agent("ltvn", &cfg).unwrap();
     let mut given = false;
-    let counter = |a: &dyn Agent, k: &str| {
-        a.summary()
-            .counters
-            .iter()
-            .find(|c| c.0 == k)
-            .map(|c| c.1)
-            .unwrap()
-    };
     let mut confirmed = Vec::new();
     for pair in 0..3 {
         episode(&mut env, agent.as_mut(), &mask, &cfg, pair, &mut given);
@@ -174,8 +176,7 @@ fn ltvn_adds_the_edges_it_drove_that_the_graph_lacked() {
     let mut added = Vec::new();
     for pair in 0..4 {
         episode(&mut env, agent.as_mut(), &mask, &cfg, pair, &mut given);
-        let c = agent.summary().counters;
-        added.push(c.iter().find(|c| c.0 == "edges_added").unwrap().1);
+        added.push(counter(agent.as_ref(), "edges_added"));
     }
     // In the terrain world the robot leaves its route (detours around
     // slopes) and localises at places the graph had not joined to where it

@@ -122,15 +122,7 @@ fn read_sidecar<R: Rng>(path: &Path, rng: &mut R) -> Result<Vec<Landmark>, SimEr
     };
     let text =
         toponav_core::fsutil::read_regular_string(path, toponav_core::fsutil::MAX_TEXT_BYTES)
-            .map_err(|e| {
-                let dangling = std::fs::symlink_metadata(path).is_ok() && !path.exists();
-                let what = if dangling {
-                    " (a symbolic link to a file that does not exist)"
-                } else {
-                    ""
-                };
-                err(format!("cannot read{what}: {e}"))
-            })?;
+            .map_err(|e| err(format!("cannot read: {e}")))?;
     let s: Sidecar = toml::from_str(&text).map_err(|e| {
         err(toponav_core::textpos::toml_error_line(
             &text,
