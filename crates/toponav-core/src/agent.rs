@@ -64,10 +64,22 @@ pub trait Agent: Send {
         let _ = topomap_json;
         Err(format!("method `{}` keeps no topological map", self.name()))
     }
+    /// Whether [`Agent::set_prior_map`] can succeed (a method that keeps a
+    /// topological map; default: no). The harness asks before it builds a
+    /// prior map for the agent.
+    fn accepts_prior_map(&self) -> bool {
+        false
+    }
     /// Whether the method needs a prior traversal ([`Agent::set_experience`])
     /// before its episodes (default: no).
     fn needs_experience(&self) -> bool {
         false
+    }
+    /// Whether the method can use a prior traversal when one is offered
+    /// (the evaluation's same-prior arm) though it does not need one
+    /// (default: exactly when it needs one).
+    fn accepts_experience(&self) -> bool {
+        self.needs_experience()
     }
     /// Gives the agent a prior traversal of this environment, kept across
     /// resets (poses in the map frame). Methods that use none refuse.

@@ -27,6 +27,9 @@ impl Agent for HdqnLearner {
     fn act(&mut self, obs: &Observation) -> Twist {
         self.0.act(obs)
     }
+    fn accepts_prior_map(&self) -> bool {
+        self.0.accepts_prior_map()
+    }
     fn set_prior_map(&mut self, topomap_json: &str) -> Result<(), String> {
         self.0.set_prior_map(topomap_json)
     }

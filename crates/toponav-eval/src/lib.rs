@@ -4,6 +4,7 @@
 #![warn(missing_docs)]
 
 pub mod animate;
+pub mod arm;
 pub mod barn;
 pub mod config;
 pub mod detection_picture;
@@ -23,6 +24,7 @@ pub mod renamed;
 pub mod render;
 pub mod report;
 pub mod report_agreement;
+pub mod report_arms;
 pub mod report_barn;
 pub mod report_claims;
 pub mod report_faults;

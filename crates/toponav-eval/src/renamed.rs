@@ -31,8 +31,14 @@ impl Agent for Renamed {
     fn set_prior_map(&mut self, topomap_json: &str) -> Result<(), String> {
         self.inner.set_prior_map(topomap_json)
     }
+    fn accepts_prior_map(&self) -> bool {
+        self.inner.accepts_prior_map()
+    }
     fn needs_experience(&self) -> bool {
         self.inner.needs_experience()
+    }
+    fn accepts_experience(&self) -> bool {
+        self.inner.accepts_experience()
     }
     fn set_experience(&mut self, experience: &Experience) -> Result<(), String> {
         self.inner.set_experience(experience)

@@ -12,11 +12,18 @@
 //! SLAM would give it. A keyframe (map-frame pose, scan, the CNN+CBAM
 //! detector's detections with `f_ROI`) is recorded every
 //! `keyframe_spacing_m` metres or `keyframe_turn_rad` of turning.
+//!
+//! In the `no-ground-truth` arm ([`crate::arm::Arm`]) the tour uses no
+//! ground truth: its waypoints are drawn uniformly from the world's
+//! reachable free space (not by the start/goal sampler), and the legs are
+//! not re-registered: the keyframes carry the teach robot's dead-reckoned
+//! pose, chained from the tour's start, drift included.
 
+use crate::arm::Arm;
 use crate::config::TopoNavConfig;
 use crate::error::EvalError;
 use crate::perception::{detector_for, DetectorChoice};
-use rand::SeedableRng;
+use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
@@ -24,12 +31,18 @@ use std::sync::{Arc, Mutex};
 use toponav_core::{normalize_angle, Agent, EpisodeStart, Experience, Keyframe, Pose2, Vec2};
 use toponav_nav::FrontierAgent;
 use toponav_sim::coverage::FreeMask;
+use toponav_sim::planner::GridPlanner;
 use toponav_sim::scenario::sample_pairs;
 use toponav_sim::world::{StartGoal, World};
 use toponav_sim::Env;
 
 /// Seed offset of the tour's waypoints (apart from the evaluation pairs').
 const TEACH_SEED_XOR: u64 = 0x7EAC_4000_0000_0001;
+/// Seed offset of the no-ground-truth tour's waypoints (another stream, so
+/// that they are not the reference tour's, nor the evaluation pairs').
+const INDEPENDENT_SEED_XOR: u64 = 0x1D3F_0000_0000_0000;
+/// Clearance of a uniformly drawn waypoint beyond the robot's radius, metres.
+const WAYPOINT_CLEARANCE_M: f64 = 0.3;
 
 /// The `[teach]` section: the budget of prior experience.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -44,6 +57,10 @@ pub struct TeachConfig {
     pub keyframe_spacing_m: f64,
     /// ... or this much turning since the last keyframe, radians.
     pub keyframe_turn_rad: f64,
+    /// What each method is told ([`Arm`]; `toponav eval --arm`); left out
+    /// of written configs when it is the default `reference`.
+    #[serde(skip_serializing_if = "Arm::is_reference")]
+    pub arm: Arm,
 }
 
 impl Default for TeachConfig {
@@ -53,6 +70,7 @@ impl Default for TeachConfig {
             waypoints: 12,
             keyframe_spacing_m: 0.5,
             keyframe_turn_rad: 0.5,
+            arm: Arm::Reference,
         }
     }
 }
@@ -109,17 +127,38 @@ pub fn teach_traversal(
     detector: DetectorChoice,
 ) -> Result<Experience, EvalError> {
     let t = &cfg.teach;
-    let mut rng = ChaCha8Rng::seed_from_u64(seed ^ TEACH_SEED_XOR);
+    let ground_truth = t.arm.tour_uses_ground_truth();
+    let stream = if ground_truth {
+        0
+    } else {
+        INDEPENDENT_SEED_XOR
+    };
+    let mut rng = ChaCha8Rng::seed_from_u64(seed ^ TEACH_SEED_XOR ^ stream);
+    let grid = (!ground_truth).then(|| GridPlanner::for_world(world, &cfg.sim));
     let batch = |rng: &mut ChaCha8Rng, from: Option<Vec2>| -> Result<_, EvalError> {
-        let pairs = sample_pairs(world, &cfg.sim, rng, t.waypoints.div_ceil(2))?;
         let mut pts: Vec<Vec2> = from.into_iter().collect();
-        pts.extend(pairs.iter().flat_map(|p| [p.start.position(), p.goal]));
+        let theta = match &grid {
+            Some(g) => {
+                pts.extend(uniform_waypoints(world, g, cfg, rng, t.waypoints));
+                rng.random_range(-std::f64::consts::PI..std::f64::consts::PI)
+            }
+            None => {
+                let pairs = sample_pairs(world, &cfg.sim, rng, t.waypoints.div_ceil(2))?;
+                pts.extend(pairs.iter().flat_map(|p| [p.start.position(), p.goal]));
+                pairs.first().map_or(0.0, |p| p.start.theta)
+            }
+        };
         pts.truncate(t.waypoints + usize::from(from.is_some()));
-        let theta = pairs.first().map_or(0.0, |p| p.start.theta);
         Ok((tour_order(pts), theta))
     };
     let (mut tour, theta0) = batch(&mut rng, None)?;
+    if tour.len() < 2 {
+        return Ok(Experience::default());
+    }
     let mut pose = Pose2::new(tour[0].x, tour[0].y, theta0);
+    // Where the teach robot believes it is (map frame): the true pose at
+    // every leg's start with ground truth, else its dead reckoning.
+    let mut belief = pose;
     let mut env = Env::with_free_mask(world.clone(), cfg.sim.clone(), mask.clone())?;
     env.set_coverage_enabled(false);
     cfg.perception.plug_choice(&mut env, detector)?;
@@ -159,7 +198,7 @@ pub fn teach_traversal(
         let mut cmd = agent.act(&obs);
         loop {
             let obs = env.observation().expect("episode running");
-            let map_pose = sg.start.compose(&obs.odom.pose);
+            let map_pose = belief.compose(&obs.odom.pose);
             let due = last_kf.is_none_or(|(p, _)| {
                 p.position().dist(map_pose.position()) >= t.keyframe_spacing_m
                     || normalize_angle(p.theta - map_pose.theta).abs() >= t.keyframe_turn_rad
@@ -185,9 +224,44 @@ pub fn teach_traversal(
         let s = env.stats();
         exp.duration_s = leg_start_s + s.time_s;
         exp.length_m += s.path_length_m;
+        let end_belief = env
+            .observation()
+            .map_or(belief, |o| belief.compose(&o.odom.pose));
         pose = env.true_pose().unwrap_or(pose);
+        belief = if ground_truth { pose } else { end_belief };
     }
     Ok(exp)
+}
+
+/// `n` points drawn uniformly from the world's largest reachable free
+/// region, each at least the robot's radius plus [`WAYPOINT_CLEARANCE_M`]
+/// from obstacles (fewer if the world has hardly any such space).
+fn uniform_waypoints(
+    world: &World,
+    grid: &GridPlanner,
+    cfg: &TopoNavConfig,
+    rng: &mut ChaCha8Rng,
+    n: usize,
+) -> Vec<Vec2> {
+    let Some(comp) = grid.largest_component() else {
+        return Vec::new();
+    };
+    let clearance = cfg.sim.robot.radius + WAYPOINT_CLEARANCE_M;
+    let mut out = Vec::with_capacity(n);
+    for _ in 0..n * 1000 {
+        if out.len() == n {
+            break;
+        }
+        let p = Vec2::new(
+            rng.random_range(world.min.x..world.max.x),
+            rng.random_range(world.min.y..world.max.y),
+        );
+        if grid.cell_of(p).is_some_and(|k| grid.component[k] == comp) && world.is_free(p, clearance)
+        {
+            out.push(p);
+        }
+    }
+    out
 }
 
 type Cached = (String, u64, Arc<Experience>);
@@ -218,10 +292,15 @@ pub fn experience_for(
     seed: u64,
     detector: DetectorChoice,
 ) -> Result<Arc<Experience>, EvalError> {
+    // The same-prior arm records the reference arm's tour.
+    let mut teach = cfg.teach.clone();
+    if teach.arm.tour_uses_ground_truth() {
+        teach.arm = Arm::Reference;
+    }
     let key = format!(
         "{}|{seed}|{detector:?}|{}|{}|{}|{}",
         world.name,
-        serde_json::to_string(&cfg.teach).unwrap_or_default(),
+        serde_json::to_string(&teach).unwrap_or_default(),
         serde_json::to_string(&cfg.sim).unwrap_or_default(),
         serde_json::to_string(&cfg.frontier).unwrap_or_default(),
         serde_json::to_string(&cfg.perception).unwrap_or_default(),
@@ -272,17 +351,34 @@ pub fn prepare_agent_with(
     given: &mut bool,
     detector: DetectorChoice,
 ) -> Result<(), EvalError> {
-    if !agent.needs_experience() {
+    let arm = cfg.teach.arm;
+    let needs = agent.needs_experience();
+    // Same-prior arm: a method that keeps a map but needs no tour is given
+    // the tour itself (topomap's prior SLAM map) or its topological map.
+    let offer = arm.offers_prior() && !needs;
+    let takes_tour = offer && agent.accepts_experience();
+    let takes_map = offer && !takes_tour && agent.accepts_prior_map();
+    if !(needs || takes_tour || takes_map) {
         return Ok(());
     }
-    if !*given {
-        let exp = experience_for(world, mask, cfg, seed, detector)?;
+    let exp = experience_for(world, mask, cfg, seed, detector)?;
+    if (needs || takes_tour) && !*given {
         agent
             .set_experience(&exp)
             .map_err(|e| EvalError::Invalid(format!("{}: {e}", world.name)))?;
         *given = true;
     }
-    agent.set_initial_pose(start);
+    if takes_map {
+        let map = toponav_nav::toponav::prior_topomap(&exp, start, &cfg.toponav_for_sim())
+            .map_err(|e| EvalError::Invalid(format!("{}: prior map: {e}", world.name)))?;
+        agent
+            .set_prior_map(&map.to_json())
+            .map_err(|e| EvalError::Invalid(format!("{}: {e}", world.name)))?;
+    }
+    // No ground truth: the experience baselines localise on the tour.
+    if takes_tour || arm.gives_initial_pose() {
+        agent.set_initial_pose(start);
+    }
     Ok(())
 }
 

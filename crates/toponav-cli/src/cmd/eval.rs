@@ -108,6 +108,20 @@ pub struct EvalArgs {
     /// barn`), beside the shipped weights' zero-shot row.
     #[arg(long, value_delimiter = ',', value_name = "METHOD=DIR,...")]
     fine_tuned: Option<Vec<String>>,
+    /// What each method is told (the config's `[teach] arm`): `reference`
+    /// [default] (each method's published protocol: the experience
+    /// baselines get a teach tour registered to the true pose and the true
+    /// initial pose, topomap and TopoNav start with no map),
+    /// `same-prior` (topomap and TopoNav also start from that tour) or
+    /// `no-ground-truth` (the experience baselines get a dead-reckoned
+    /// tour through independently drawn waypoints and no initial pose).
+    #[arg(long, value_name = "NAME")]
+    arm: Option<String>,
+    /// After the run, the methods an arm changes anything for run the same
+    /// episodes in the other two arms: REPORT.md "Information arms" and
+    /// arms.json.
+    #[arg(long)]
+    compare_arms: bool,
 }
 
 /// How the plan was built, kept in the journal's header so that `--resume`
@@ -140,6 +154,9 @@ pub fn run(a: EvalArgs) -> Result<()> {
     let resumed_barn = saved
         .as_ref()
         .is_some_and(|(inv, _)| inv.get("benchmark").is_some());
+    if (a.arm.is_some() || a.compare_arms) && (a.benchmark.is_some() || resumed_barn) {
+        return Err(bad("--arm and --compare-arms go without --benchmark"));
+    }
     if a.benchmark.is_some() || resumed_barn {
         return run_benchmark(
             a,
@@ -161,6 +178,10 @@ pub fn run(a: EvalArgs) -> Result<()> {
         .clone()
         .or_else(|| a.resume.as_ref().map(|d| d.join("config.toml")));
     let mut cfg = load_config(config_path.as_deref(), a.size)?;
+    if let Some(arm) = &a.arm {
+        cfg.teach.arm =
+            toponav_eval::arm::Arm::parse(arm).map_err(|e| bad(format!("--arm: {e}")))?;
+    }
     let fault_list = match &a.faults {
         Some(f) => FaultConfig::parse_list(f).map_err(|e| bad(e.to_string()))?,
         None => Vec::new(),
@@ -302,6 +323,9 @@ pub fn run(a: EvalArgs) -> Result<()> {
     write_config(&dir, &cfg)?;
     let images = example_pictures(&plan, &cfg, &dir)?;
     let mut report = render_report(&rows, &labels, &plan.methods, episodes, &images);
+    if let Some(k) = report.find("## Table I layout") {
+        report.insert_str(k, &toponav_eval::report_arms::arm_paragraph(cfg.teach.arm));
+    }
     let comparisons = toponav_eval::significance::compare_all(
         &records,
         "toponav",
@@ -343,6 +367,17 @@ pub fn run(a: EvalArgs) -> Result<()> {
         &seed_progress,
     )?);
     bar.finish_and_clear();
+    if a.compare_arms {
+        report.push_str(&toponav_eval::report_arms::arms_section(
+            &plan,
+            &cfg,
+            jobs,
+            &records,
+            &dir,
+            &seed_progress,
+        )?);
+        bar.finish_and_clear();
+    }
     report.push_str(&toponav_eval::report_teach::teach_section(
         &plan.methods,
         &cfg,

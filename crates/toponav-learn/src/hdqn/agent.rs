@@ -306,6 +306,11 @@ impl Agent for HdqnAgent {
         self.step(obs)
     }
 
+    /// Every variant that keeps a map (`toponav-no-map` does not use one).
+    fn accepts_prior_map(&self) -> bool {
+        self.cfg.use_map
+    }
+
     fn set_prior_map(&mut self, topomap_json: &str) -> Result<(), String> {
         let m = TopoMap::from_json(topomap_json, "prior map").map_err(|e| e.to_string())?;
         if m.config().feature_len != self.nav.map.feature_len {

@@ -5,11 +5,12 @@
 //! is reached and when an edge is given up.
 
 use super::config::ExperienceConfig;
+use super::global_localiser::GlobalLocaliser;
 use super::graph::PlaceGraph;
 use crate::dwa::DwaConfig;
 use crate::error::NavError;
 use crate::topomap::{Driver, Watchdog};
-use toponav_core::{EpisodeStart, Observation, Pose2, Twist, Vec2};
+use toponav_core::{EpisodeStart, Experience, Observation, Pose2, Twist, Vec2};
 
 /// The controller aims at the farthest of this many next places that is
 /// within [`LOOKAHEAD_M`].
@@ -47,6 +48,16 @@ pub struct RouteFollower {
     driver: Driver,
     watchdog: Watchdog,
     start_in_map: Pose2,
+    /// The initial pose given for the coming episode (taken at reset).
+    pending_start: Option<Pose2>,
+    /// Whether `start_in_map` holds for this episode; `false` until the
+    /// global localiser has placed the robot when no pose was given.
+    start_known: bool,
+    /// The prior traversal, kept for global localisation (built on first
+    /// use: most episodes are given their initial pose).
+    prior: Option<Experience>,
+    localiser: Option<GlobalLocaliser>,
+    global_start: bool,
     goal_map: Vec2,
     goal_odom: Vec2,
     goal_radius: f64,
@@ -70,6 +81,11 @@ impl RouteFollower {
             driver: Driver::new(dwa.clone(), cfg.rotate_in_place_rad)?,
             watchdog: Watchdog::new(cfg.progress_m, cfg.progress_timeout_s, cfg.stuck_box_m),
             start_in_map: Pose2::default(),
+            pending_start: None,
+            start_known: true,
+            prior: None,
+            localiser: None,
+            global_start: false,
             goal_map: Vec2::default(),
             goal_odom: Vec2::default(),
             goal_radius: 0.5,
@@ -85,11 +101,27 @@ impl RouteFollower {
         })
     }
 
-    /// Where the coming episode starts in the map frame.
+    /// Where the coming episode starts in the map frame (for the next
+    /// [`RouteFollower::reset`] only).
     pub fn set_initial_pose(&mut self, pose: Pose2) {
         if pose.is_finite() {
-            self.start_in_map = pose;
+            self.pending_start = Some(pose);
         }
+    }
+
+    /// Keeps the prior traversal for global localisation: an episode
+    /// started without [`RouteFollower::set_initial_pose`] localises on it
+    /// at its first step ([`GlobalLocaliser`]) instead of keeping the last
+    /// episode's initial pose.
+    pub fn set_prior(&mut self, experience: &Experience) {
+        self.prior = (!experience.is_empty()).then(|| experience.clone());
+        self.localiser = None;
+    }
+
+    /// Whether this episode's initial pose came from global localisation
+    /// (no pose was given).
+    pub fn localised_globally(&self) -> bool {
+        self.global_start
     }
 
     /// Starts an episode.
@@ -99,6 +131,17 @@ impl RouteFollower {
         self.steps = 0;
         self.last_decision_s = f64::NEG_INFINITY;
         self.goal_odom = start.goal;
+        // The given initial pose; without one, global localisation at the
+        // first step when there is a traversal to localise on (else the
+        // last episode's pose stays).
+        self.global_start = false;
+        match self.pending_start.take() {
+            Some(p) => {
+                self.start_in_map = p;
+                self.start_known = true;
+            }
+            None => self.start_known = self.prior.is_none(),
+        }
         self.goal_map = self.start_in_map.transform(start.goal);
         self.goal_radius = crate::agent_parts::goal_radius(start.goal_radius);
         self.route.clear();
@@ -122,6 +165,9 @@ impl RouteFollower {
         if !(obs.odom.pose.is_finite() && obs.goal.is_finite()) {
             return None;
         }
+        if !self.start_known {
+            self.locate_start(obs);
+        }
         let now = crate::agent_parts::observation_time(obs, self.steps, self.dt);
         self.steps += 1;
         self.here_map = self.map_pose(obs).position();
@@ -130,6 +176,28 @@ impl RouteFollower {
             self.last_decision_s = now;
         }
         Some((now, due))
+    }
+
+    /// Places the episode's start on the map from what the robot sees
+    /// ([`GlobalLocaliser`]): the located pose composed with the inverse
+    /// odometry pose, and the goal with it.
+    fn locate_start(&mut self, obs: &Observation) {
+        self.start_known = true;
+        let Some(prior) = &self.prior else {
+            return;
+        };
+        let loc = self
+            .localiser
+            .get_or_insert_with(|| GlobalLocaliser::new(prior));
+        if let Some(here) = loc.locate(&obs.scan, &obs.detections.items) {
+            let start = here.compose(&obs.odom.pose.inverse());
+            if start.is_finite() {
+                self.start_in_map = start;
+                self.goal_map = start.transform(self.goal_odom);
+                self.here_map = start.position();
+                self.global_start = true;
+            }
+        }
     }
 
     /// The robot's pose in the map frame.

@@ -13,6 +13,7 @@
 mod config;
 mod descriptor;
 mod follower;
+mod global_localiser;
 mod graph;
 mod reach_graph;
 mod reachability;
@@ -20,6 +21,7 @@ mod reachability;
 pub use config::ExperienceConfig;
 pub use descriptor::{PlaceDescriptor, RINGS, RING_M};
 pub use follower::{RouteEvent, RouteFollower};
+pub use global_localiser::GlobalLocaliser;
 pub use graph::{PlaceGraph, PlaceNode};
 pub use reach_graph::{connect_place, edge_time, fit_head, localise};
 pub use reachability::ReachabilityHead;

@@ -168,6 +168,7 @@ impl Agent for LtvnAgent {
         if experience.is_empty() {
             return Err("ltvn: the prior traversal has no keyframes".into());
         }
+        self.follow.set_prior(experience);
         let places = places_from(experience, self.cfg.node_spacing_m);
         let head = fit_head(&places, &self.cfg, self.speed_mps);
         self.graph = Self::sample_graph(&places, &head, &self.cfg);

@@ -128,6 +128,7 @@ impl Agent for PlaceNavAgent {
         if experience.is_empty() {
             return Err("placenav: the prior traversal has no keyframes".into());
         }
+        self.follow.set_prior(experience);
         self.graph = Self::build_graph(experience, &self.cfg);
         self.removed.clear();
         self.filter = None;

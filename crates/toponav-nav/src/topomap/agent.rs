@@ -12,7 +12,10 @@ use crate::agent_parts::{counters_summary, goal_radius, observation_time};
 use crate::dwa::DwaConfig;
 use crate::error::NavError;
 use crate::frontier::{mappable, GridFeed, OccupancyGrid};
-use toponav_core::{Agent, AgentSummary, EpisodeStart, Observation, Twist, Vec2};
+use std::sync::Arc;
+use toponav_core::{
+    Agent, AgentSummary, EpisodeStart, Experience, LaserScan, Observation, Pose2, Twist, Vec2,
+};
 
 /// Contract method name of this agent.
 pub const TOPOMAP_AGENT_NAME: &str = "topomap";
@@ -76,6 +79,11 @@ pub struct TopomapAgent {
     /// Value of `steps` when the free space was last updated.
     space_step: u64,
     n: Counters,
+    /// Scans of a prior traversal (map-frame poses), the prior SLAM map of
+    /// the evaluation's `same-prior` arm ([`Agent::set_experience`]).
+    prior: Arc<Vec<(Pose2, LaserScan)>>,
+    /// The coming episode's initial pose on that map.
+    pending_start: Option<Pose2>,
 }
 
 impl TopomapAgent {
@@ -108,6 +116,8 @@ impl TopomapAgent {
             changed_cells: 0,
             space_step: u64::MAX,
             n: Counters::default(),
+            prior: Arc::new(Vec::new()),
+            pending_start: None,
             cfg,
         })
     }
@@ -278,12 +288,46 @@ impl Agent for TopomapAgent {
         TOPOMAP_AGENT_NAME
     }
 
+    /// Topomap's original works on a prior SLAM map: given a traversal, the
+    /// agent integrates its scans into the episode's grid at reset, placed
+    /// by the initial pose ([`Agent::set_initial_pose`]; without one the
+    /// episode starts with an empty grid, as in the default arm).
+    fn accepts_experience(&self) -> bool {
+        true
+    }
+
+    fn set_experience(&mut self, experience: &Experience) -> Result<(), String> {
+        self.prior = Arc::new(
+            experience
+                .keyframes
+                .iter()
+                .filter(|k| k.pose.is_finite())
+                .map(|k| (k.pose, k.scan.clone()))
+                .collect(),
+        );
+        Ok(())
+    }
+
+    fn set_initial_pose(&mut self, pose_in_map: Pose2) {
+        self.pending_start = pose_in_map.is_finite().then_some(pose_in_map);
+    }
+
     /// Forgets everything of the previous episode (a fresh agent with the
-    /// same settings).
+    /// same settings) but the prior traversal, which it maps first when the
+    /// episode's initial pose on it was given.
     fn reset(&mut self, start: &EpisodeStart) {
+        let prior = self.prior.clone();
+        let start_in_map = self.pending_start.take();
         if let Ok(fresh) = Self::new(self.cfg.clone(), self.driver.config().clone()) {
             *self = fresh;
         }
+        if let Some(s) = start_in_map {
+            let to_odom = s.inverse();
+            for (pose, scan) in prior.iter() {
+                self.grid.integrate_scan(to_odom.compose(pose), scan);
+            }
+        }
+        self.prior = prior;
         if self.driver.set_control_period(start.dt).is_ok() {
             self.dt = start.dt;
         }

@@ -378,6 +378,10 @@ impl Agent for TopoNavAgent {
         d.twist
     }
 
+    fn accepts_prior_map(&self) -> bool {
+        true
+    }
+
     fn set_prior_map(&mut self, topomap_json: &str) -> Result<(), String> {
         let m = TopoMap::from_json(topomap_json, "prior map").map_err(|e| e.to_string())?;
         if m.config().feature_len != self.cfg.map.feature_len {

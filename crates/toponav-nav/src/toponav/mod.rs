@@ -3,11 +3,13 @@
 
 mod agent;
 mod config;
+pub mod prior;
 pub mod scan_space;
 pub mod selection;
 
 pub use agent::TopoNavAgent;
 pub use config::TopoNavAgentConfig;
+pub use prior::{prior_topomap, PRIOR_SUBGOAL_SPACING_M};
 pub use selection::{
     goal_directedness, novelty, score, select_landmark, Candidate, SelectionConfig,
 };

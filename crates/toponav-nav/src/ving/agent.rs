@@ -82,6 +82,7 @@ impl Agent for VingAgent {
         if experience.is_empty() {
             return Err("ving: the prior traversal has no keyframes".into());
         }
+        self.follow.set_prior(experience);
         let places = places_from(experience, self.cfg.node_spacing_m);
         let head = fit_head(&places, &self.cfg, self.speed_mps);
         let mut g = PlaceGraph::new();

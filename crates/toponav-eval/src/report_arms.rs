@@ -1,0 +1,239 @@
+//! The information arms side by side (`toponav eval --compare-arms`,
+//! REPORT.md "Information arms", `arms.json`): every method the arm
+//! changes anything for runs the same episodes once more in each other arm
+//! ([`crate::arm::Arm`]).
+//!
+//! A method is arm-sensitive when it needs a teach tour, or can take one
+//! or a prior topological map; the others (`dwa`, `frontier`, `dqn`,
+//! `toponav-no-map`) see the same thing in every arm and are not rerun.
+
+use crate::arm::Arm;
+use crate::config::TopoNavConfig;
+use crate::error::EvalError;
+use crate::evaluate::{run_plan, EvalPlan};
+use crate::io::write_json;
+use crate::metrics::EpisodeRecord;
+use serde::Serialize;
+use std::fmt::Write as _;
+use std::path::Path;
+
+/// One method in one arm and scenario.
+#[derive(Debug, Clone, Serialize, PartialEq)]
+pub struct ArmCell {
+    /// Arm name.
+    pub arm: String,
+    /// Method.
+    pub method: String,
+    /// Scenario label.
+    pub scenario: String,
+    /// Episodes.
+    pub episodes: usize,
+    /// Success rate, fraction.
+    pub success_rate: f64,
+    /// Mean SPL.
+    pub spl: f64,
+}
+
+/// The methods of `methods` whose information the arm changes (see the
+/// [module docs](self)), in plan order.
+pub fn arm_methods(methods: &[String], cfg: &TopoNavConfig) -> Result<Vec<String>, EvalError> {
+    let mut out = Vec::new();
+    for m in methods {
+        let a = crate::methods::make_agent(m, cfg)?;
+        if a.needs_experience() || a.accepts_experience() || a.accepts_prior_map() {
+            out.push(m.clone());
+        }
+    }
+    Ok(out)
+}
+
+/// Success rate and mean SPL of `records` per (arm, method, scenario).
+pub fn cells(
+    arm: Arm,
+    records: &[EpisodeRecord],
+    labels: &[String],
+    methods: &[String],
+) -> Vec<ArmCell> {
+    let mut out = Vec::new();
+    for m in methods {
+        for sc in labels {
+            let r: Vec<&EpisodeRecord> = records
+                .iter()
+                .filter(|r| &r.method == m && &r.scenario == sc)
+                .collect();
+            if r.is_empty() {
+                continue;
+            }
+            let n = r.len() as f64;
+            out.push(ArmCell {
+                arm: arm.name().to_string(),
+                method: m.clone(),
+                scenario: sc.clone(),
+                episodes: r.len(),
+                success_rate: r.iter().filter(|x| x.success).count() as f64 / n,
+                spl: r.iter().map(|x| x.spl()).sum::<f64>() / n,
+            });
+        }
+    }
+    out
+}
+
+/// Runs the arm-sensitive methods of `plan` in every arm but `cfg`'s (the
+/// run's own arm reuses `records`), writes `arms.json` into `out_dir` and
+/// returns the REPORT.md section.
+pub fn arms_section(
+    plan: &EvalPlan,
+    cfg: &TopoNavConfig,
+    jobs: usize,
+    records: &[EpisodeRecord],
+    out_dir: &Path,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Result<String, EvalError> {
+    let methods = arm_methods(&plan.methods, cfg)?;
+    if methods.is_empty() {
+        return Ok(String::new());
+    }
+    let labels: Vec<String> = plan.scenarios.iter().map(|s| s.label()).collect();
+    let own = cfg.teach.arm;
+    let others: Vec<Arm> = Arm::ALL.into_iter().filter(|&a| a != own).collect();
+    eprintln!(
+        "information arms: {} in {} on the same {} episodes per scenario",
+        methods.join(", "),
+        others
+            .iter()
+            .map(|a| a.name())
+            .collect::<Vec<_>>()
+            .join(" and "),
+        plan.episodes
+    );
+    let mut all = Vec::new();
+    let per_arm = plan.episodes * methods.len() * labels.len();
+    for arm in Arm::ALL {
+        if arm == own {
+            all.extend(cells(arm, records, &labels, &methods));
+            continue;
+        }
+        let mut c = cfg.clone();
+        c.teach.arm = arm;
+        let p = EvalPlan {
+            methods: methods.clone(),
+            ..plan.clone()
+        };
+        let k = others.iter().position(|&a| a == arm).unwrap_or(0);
+        let recs = run_plan(&p, &c, jobs, &|d, _| {
+            progress(k * per_arm + d, others.len() * per_arm)
+        })?;
+        all.extend(cells(arm, &recs, &labels, &methods));
+    }
+    write_json(
+        &out_dir.join("arms.json"),
+        &serde_json::json!({"schema": 1, "plan": plan.record(), "run_arm": own.name(), "cells": all}),
+    )?;
+    Ok(render_section(&all, own, &labels, &methods, plan.episodes))
+}
+
+/// The paragraph above Table I: the arm its numbers come from.
+pub fn arm_paragraph(arm: Arm) -> String {
+    format!(
+        "Information arm of every table below: `{}` ({}; `toponav eval --arm NAME` picks \
+         another, `--compare-arms` adds the \"Information arms\" section).\n\n",
+        arm.name(),
+        arm.describe()
+    )
+}
+
+/// The section: one row per method and scenario, success and SPL per arm.
+pub fn render_section(
+    cells: &[ArmCell],
+    own: Arm,
+    labels: &[String],
+    methods: &[String],
+    episodes: usize,
+) -> String {
+    let mut s = String::from("## Information arms\n\n");
+    let _ = writeln!(
+        s,
+        "What each method is told, three ways (`toponav eval --arm NAME`; the tables above are \
+         the `{}` arm). The methods below are those the arm changes anything for, on the same \
+         {episodes} episodes per scenario; `arms.json` holds the numbers.\n",
+        own.name()
+    );
+    for a in Arm::ALL {
+        let _ = writeln!(s, "- `{}`: {}.", a.name(), a.describe());
+    }
+    s.push_str("\n| method | scenario |");
+    for a in Arm::ALL {
+        let _ = write!(s, " {} success | SPL |", a.name());
+    }
+    s.push_str("\n|---|---|");
+    for _ in Arm::ALL {
+        s.push_str("---|---|");
+    }
+    s.push('\n');
+    for m in methods {
+        for sc in labels {
+            let _ = write!(s, "| {m} | {sc} |");
+            for a in Arm::ALL {
+                match cells
+                    .iter()
+                    .find(|c| c.arm == a.name() && &c.method == m && &c.scenario == sc)
+                {
+                    Some(c) => {
+                        let _ = write!(s, " {:.0} % | {:.2} |", c.success_rate * 100.0, c.spl);
+                    }
+                    None => s.push_str(" — | — |"),
+                }
+            }
+            s.push('\n');
+        }
+    }
+    s.push_str(
+        "\nThe learned `toponav` was trained without prior maps: its `same-prior` row is \
+         untrained for that arm (`toponav-heuristic`, which does not learn, is not).\n\n",
+    );
+    s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn rec(method: &str, success: bool) -> EpisodeRecord {
+        EpisodeRecord {
+            scenario: "open".into(),
+            method: method.into(),
+            world_seed: 1,
+            pair: 0,
+            episode_seed: 1000,
+            success,
+            time_s: 10.0,
+            path_length_m: 10.0,
+            coverage: 0.5,
+            collisions: 0,
+            timed_out: !success,
+            shortest_path_m: 5.0,
+            start_goal_distance_m: 5.0,
+            final_goal_distance_m: if success { 0.1 } else { 3.0 },
+            time_limit_s: 100.0,
+            map_nodes: None,
+            stale_stops: 0,
+        }
+    }
+
+    #[test]
+    fn cells_count_success_and_spl_and_the_table_has_a_column_per_arm() {
+        let recs = vec![rec("ving", true), rec("ving", false), rec("dwa", true)];
+        let labels = vec!["open".to_string()];
+        let c = cells(Arm::SamePrior, &recs, &labels, &["ving".to_string()]);
+        assert_eq!(c.len(), 1);
+        assert_eq!(c[0].episodes, 2);
+        assert!((c[0].success_rate - 0.5).abs() < 1e-12);
+        assert!((c[0].spl - 0.25).abs() < 1e-12);
+        let s = render_section(&c, Arm::Reference, &labels, &["ving".to_string()], 2);
+        assert!(
+            s.contains("| ving | open | — | — | 50 % | 0.25 | — | — |"),
+            "{s}"
+        );
+        assert!(s.contains("reference success"));
+    }
+}
