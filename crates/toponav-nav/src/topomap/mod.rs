@@ -37,10 +37,15 @@
 //!   waypoints, and a local planner (our DWA) follows them.
 //!
 //! # Adapted or simplified, and why
-//! - **No prior SLAM map.** The paper builds Topomap offline from a
-//!   visual-SLAM voxel map; our scenarios are unknown environments, so the
-//!   grid is built online from the LiDAR and the map is rebuilt as it
-//!   changes. Unknown cells are passable (optimistic, as the `frontier`
+//! - **A prior map only in the `same-prior` arm.** The paper builds Topomap
+//!   offline from a visual-SLAM voxel map; our scenarios are unknown
+//!   environments, so in the default arm the grid is built online from the
+//!   LiDAR and the map is rebuilt as it changes. In the evaluation's
+//!   `same-prior` arm the agent is given the teach tour the experience
+//!   baselines get ([`toponav_core::Agent::set_experience`]) and
+//!   integrates its scans into the grid at reset, placed by the episode's
+//!   initial pose: a 2D LiDAR map of the tour rather than a visual-SLAM
+//!   voxel map, and without the tour's elevation. Unknown cells are passable (optimistic, as the `frontier`
 //!   baseline's goal-directed estimate), so a route to the goal exists
 //!   through unexplored space; it is corrected as the walls are seen.
 //! - **2D grid, rectangles.** The paper clusters free voxels of a 3D map
