@@ -156,13 +156,14 @@ pub fn run_plan_with(
     cfg.validate()?;
     // Fail fast on unknown methods; note which need a teach traversal and
     // which learn across the episodes of a world.
-    let mut teach_detectors = Vec::new();
+    let mut taught: Vec<(String, crate::perception::DetectorChoice)> = Vec::new();
     let mut lifelong = Vec::new();
+    let offered = cfg.teach.arm.offers_prior();
     for m in &plan.methods {
         let a = make_agent(m, cfg)?;
         let d = registry.detector(a.name());
-        if a.needs_experience() && !teach_detectors.contains(&d) {
-            teach_detectors.push(d);
+        if a.needs_experience() || (offered && (a.accepts_experience() || a.accepts_prior_map())) {
+            taught.push((m.clone(), d));
         }
         if a.lifelong() {
             lifelong.push(m.clone());
@@ -207,15 +208,6 @@ pub fn run_plan_with(
                 Ok((label, seed, w, mask))
             })
             .collect::<Result<_, _>>()?;
-        // One teach traversal per world (and detector), recorded before
-        // any episode.
-        worlds
-            .par_iter()
-            .flat_map(|w| teach_detectors.par_iter().map(move |d| (w, *d)))
-            .map(|((_, seed, w, mask), d)| {
-                crate::teach::experience_for(w, mask, cfg, *seed, d).map(|_| ())
-            })
-            .collect::<Result<Vec<()>, _>>()?;
         let mut tasks: Vec<Task> = Vec::new();
         for s in &plan.scenarios {
             let label = s.label();
@@ -267,6 +259,26 @@ pub fn run_plan_with(
                 .collect::<Result<Vec<_>, _>>()?,
             None => tasks.iter().map(|_| None).collect(),
         };
+        // One teach traversal per world and detector, recorded in parallel
+        // before any episode, for the tasks still to run (a resumed run
+        // does not record the tours of the worlds it has finished).
+        let mut tours: Vec<(&Task, crate::perception::DetectorChoice)> = Vec::new();
+        for (t, got) in tasks.iter().zip(&taken) {
+            let Some(&(_, d)) = taught.iter().find(|(m, _)| *m == t.method) else {
+                continue;
+            };
+            let seen = tours.iter().any(|(o, od)| {
+                *od == d && o.world_seed == t.world_seed && o.scenario == t.scenario
+            });
+            if got.is_none() && !seen {
+                tours.push((t, d));
+            }
+        }
+        tours
+            .par_iter()
+            .map(|(t, d)| crate::teach::experience_for(&t.world, &t.mask, cfg, t.world_seed, *d))
+            .collect::<Result<Vec<_>, _>>()?;
+        drop(tours);
         let skipped: usize = taken.iter().flatten().map(Vec::len).sum();
         let done = AtomicUsize::new(skipped);
         progress(skipped, total);

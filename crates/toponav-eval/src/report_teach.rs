@@ -52,26 +52,38 @@ pub fn teach_section(methods: &[String], cfg: &TopoNavConfig, taught: &[TaughtWo
     let lifelong: Vec<&str> = flags.iter().filter(|f| f.2).map(|f| f.0.as_str()).collect();
     let t = &cfg.teach;
     let mut s = String::from("\n## Prior experience\n\n");
+    let ground_truth = t.arm.tour_uses_ground_truth();
     let _ = writeln!(
         s,
         "{} {} a prior traversal of the environment, as their papers do. Each is \
          given the same one per world before its timed episodes: a tour of waypoints \
-         sampled in the world's free space (with a seed of its own, not the evaluation \
-         pairs; batches of {} visited nearest first), driven by the `frontier` agent \
-         for {:.0} s of simulated time, a keyframe (pose, scan, the CNN+CBAM detector's \
-         detections with `f_ROI`) every {} m or {} rad of turning. Odometry is \
-         registered at the start of each leg, and each episode's initial pose on that \
-         map is given, as an operator sets it on a robot.",
+         {} (with a seed of its own, not the evaluation pairs; batches of {} visited \
+         nearest first), driven by the `frontier` agent for {:.0} s of simulated time, \
+         a keyframe (pose, scan, the CNN+CBAM detector's detections with `f_ROI`) every \
+         {} m or {} rad of turning. {}",
         users
             .iter()
             .map(|m| format!("`{m}`"))
             .collect::<Vec<_>>()
             .join(", "),
         if users.len() == 1 { "needs" } else { "need" },
+        if ground_truth {
+            "sampled in the world's free space by the start/goal sampler"
+        } else {
+            "drawn uniformly from the world's reachable free space"
+        },
         t.waypoints,
         t.duration_s,
         t.keyframe_spacing_m,
-        t.keyframe_turn_rad
+        t.keyframe_turn_rad,
+        if !ground_truth {
+            "Information arm `no-ground-truth`: the keyframes carry the teach robot's \
+             dead-reckoned pose from the tour's start (no leg is re-registered), and no \
+             episode is given its initial pose: the methods localise globally on the tour."
+        } else {
+            "Odometry is registered at the start of each leg, and each episode's initial \
+             pose on that map is given, as an operator sets it on a robot."
+        }
     );
     if !lifelong.is_empty() {
         let _ = writeln!(
@@ -86,12 +98,21 @@ pub fn teach_section(methods: &[String], cfg: &TopoNavConfig, taught: &[TaughtWo
                 .join(", ")
         );
     }
-    let _ = writeln!(
-        s,
-        "\nNo other method gets prior experience: TopoNav, `topomap`, `frontier` and \
-         `dwa` see each world for the first time, so this budget favours the methods \
-         above.\n"
-    );
+    if t.arm.offers_prior() {
+        let _ = writeln!(
+            s,
+            "\nInformation arm `same-prior`: `topomap` also gets the tour (its scans as \
+             a prior SLAM map) and TopoNav its topological map; `frontier` and `dwa` see \
+             each world for the first time.\n"
+        );
+    } else {
+        let _ = writeln!(
+            s,
+            "\nNo other method gets prior experience: TopoNav, `topomap`, `frontier` and \
+             `dwa` see each world for the first time, so this budget favours the methods \
+             above.\n"
+        );
+    }
     let mut by: BTreeMap<&str, Vec<&TaughtWorld>> = BTreeMap::new();
     for w in taught {
         by.entry(scenario_of(&w.world)).or_default().push(w);
@@ -100,7 +121,9 @@ pub fn teach_section(methods: &[String], cfg: &TopoNavConfig, taught: &[TaughtWo
         return s;
     }
     s.push_str(
-        "| worlds of | traversals | time (mean) | driven, mean (min-max) | keyframes (mean) |\n",
+        "The tours this process recorded (a resumed run records only those of the \
+         worlds it had not finished):\n\n\
+         | worlds of | traversals | time (mean) | driven, mean (min-max) | keyframes (mean) |\n",
     );
     s.push_str("|---|---|---|---|---|\n");
     for (sc, ws) in by {
