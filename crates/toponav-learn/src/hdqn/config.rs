@@ -167,6 +167,13 @@ pub struct HdqnConfig {
     /// The driver: the learned sub-controller (default) or the DWA
     /// (`toponav-heuristic`).
     pub driver: Driver,
+    /// Algorithm 1's weights for the rule's choice only (`meta_rule =
+    /// "algorithm1"`), tunable without touching the candidate slots, which
+    /// keep `[toponav.selection]` so that the learned agent and the rule
+    /// choose from the same candidates. `None` (default): the same weights
+    /// as the slots. Tuned on validation seeds: `configs/tuning/`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub rule_selection: Option<toponav_nav::toponav::SelectionConfig>,
 }
 
 /// A list of `[v, w]` pairs of exactly two numbers each.
@@ -231,6 +238,7 @@ impl Default for HdqnConfig {
             extrinsic_only: false,
             meta_rule: MetaRule::Learned,
             driver: Driver::Learned,
+            rule_selection: None,
         }
     }
 }
@@ -249,6 +257,20 @@ impl HdqnConfig {
     pub fn validate(&self) -> Result<(), LearnError> {
         self.meta.validate("hdqn.meta")?;
         self.sub.validate("hdqn.sub")?;
+        if let Some(sel) = &self.rule_selection {
+            for (k, v) in [
+                ("novelty_decay", sel.novelty_decay),
+                ("w_novelty", sel.w_novelty),
+                ("w_goal_directedness", sel.w_goal_directedness),
+            ] {
+                if !(v.is_finite() && v >= 0.0) {
+                    return Err(err(
+                        &format!("rule_selection.{k}"),
+                        format!("must be a finite number >= 0, got {v}"),
+                    ));
+                }
+            }
+        }
         if self.primitives.is_empty() || self.primitives.len() > 64 {
             return Err(err("primitives", "must hold 1..=64 primitives"));
         }

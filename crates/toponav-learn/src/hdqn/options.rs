@@ -7,7 +7,7 @@ use super::agent::HdqnAgent;
 use super::candidates::{self, Candidate, CandidateContext};
 use super::episode::ActiveOption;
 use super::features::{meta_features, Category, MetaGlobal};
-use super::rules::{algorithm1_slot, MetaRule};
+use super::rules::{algorithm1_slot, rescored, MetaRule};
 use super::step::ODOM_GOAL_FRACTION;
 use crate::rl::OptionRun;
 use toponav_core::{Observation, Pose2, Twist, Vec2};
@@ -135,7 +135,11 @@ impl HdqnAgent {
         let slot = if let Some(s) = ext {
             Some(s)
         } else if self.cfg.meta_rule == MetaRule::Algorithm1 {
-            Some(algorithm1_slot(&cands, had_option.is_none_or(|_| success)))
+            let goal_next = had_option.is_none_or(|_| success);
+            match &self.cfg.rule_selection {
+                None => Some(algorithm1_slot(&cands, goal_next)),
+                Some(sel) => Some(algorithm1_slot(&rescored(&cands, sel), goal_next)),
+            }
         } else if self.training {
             self.meta.act(state, Some(&mask), &mut self.explore_rng)
         } else {

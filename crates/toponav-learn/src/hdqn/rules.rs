@@ -19,6 +19,7 @@ use serde::{Deserialize, Serialize};
 use std::sync::Mutex;
 use toponav_core::{Observation, Twist};
 use toponav_nav::dwa::{obstacles_from_observation, DwaPlanner};
+use toponav_nav::toponav::{novelty, SelectionConfig};
 use toponav_nav::{turn_in_place, DwaConfig};
 
 /// How the meta-controller's subgoal is chosen.
@@ -118,6 +119,21 @@ pub fn algorithm1_slot(cands: &[Candidate], goal_next: bool) -> usize {
     best.unwrap_or(0)
 }
 
+/// The candidates with Algorithm 1's score under the rule's own weights
+/// `sel` (`hdqn.rule_selection`): `w_novelty N(l) + w_goal_directedness
+/// GD(l)` from each slot's visits and goal-directedness; the slots
+/// themselves are unchanged.
+pub fn rescored(cands: &[Candidate], sel: &SelectionConfig) -> Vec<Candidate> {
+    cands
+        .iter()
+        .map(|c| Candidate {
+            score: sel.w_novelty * novelty(c.visits, sel.novelty_decay)
+                + sel.w_goal_directedness * c.goal_directedness,
+            ..c.clone()
+        })
+        .collect()
+}
+
 impl HdqnAgent {
     /// With the DWA driver, one control step's option bookkeeping: ends
     /// the option when reached, timed out or stuck, and picks the next.
@@ -171,5 +187,27 @@ mod tests {
         assert_eq!(algorithm1_slot(&cands, true), 0);
         assert_eq!(algorithm1_slot(&cands, false), 2, "best non-goal slot");
         assert_eq!(algorithm1_slot(&cands[..1], false), 0, "only the goal");
+    }
+
+    #[test]
+    fn the_rules_own_weights_can_prefer_the_goal_directed_slot() {
+        // Slot 1: new but off course; slot 2: visited twice, straight ahead.
+        let mut cands: Vec<Candidate> = (0..3)
+            .map(|i| Candidate::goal(Vec2::new(i as f64, 0.0)))
+            .collect();
+        (cands[1].visits, cands[1].goal_directedness) = (0, -0.5);
+        (cands[2].visits, cands[2].goal_directedness) = (2, 1.0);
+        let novelty_first = SelectionConfig {
+            w_novelty: 4.0,
+            w_goal_directedness: 1.0,
+            ..SelectionConfig::default()
+        };
+        let goal_first = SelectionConfig {
+            w_goal_directedness: 4.0,
+            ..SelectionConfig::default()
+        };
+        assert_eq!(algorithm1_slot(&rescored(&cands, &novelty_first), false), 1);
+        assert_eq!(algorithm1_slot(&rescored(&cands, &goal_first), false), 2);
+        assert_eq!(rescored(&cands, &goal_first)[2].anchor, cands[2].anchor);
     }
 }
