@@ -34,14 +34,37 @@ pub struct ArmCell {
     pub spl: f64,
 }
 
-/// The methods of `methods` whose information the arm changes (see the
-/// [module docs](self)), in plan order.
-pub fn arm_methods(methods: &[String], cfg: &TopoNavConfig) -> Result<Vec<String>, EvalError> {
+/// Whether `arm` tells `agent` something the `reference` arm does not.
+pub fn arm_changes(arm: Arm, agent: &dyn toponav_core::Agent) -> bool {
+    match arm {
+        Arm::Reference => false,
+        Arm::SamePrior => {
+            !agent.needs_experience() && (agent.accepts_experience() || agent.accepts_prior_map())
+        }
+        Arm::NoGroundTruth => agent.needs_experience(),
+    }
+}
+
+/// The methods of `methods` whose information some arm changes (see the
+/// [module docs](self)), in plan order, each with the arms that change it.
+/// Learned methods other than the full `toponav` are left out: they were
+/// trained without prior maps, and no arm changes anything else for them.
+pub fn arm_methods(
+    methods: &[String],
+    cfg: &TopoNavConfig,
+) -> Result<Vec<(String, Vec<Arm>)>, EvalError> {
     let mut out = Vec::new();
     for m in methods {
+        if crate::learned::is_learned(m) && m != "toponav" {
+            continue;
+        }
         let a = crate::methods::make_agent(m, cfg)?;
-        if a.needs_experience() || a.accepts_experience() || a.accepts_prior_map() {
-            out.push(m.clone());
+        let arms: Vec<Arm> = Arm::ALL
+            .into_iter()
+            .filter(|&arm| arm_changes(arm, a.as_ref()))
+            .collect();
+        if !arms.is_empty() {
+            out.push((m.clone(), arms));
         }
     }
     Ok(out)
@@ -89,41 +112,62 @@ pub fn arms_section(
     out_dir: &Path,
     progress: &(dyn Fn(usize, usize) + Sync),
 ) -> Result<String, EvalError> {
-    let methods = arm_methods(&plan.methods, cfg)?;
-    if methods.is_empty() {
+    let changed = arm_methods(&plan.methods, cfg)?;
+    if changed.is_empty() {
         return Ok(String::new());
     }
+    let methods: Vec<String> = changed.iter().map(|c| c.0.clone()).collect();
     let labels: Vec<String> = plan.scenarios.iter().map(|s| s.label()).collect();
     let own = cfg.teach.arm;
-    let others: Vec<Arm> = Arm::ALL.into_iter().filter(|&a| a != own).collect();
-    eprintln!(
-        "information arms: {} in {} on the same {} episodes per scenario",
-        methods.join(", "),
-        others
+    // Method m runs again in arm X when X or the run's own arm tells it
+    // something the reference arm does not; else its episodes in X are
+    // the run's own.
+    let differs = |m: &str, x: Arm| {
+        changed
             .iter()
-            .map(|a| a.name())
+            .any(|(n, arms)| n == m && (arms.contains(&x) || arms.contains(&own)))
+    };
+    let runs: Vec<(Arm, Vec<String>)> = Arm::ALL
+        .into_iter()
+        .filter(|&a| a != own)
+        .map(|a| {
+            (
+                a,
+                methods.iter().filter(|m| differs(m, a)).cloned().collect(),
+            )
+        })
+        .collect();
+    eprintln!(
+        "information arms: {} on the same {} episodes per scenario",
+        runs.iter()
+            .map(|(a, ms)| format!("{} in {}", ms.join(", "), a.name()))
             .collect::<Vec<_>>()
-            .join(" and "),
+            .join("; "),
         plan.episodes
     );
-    let mut all = Vec::new();
-    let per_arm = plan.episodes * methods.len() * labels.len();
-    for arm in Arm::ALL {
-        if arm == own {
-            all.extend(cells(arm, records, &labels, &methods));
-            continue;
-        }
+    let total: usize = runs.iter().map(|r| r.1.len()).sum::<usize>() * plan.episodes * labels.len();
+    let mut offset = 0;
+    let mut all = cells(own, records, &labels, &methods);
+    for (arm, ms) in &runs {
         let mut c = cfg.clone();
-        c.teach.arm = arm;
+        c.teach.arm = *arm;
         let p = EvalPlan {
-            methods: methods.clone(),
+            methods: ms.clone(),
             ..plan.clone()
         };
-        let k = others.iter().position(|&a| a == arm).unwrap_or(0);
-        let recs = run_plan(&p, &c, jobs, &|d, _| {
-            progress(k * per_arm + d, others.len() * per_arm)
-        })?;
-        all.extend(cells(arm, &recs, &labels, &methods));
+        let recs = if ms.is_empty() {
+            Vec::new()
+        } else {
+            run_plan(&p, &c, jobs, &|d, _| progress(offset + d, total))?
+        };
+        offset += ms.len() * plan.episodes * labels.len();
+        let same: Vec<String> = methods
+            .iter()
+            .filter(|m| !ms.contains(m))
+            .cloned()
+            .collect();
+        all.extend(cells(*arm, &recs, &labels, ms));
+        all.extend(cells(*arm, records, &labels, &same));
     }
     write_json(
         &out_dir.join("arms.json"),
@@ -154,8 +198,11 @@ pub fn render_section(
     let _ = writeln!(
         s,
         "What each method is told, three ways (`toponav eval --arm NAME`; the tables above are \
-         the `{}` arm). The methods below are those the arm changes anything for, on the same \
-         {episodes} episodes per scenario; `arms.json` holds the numbers.\n",
+         the `{}` arm). The methods below are those an arm changes anything for, on the same \
+         {episodes} episodes per scenario (where an arm tells a method nothing new, its \
+         episodes are the same as in the other arm and were run once); `arms.json` holds \
+         the numbers. Learned methods other than `toponav` are left out: they were trained \
+         without prior maps, and no arm changes anything else for them.\n",
         own.name()
     );
     for a in Arm::ALL {
