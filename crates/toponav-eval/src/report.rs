@@ -108,6 +108,32 @@ pub(crate) fn table_head(scenarios: &[String], paper_col: impl Fn(&str) -> bool)
     format!("{header}\n{sep}")
 }
 
+/// What each baseline is, with "inspired by" where a signature component
+/// of its paper is simplified (the module headers in `toponav-nav` say
+/// what is faithful and what is not).
+const BASELINES: [(&str, &str); 7] = [
+    ("dwa", "the Dynamic Window Approach (Fox et al. 1997), straight at the goal"),
+    ("frontier", "frontier exploration after Yamauchi (1997), frontiers weighted toward the goal"),
+    ("frontier-nearest", "Yamauchi's nearest-frontier rule (1997)"),
+    ("topomap", "after Topomap (Bloechliger et al. 2018), on a 2D LiDAR grid instead of a visual-SLAM voxel map"),
+    ("placenav", "inspired by PlaceNav (Suomela et al. 2024): its graph and filter, a LiDAR-ring and detector-feature descriptor instead of its place-recognition network"),
+    ("ving", "inspired by ViNG (Shah et al. 2021): its graph, a ridge-regression reachability head instead of its learned image network"),
+    ("ltvn", "inspired by LTVN (Wiyatno et al. 2022): its lifelong graph refinement, the same reachability head as `ving`"),
+];
+
+/// The legend of the baselines in `methods` (empty when none is there).
+fn methods_legend(methods: &[String]) -> String {
+    let rows: Vec<String> = BASELINES
+        .iter()
+        .filter(|(m, _)| methods.iter().any(|x| x == m))
+        .map(|(m, what)| format!("- `{m}`: {what}."))
+        .collect();
+    if rows.is_empty() {
+        return String::new();
+    }
+    format!("Baselines:\n\n{}\n\n", rows.join("\n"))
+}
+
 /// Renders the report. `images` are relative paths of PNGs to embed.
 pub fn render_report(
     rows: &[ResultRow],
@@ -142,6 +168,7 @@ pub fn render_report(
              same CNN + CBAM detector) and the DWA as its controller.\n"
         );
     }
+    s.push_str(&methods_legend(methods));
     let _ = writeln!(s, "## Table I layout: methods across scenarios\n");
     for (title, key, scale, digits, paper_key) in METRICS {
         let _ = writeln!(s, "### {title}\n");

@@ -1,4 +1,4 @@
-//! The `ltvn` baseline, after R. Wiyatno, A. Xu and L. Paull, "Lifelong
+//! The `ltvn` baseline, inspired by R. Wiyatno, A. Xu and L. Paull, "Lifelong
 //! Topological Visual Navigation" (RA-L 2022), driving with our DWA.
 //!
 //! Before its episodes the agent is given one teach traversal of the world

@@ -1,4 +1,4 @@
-//! The `placenav` baseline, after L. Suomela, J. Kalliola, H. Edelman and
+//! The `placenav` baseline, inspired by L. Suomela, J. Kalliola, H. Edelman and
 //! J.-K. Kämäräinen, "PlaceNav: Topological Navigation through Place
 //! Recognition" (ICRA 2024), driving with our DWA.
 //!

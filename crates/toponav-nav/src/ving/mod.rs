@@ -1,4 +1,4 @@
-//! The `ving` baseline, after D. Shah, B. Eysenbach, G. Kahn, N. Rhinehart
+//! The `ving` baseline, inspired by D. Shah, B. Eysenbach, G. Kahn, N. Rhinehart
 //! and S. Levine, "ViNG: Learning Open-World Navigation with Visual Goals"
 //! (ICRA 2021), driving with our DWA.
 //!
