@@ -15,6 +15,12 @@ pub struct TopoNavConfig {
     pub sim: SimConfig,
     /// Dynamic Window Approach (the `dwa` method and TopoNav's local controller).
     pub dwa: DwaConfig,
+    /// Critic weights of the `dwa` method alone (`None`: `[dwa.weights]`);
+    /// every other method's local controller keeps `[dwa.weights]`. Tuned
+    /// on validation seeds: `configs/tuning/` (the same budget as every
+    /// method's).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub dwa_method: Option<toponav_nav::dwa::CriticWeights>,
     /// TopoNav: Algorithms 1 and 2, the topological map, the reward structure.
     pub toponav: TopoNavAgentConfig,
     /// Landmark detection: the learned detector's weights and camera.
@@ -63,6 +69,18 @@ impl TopoNavConfig {
         self.dwa
             .validate()
             .map_err(|e| EvalError::Invalid(format!("dwa: {e}")))?;
+        if let Some(w) = self.dwa_method {
+            DwaConfig {
+                weights: w,
+                ..self.dwa.clone()
+            }
+            .validate()
+            .map_err(|e| {
+                let toponav_nav::NavError::InvalidConfig { field, message } = e;
+                let field = field.trim_start_matches("weights.");
+                EvalError::Invalid(format!("field `dwa_method.{field}`: {message}"))
+            })?;
+        }
         self.perception.validate()?;
         self.frontier
             .validate()
@@ -89,6 +107,16 @@ impl TopoNavConfig {
         t.map.feature_len = self.sim.oracle.feature_len;
         t.area_total_m2 = self.sim.scenario.size * self.sim.scenario.size;
         t
+    }
+
+    /// The `dwa` method's DWA: [`TopoNavConfig::dwa_for_robot`] with the
+    /// method's own critic weights (`dwa_method`) when set.
+    pub fn dwa_method_for_robot(&self) -> DwaConfig {
+        let mut d = self.dwa_for_robot();
+        if let Some(w) = self.dwa_method {
+            d.weights = w;
+        }
+        d
     }
 
     /// The DWA configuration with the robot's limits from the simulator config

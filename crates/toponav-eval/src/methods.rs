@@ -82,7 +82,7 @@ pub fn default_methods() -> Vec<&'static str> {
 pub fn make_agent(name: &str, cfg: &TopoNavConfig) -> Result<Box<dyn Agent>, EvalError> {
     match name {
         "dwa" => Ok(Box::new(
-            DwaAgent::new(cfg.dwa_for_robot())
+            DwaAgent::new(cfg.dwa_method_for_robot())
                 .map_err(|e| EvalError::Invalid(format!("dwa: {e}")))?,
         )),
         "topomap" => Ok(Box::new(
