@@ -41,6 +41,9 @@ const TEACH_SEED_XOR: u64 = 0x7EAC_4000_0000_0001;
 /// Seed offset of the no-ground-truth tour's waypoints (another stream, so
 /// that they are not the reference tour's, nor the evaluation pairs').
 const INDEPENDENT_SEED_XOR: u64 = 0x1D3F_0000_0000_0000;
+/// Goal weight of the tour's frontier driver (the `frontier` method's
+/// default before it was tuned).
+const TOUR_W_GOAL: f64 = 1.0;
 /// Clearance of a uniformly drawn waypoint beyond the robot's radius, metres.
 const WAYPOINT_CLEARANCE_M: f64 = 0.3;
 
@@ -186,7 +189,7 @@ pub fn teach_traversal(
             shortest_path_m: pose.position().dist(goal),
         };
         let obs = env.reset_with(sg, seed.wrapping_add(leg as u64))?.clone();
-        let mut agent = FrontierAgent::new(cfg.frontier.clone(), cfg.dwa_for_robot())
+        let mut agent = FrontierAgent::new(tour_frontier(cfg), cfg.dwa_for_robot())
             .map_err(|e| EvalError::Invalid(format!("frontier: {e}")))?;
         agent.reset(&EpisodeStart {
             goal: obs.goal,
@@ -231,6 +234,17 @@ pub fn teach_traversal(
         belief = if ground_truth { pose } else { end_belief };
     }
     Ok(exp)
+}
+
+/// The tour driver's settings: the `frontier` method's, with the goal
+/// weight held at [`TOUR_W_GOAL`], so that tuning the `frontier` method
+/// (`frontier.w_goal`, configs/tuning/) does not change what the
+/// experience baselines are given.
+fn tour_frontier(cfg: &TopoNavConfig) -> toponav_nav::FrontierConfig {
+    toponav_nav::FrontierConfig {
+        w_goal: TOUR_W_GOAL,
+        ..cfg.frontier.clone()
+    }
 }
 
 /// `n` points drawn uniformly from the world's largest reachable free
@@ -302,7 +316,7 @@ pub fn experience_for(
         world.name,
         serde_json::to_string(&teach).unwrap_or_default(),
         serde_json::to_string(&cfg.sim).unwrap_or_default(),
-        serde_json::to_string(&cfg.frontier).unwrap_or_default(),
+        serde_json::to_string(&tour_frontier(cfg)).unwrap_or_default(),
         serde_json::to_string(&cfg.perception).unwrap_or_default(),
     );
     if let Some(e) = CACHE
