@@ -8,7 +8,7 @@ use toponav_sim::SimConfig;
 
 /// Everything a run or evaluation is configured by (`--config FILE.toml`).
 /// Unknown keys are rejected; missing keys take their documented defaults.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct TopoNavConfig {
     /// Simulator: robot, sensors, episodes, scenarios.
@@ -16,8 +16,9 @@ pub struct TopoNavConfig {
     /// Dynamic Window Approach (the `dwa` method and TopoNav's local controller).
     pub dwa: DwaConfig,
     /// Critic weights of the `dwa` method alone (`None`: `[dwa.weights]`);
-    /// every other method's local controller keeps `[dwa.weights]`. Tuned
-    /// on validation seeds: `configs/tuning/` (the same budget as every
+    /// every other method's local controller keeps `[dwa.weights]`. Ours:
+    /// `[dwa.weights]` with `obstacle = 0.2`, tuned on validation seeds
+    /// (`configs/tuning/dwa_method.toml`, the same budget as every
     /// method's).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub dwa_method: Option<toponav_nav::dwa::CriticWeights>,
@@ -39,6 +40,30 @@ pub struct TopoNavConfig {
     pub experience: toponav_nav::ExperienceConfig,
     /// The prior-experience budget: one teach traversal per world.
     pub teach: crate::teach::TeachConfig,
+}
+
+/// The `dwa` method's obstacle weight (`configs/tuning/dwa_method.toml`).
+pub const DWA_METHOD_OBSTACLE: f64 = 0.2;
+
+impl Default for TopoNavConfig {
+    fn default() -> Self {
+        Self {
+            sim: SimConfig::default(),
+            dwa: DwaConfig::default(),
+            dwa_method: Some(toponav_nav::dwa::CriticWeights {
+                obstacle: DWA_METHOD_OBSTACLE,
+                ..toponav_nav::dwa::CriticWeights::default()
+            }),
+            toponav: TopoNavAgentConfig::default(),
+            perception: Default::default(),
+            hdqn: Default::default(),
+            frontier: Default::default(),
+            topomap: Default::default(),
+            learned: Default::default(),
+            experience: Default::default(),
+            teach: Default::default(),
+        }
+    }
 }
 
 impl TopoNavConfig {

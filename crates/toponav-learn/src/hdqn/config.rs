@@ -170,11 +170,16 @@ pub struct HdqnConfig {
     /// Algorithm 1's weights for the rule's choice only (`meta_rule =
     /// "algorithm1"`), tunable without touching the candidate slots, which
     /// keep `[toponav.selection]` so that the learned agent and the rule
-    /// choose from the same candidates. `None` (default): the same weights
-    /// as the slots. Tuned on validation seeds: `configs/tuning/`.
+    /// choose from the same candidates. `None`: the same weights as the
+    /// slots. Ours: `[toponav.selection]`'s defaults with
+    /// `w_goal_directedness = 2`, tuned on validation seeds
+    /// (`configs/tuning/toponav-heuristic.toml`; 1 before).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub rule_selection: Option<toponav_nav::toponav::SelectionConfig>,
 }
+
+/// The rule's goal-directedness weight (`configs/tuning/toponav-heuristic.toml`).
+pub const RULE_W_GOAL_DIRECTEDNESS: f64 = 2.0;
 
 /// A list of `[v, w]` pairs of exactly two numbers each.
 fn exact_pairs<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Vec<[f64; 2]>, D::Error> {
@@ -238,7 +243,10 @@ impl Default for HdqnConfig {
             extrinsic_only: false,
             meta_rule: MetaRule::Learned,
             driver: Driver::Learned,
-            rule_selection: None,
+            rule_selection: Some(toponav_nav::toponav::SelectionConfig {
+                w_goal_directedness: RULE_W_GOAL_DIRECTEDNESS,
+                ..toponav_nav::toponav::SelectionConfig::default()
+            }),
         }
     }
 }

@@ -62,7 +62,8 @@ pub struct FrontierConfig {
     /// the frontier score `path_cost + w_goal * |frontier - goal|`
     /// (dimensionless). 0: Yamauchi's nearest frontier; 1: the frontier on
     /// the shortest route to the goal if unknown space were free. The
-    /// `frontier-nearest` method ignores it (always 0).
+    /// `frontier-nearest` method ignores it (always 0). Ours: 2, tuned on
+    /// validation seeds (`configs/tuning/frontier.toml`; 1 before).
     pub w_goal: f64,
     /// Replanning period, seconds (plus replans when the path is blocked,
     /// the target is reached or abandoned).
@@ -111,7 +112,7 @@ impl Default for FrontierConfig {
             obstacle_cost_weight: 2.0,
             min_frontier_size_m: 0.6,
             max_pocket_m2: 5.0,
-            w_goal: 1.0,
+            w_goal: 2.0,
             replan_period_s: 0.5,
             lookahead_m: 2.0,
             block_check_m: 3.0,

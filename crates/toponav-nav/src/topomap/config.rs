@@ -25,7 +25,8 @@ pub struct TopomapConfig {
     pub max_range_m: f64,
     /// Added to the DWA's `robot_radius` to inflate obstacles, metres: a cell
     /// whose centre is within `robot_radius + inflation_margin_m` of an
-    /// occupied cell's centre belongs to no cluster.
+    /// occupied cell's centre belongs to no cluster. Ours: 0.05 m, tuned
+    /// on validation seeds (`configs/tuning/topomap.toml`; 0 before).
     pub inflation_margin_m: f64,
     /// Clearance that makes a portal point comfortable, metres (from an
     /// occupied cell's centre): waypoints are placed on the part of each
@@ -95,7 +96,7 @@ impl Default for TopomapConfig {
             max_extent_m: 220.0,
             grow_margin_m: 10.0,
             max_range_m: 10.0,
-            inflation_margin_m: 0.0,
+            inflation_margin_m: 0.05,
             comfort_clearance_m: 0.8,
             plan_through_unknown: true,
             max_cluster_side_m: 4.0,
