@@ -50,7 +50,8 @@ pub struct ExperienceConfig {
     /// how far the advance along the route may differ from the odometry
     /// displacement since the last update (about a quarter of the place
     /// spacing, so that one update rarely moves the belief by more than the
-    /// odometry says).
+    /// odometry says). Ours: 0.5 m, tuned on validation seeds
+    /// (`configs/tuning/placenav.toml`; 0.25 m before).
     pub motion_sigma_m: f64,
     /// Standard deviation of the initial belief around the given initial
     /// pose, metres (`placenav`; `ving` and `ltvn` localise by reachability).
@@ -97,7 +98,7 @@ impl Default for ExperienceConfig {
             revisit_m: 1.5,
             revisit_appearance: 0.25,
             filter_temperature: 0.1,
-            motion_sigma_m: 0.25,
+            motion_sigma_m: 0.5,
             initial_sigma_m: 1.0,
             horizon_s: 15.0,
             negative_radius_m: 5.0,
