@@ -1,0 +1,154 @@
+//! The prior-experience budget: one teach traversal per world, recorded
+//! before the timed episodes and given to every method that needs one
+//! (`placenav`, `ving`, `ltvn`; [`toponav_core::Agent::needs_experience`]).
+//!
+//! The traversal is a tour, as an operator would drive a robot through a
+//! new building to teach it: `waypoints` points sampled in the world's free
+//! space (the start/goal sampler with a seed of its own, so they are not
+//! the evaluation pairs), visited in greedy nearest-first order by the
+//! `frontier` agent (which knows nothing of the world), for at most
+//! `duration_s` seconds in all. Each leg starts where the last one ended;
+//! its odometry is registered at the leg's start, as a mapping run with
+//! SLAM would give it. A keyframe (map-frame pose, scan, the CNN+CBAM
+//! detector's detections with `f_ROI`) is recorded every
+//! `keyframe_spacing_m` metres or `keyframe_turn_rad` of turning.
+//!
+//! In the `no-ground-truth` arm ([`crate::arm::Arm`]) the tour uses no
+//! ground truth: its waypoints are drawn uniformly from the world's
+//! reachable free space (not by the start/goal sampler), and the legs are
+//! not re-registered: the keyframes carry the teach robot's dead-reckoned
+//! pose, chained from the tour's start, drift included.
+
+mod config;
+mod tour;
+
+pub use config::TeachConfig;
+pub use tour::teach_traversal;
+
+use crate::arm::Arm;
+use crate::config::TopoNavConfig;
+use crate::error::EvalError;
+use crate::perception::{detector_for, DetectorChoice};
+use std::collections::BTreeMap;
+use std::sync::{Arc, Mutex};
+use toponav_core::{Agent, Experience, Pose2};
+use toponav_sim::coverage::FreeMask;
+use toponav_sim::world::World;
+
+type Cached = (String, u64, Arc<Experience>);
+static CACHE: Mutex<BTreeMap<String, Cached>> = Mutex::new(BTreeMap::new());
+
+/// The traversals recorded in this process so far, in key order.
+pub fn taught_worlds() -> Vec<crate::report_teach::TaughtWorld> {
+    let Ok(c) = CACHE.lock() else {
+        return Vec::new();
+    };
+    c.values()
+        .map(|(world, seed, e)| crate::report_teach::TaughtWorld {
+            world: world.clone(),
+            seed: *seed,
+            duration_s: e.duration_s,
+            length_m: e.length_m,
+            keyframes: e.keyframes.len(),
+        })
+        .collect()
+}
+
+/// The teach traversal of `world` (seed `seed`) with `detector`, recorded
+/// once per process for a given world, seed, detector and configuration.
+pub fn experience_for(
+    world: &Arc<World>,
+    mask: &Arc<FreeMask>,
+    cfg: &TopoNavConfig,
+    seed: u64,
+    detector: DetectorChoice,
+) -> Result<Arc<Experience>, EvalError> {
+    // The same-prior arm records the reference arm's tour.
+    let mut teach = cfg.teach.clone();
+    if teach.arm.tour_uses_ground_truth() {
+        teach.arm = Arm::Reference;
+    }
+    let key = format!(
+        "{}|{seed}|{detector:?}|{}|{}|{}|{}",
+        world.name,
+        serde_json::to_string(&teach).unwrap_or_default(),
+        serde_json::to_string(&cfg.sim).unwrap_or_default(),
+        serde_json::to_string(&tour::tour_frontier(cfg)).unwrap_or_default(),
+        serde_json::to_string(&cfg.perception).unwrap_or_default(),
+    );
+    if let Some(e) = CACHE
+        .lock()
+        .ok()
+        .and_then(|c| c.get(&key).map(|v| v.2.clone()))
+    {
+        return Ok(e);
+    }
+    // Recorded outside the lock (worlds are taught in parallel); the
+    // traversal is deterministic, so a duplicate is identical.
+    let e = Arc::new(teach_traversal(world, mask, cfg, seed, detector)?);
+    if let Ok(mut c) = CACHE.lock() {
+        c.insert(key, (world.name.clone(), seed, e.clone()));
+    }
+    Ok(e)
+}
+
+/// Prepares `agent` for an episode of `world` starting at `start` (world
+/// frame = the map frame of the traversal): gives it the world's teach
+/// traversal (recorded with the detector of its method) if it needs one
+/// (once: `given` tracks it) and the initial pose.
+pub fn prepare_agent(
+    agent: &mut dyn Agent,
+    world: &Arc<World>,
+    mask: &Arc<FreeMask>,
+    cfg: &TopoNavConfig,
+    seed: u64,
+    start: Pose2,
+    given: &mut bool,
+) -> Result<(), EvalError> {
+    let detector = detector_for(agent.name());
+    prepare_agent_with(agent, world, mask, cfg, seed, start, given, detector)
+}
+
+/// [`prepare_agent`] with the traversal recorded by `detector` (a
+/// registered method's own, see `MethodRegistry::register_with_detector`).
+#[allow(clippy::too_many_arguments)]
+pub fn prepare_agent_with(
+    agent: &mut dyn Agent,
+    world: &Arc<World>,
+    mask: &Arc<FreeMask>,
+    cfg: &TopoNavConfig,
+    seed: u64,
+    start: Pose2,
+    given: &mut bool,
+    detector: DetectorChoice,
+) -> Result<(), EvalError> {
+    let arm = cfg.teach.arm;
+    let needs = agent.needs_experience();
+    // Same-prior arm: a method that keeps a map but needs no tour is given
+    // the tour itself (topomap's prior SLAM map) or its topological map.
+    let offer = arm.offers_prior() && !needs;
+    let takes_tour = offer && agent.accepts_experience();
+    let takes_map = offer && !takes_tour && agent.accepts_prior_map();
+    if !(needs || takes_tour || takes_map) {
+        return Ok(());
+    }
+    let exp = experience_for(world, mask, cfg, seed, detector)?;
+    if (needs || takes_tour) && !*given {
+        agent
+            .set_experience(&exp)
+            .map_err(|e| EvalError::Invalid(format!("{}: {e}", world.name)))?;
+        *given = true;
+    }
+    if takes_map {
+        let map = toponav_nav::toponav::prior_topomap(&exp, start, &cfg.toponav_for_sim())
+            .map_err(|e| EvalError::Invalid(format!("{}: prior map: {e}", world.name)))?;
+        agent
+            .set_prior_map(&map.to_json())
+            .map_err(|e| EvalError::Invalid(format!("{}: {e}", world.name)))?;
+    }
+    // No ground truth: the experience baselines localise on the tour.
+    if takes_tour || arm.gives_initial_pose() {
+        agent.set_initial_pose(start);
+    }
+    Ok(())
+}
