@@ -67,6 +67,31 @@
 //! - An edge that makes no progress for `progress_timeout_s` is avoided for
 //!   the rest of the episode (PlaceNav has no repair; without it the robot
 //!   would push against the same obstacle until the time limit).
+//! - **Without an initial pose** (the evaluation's `no-ground-truth` arm)
+//!   the route follower first localises globally on the tour
+//!   ([`crate::experience::GlobalLocaliser`]: appearance ranking, then
+//!   scan registration), as PlaceNav's filter would start from its belief.
+//!
+//! # What the descriptor is worth (measured, validation seeds)
+//! - **Recall@1 on held-out places** (`cargo run --release -p toponav-eval
+//!   --example place_recall -- 1000000 4`: a second teach tour of the same
+//!   world gives 1 135 queries against the first tour's places, a match
+//!   within 2 m is correct): 50.7 % for the descriptor (open 34.7, features
+//!   55.2, terrain 62.5 %), 54.4 % for its LiDAR ring key alone, 22.1 % for
+//!   the detector features alone; the global localiser's scan registration
+//!   places 95.1 % of the queries within 2 m. The detector's features,
+//!   trained to find landmarks rather than to tell places apart, lower the
+//!   ring key's recall when mixed in: this is why appearance adds little to
+//!   `placenav`, and why a learned place descriptor (PlaceNav's CosPlace
+//!   network) is the component still missing.
+//! - **Appearance on and off in the `no-ground-truth` arm** (`toponav eval
+//!   --methods placenav --arm no-ground-truth --episodes 30 --seed 1000000`,
+//!   then with `[experience] filter_temperature = 1000`, a flat appearance
+//!   likelihood; motion sigma 0.25 m, before its tuning): success 100 /
+//!   96.7 / 53.3 % with appearance against 100 / 96.7 / 43.3 % without (SPL
+//!   0.88 / 0.76 / 0.41 against 0.88 / 0.77 / 0.33): in terrain, where the
+//!   route is left most often, appearance is worth 3 of 30 episodes, within
+//!   the noise of 30.
 
 mod agent;
 mod filter;
