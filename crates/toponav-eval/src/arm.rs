@@ -18,6 +18,18 @@
 //! away what a robot would not know.
 
 use serde::{Deserialize, Serialize};
+use toponav_core::Agent;
+
+/// What an agent is given of the teach tour in an arm ([`Arm::tour_use`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum TourUse {
+    /// Nothing.
+    None,
+    /// The tour itself (`Agent::set_experience`).
+    Experience,
+    /// The tour's topological map (`Agent::set_prior_map`).
+    PriorMap,
+}
 
 /// One information arm (see the [module docs](self)).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
@@ -79,6 +91,28 @@ impl Arm {
     /// Whether episodes tell the experience baselines their initial pose.
     pub fn gives_initial_pose(self) -> bool {
         self != Arm::NoGroundTruth
+    }
+
+    /// What `agent` is given of the teach tour in this arm: the tour when it
+    /// needs one; in an arm that offers a prior, the tour when it can take
+    /// one, else the tour's topological map when it can take that.
+    pub fn tour_use(self, agent: &dyn Agent) -> TourUse {
+        if agent.needs_experience() || (self.offers_prior() && agent.accepts_experience()) {
+            TourUse::Experience
+        } else if self.offers_prior() && agent.accepts_prior_map() {
+            TourUse::PriorMap
+        } else {
+            TourUse::None
+        }
+    }
+
+    /// Whether this arm tells `agent` something the `reference` arm does
+    /// not: another use of the tour, or no initial pose for a method that
+    /// uses one.
+    pub fn changes(self, agent: &dyn Agent) -> bool {
+        let uses = self.tour_use(agent);
+        uses != Arm::Reference.tour_use(agent)
+            || (uses == TourUse::Experience && !self.gives_initial_pose())
     }
 
     /// One line for a report: what the arm gives.

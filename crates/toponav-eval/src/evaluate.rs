@@ -158,11 +158,10 @@ pub fn run_plan_with(
     // which learn across the episodes of a world.
     let mut taught: Vec<(String, crate::perception::DetectorChoice)> = Vec::new();
     let mut lifelong = Vec::new();
-    let offered = cfg.teach.arm.offers_prior();
     for m in &plan.methods {
         let a = make_agent(m, cfg)?;
         let d = registry.detector(a.name());
-        if a.needs_experience() || (offered && (a.accepts_experience() || a.accepts_prior_map())) {
+        if cfg.teach.arm.tour_use(a.as_ref()) != crate::arm::TourUse::None {
             taught.push((m.clone(), d));
         }
         if a.lifelong() {
@@ -259,26 +258,7 @@ pub fn run_plan_with(
                 .collect::<Result<Vec<_>, _>>()?,
             None => tasks.iter().map(|_| None).collect(),
         };
-        // One teach traversal per world and detector, recorded in parallel
-        // before any episode, for the tasks still to run (a resumed run
-        // does not record the tours of the worlds it has finished).
-        let mut tours: Vec<(&Task, crate::perception::DetectorChoice)> = Vec::new();
-        for (t, got) in tasks.iter().zip(&taken) {
-            let Some(&(_, d)) = taught.iter().find(|(m, _)| *m == t.method) else {
-                continue;
-            };
-            let seen = tours.iter().any(|(o, od)| {
-                *od == d && o.world_seed == t.world_seed && o.scenario == t.scenario
-            });
-            if got.is_none() && !seen {
-                tours.push((t, d));
-            }
-        }
-        tours
-            .par_iter()
-            .map(|(t, d)| crate::teach::experience_for(&t.world, &t.mask, cfg, t.world_seed, *d))
-            .collect::<Result<Vec<_>, _>>()?;
-        drop(tours);
+        record_tours(&tasks, &taken, &taught, cfg)?;
         let skipped: usize = taken.iter().flatten().map(Vec::len).sum();
         let done = AtomicUsize::new(skipped);
         progress(skipped, total);
@@ -346,6 +326,35 @@ pub fn run_plan_with(
         });
         Ok(records)
     })
+}
+
+/// One teach traversal per world and detector, recorded in parallel
+/// before any episode, for the tasks still to run (`taken[i]` is `None`)
+/// of the methods in `taught` (a resumed run does not record the tours of
+/// the worlds it has finished).
+fn record_tours(
+    tasks: &[Task],
+    taken: &[Option<Vec<EpisodeRecord>>],
+    taught: &[(String, crate::perception::DetectorChoice)],
+    cfg: &TopoNavConfig,
+) -> Result<(), EvalError> {
+    let mut tours: Vec<(&Task, crate::perception::DetectorChoice)> = Vec::new();
+    for (t, got) in tasks.iter().zip(taken) {
+        let Some(&(_, d)) = taught.iter().find(|(m, _)| *m == t.method) else {
+            continue;
+        };
+        let seen = tours
+            .iter()
+            .any(|(o, od)| *od == d && o.world_seed == t.world_seed && o.scenario == t.scenario);
+        if got.is_none() && !seen {
+            tours.push((t, d));
+        }
+    }
+    tours
+        .par_iter()
+        .map(|(t, d)| crate::teach::experience_for(&t.world, &t.mask, cfg, t.world_seed, *d))
+        .collect::<Result<Vec<_>, _>>()?;
+    Ok(())
 }
 
 /// A task's records from the journal if all its episodes are there (and are

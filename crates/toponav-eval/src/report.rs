@@ -142,6 +142,19 @@ pub fn render_report(
     episodes: usize,
     images: &[(String, String)],
 ) -> String {
+    render_report_with(rows, scenarios, methods, episodes, images, &[])
+}
+
+/// [`render_report`] with `notes`, paragraphs placed right above Table I
+/// (for example the information arm its numbers come from).
+pub fn render_report_with(
+    rows: &[ResultRow],
+    scenarios: &[String],
+    methods: &[String],
+    episodes: usize,
+    images: &[(String, String)],
+    notes: &[String],
+) -> String {
     let paper: Value = serde_json::from_str(PAPER_TABLES).unwrap_or(Value::Null);
     let mut s = String::new();
     let _ = writeln!(s, "# TopoNav evaluation report\n");
@@ -169,6 +182,9 @@ pub fn render_report(
         );
     }
     s.push_str(&methods_legend(methods));
+    for n in notes {
+        s.push_str(n);
+    }
     let _ = writeln!(s, "## Table I layout: methods across scenarios\n");
     for (title, key, scale, digits, paper_key) in METRICS {
         let _ = writeln!(s, "### {title}\n");

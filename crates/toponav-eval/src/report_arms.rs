@@ -34,17 +34,6 @@ pub struct ArmCell {
     pub spl: f64,
 }
 
-/// Whether `arm` tells `agent` something the `reference` arm does not.
-pub fn arm_changes(arm: Arm, agent: &dyn toponav_core::Agent) -> bool {
-    match arm {
-        Arm::Reference => false,
-        Arm::SamePrior => {
-            !agent.needs_experience() && (agent.accepts_experience() || agent.accepts_prior_map())
-        }
-        Arm::NoGroundTruth => agent.needs_experience(),
-    }
-}
-
 /// The methods of `methods` whose information some arm changes (see the
 /// [module docs](self)), in plan order, each with the arms that change it.
 /// Learned methods other than the full `toponav` are left out: they were
@@ -61,7 +50,7 @@ pub fn arm_methods(
         let a = crate::methods::make_agent(m, cfg)?;
         let arms: Vec<Arm> = Arm::ALL
             .into_iter()
-            .filter(|&arm| arm_changes(arm, a.as_ref()))
+            .filter(|&arm| arm.changes(a.as_ref()))
             .collect();
         if !arms.is_empty() {
             out.push((m.clone(), arms));
@@ -70,35 +59,25 @@ pub fn arm_methods(
     Ok(out)
 }
 
-/// Success rate and mean SPL of `records` per (arm, method, scenario).
+/// Success rate and mean SPL of `records` per (arm, method, scenario), as
+/// their `results.json` rows have them.
 pub fn cells(
     arm: Arm,
     records: &[EpisodeRecord],
     labels: &[String],
     methods: &[String],
 ) -> Vec<ArmCell> {
-    let mut out = Vec::new();
-    for m in methods {
-        for sc in labels {
-            let r: Vec<&EpisodeRecord> = records
-                .iter()
-                .filter(|r| &r.method == m && &r.scenario == sc)
-                .collect();
-            if r.is_empty() {
-                continue;
-            }
-            let n = r.len() as f64;
-            out.push(ArmCell {
-                arm: arm.name().to_string(),
-                method: m.clone(),
-                scenario: sc.clone(),
-                episodes: r.len(),
-                success_rate: r.iter().filter(|x| x.success).count() as f64 / n,
-                spl: r.iter().map(|x| x.spl()).sum::<f64>() / n,
-            });
-        }
-    }
-    out
+    crate::results::aggregate_all(records, labels, methods)
+        .into_iter()
+        .map(|r| ArmCell {
+            arm: arm.name().to_string(),
+            method: r.method,
+            scenario: r.scenario,
+            episodes: r.episodes,
+            success_rate: r.success_rate,
+            spl: r.spl,
+        })
+        .collect()
 }
 
 /// Runs the arm-sensitive methods of `plan` in every arm but `cfg`'s (the

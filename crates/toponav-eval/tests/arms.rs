@@ -24,6 +24,16 @@ fn cfg(arm: Arm) -> TopoNavConfig {
     c
 }
 
+/// The episode start the harness gives for `obs` (seed 1).
+fn start_of(obs: &toponav_core::Observation, c: &TopoNavConfig) -> toponav_core::EpisodeStart {
+    toponav_core::EpisodeStart {
+        goal: obs.goal,
+        goal_radius: c.sim.episode.goal_radius,
+        dt: c.sim.robot.dt,
+        seed: 1,
+    }
+}
+
 fn world(cfg: &TopoNavConfig) -> (Arc<World>, Arc<FreeMask>) {
     let w = Arc::new(Scenario::Features.generate(SEED, &cfg.sim).unwrap());
     let mask = Arc::new(FreeMask::new(&w, cfg.sim.coverage.resolution));
@@ -82,12 +92,7 @@ fn same_prior_gives_topomap_the_tour_and_toponav_its_topological_map() {
     let mut env = Env::with_free_mask(w.clone(), c.sim.clone(), mask.clone()).unwrap();
     c.perception.plug(&mut env, "toponav-heuristic").unwrap();
     let obs = env.reset(0, 1).unwrap().clone();
-    agent.reset(&toponav_core::EpisodeStart {
-        goal: obs.goal,
-        goal_radius: c.sim.episode.goal_radius,
-        dt: c.sim.robot.dt,
-        seed: 1,
-    });
+    agent.reset(&start_of(&obs, &c));
     agent.act(&obs);
     assert!(
         agent.summary().nodes.len() > 10,
@@ -106,12 +111,7 @@ fn same_prior_gives_topomap_the_tour_and_toponav_its_topological_map() {
     let mut given = false;
     prepare_agent(topo.as_mut(), &w, &mask, &c, SEED, start, &mut given).unwrap();
     assert!(given);
-    topo.reset(&toponav_core::EpisodeStart {
-        goal: obs.goal,
-        goal_radius: c.sim.episode.goal_radius,
-        dt: c.sim.robot.dt,
-        seed: 1,
-    });
+    topo.reset(&start_of(&obs, &c));
     let known = |a: &dyn Agent| {
         a.summary()
             .counters
@@ -121,12 +121,7 @@ fn same_prior_gives_topomap_the_tour_and_toponav_its_topological_map() {
     };
     topo.act(&obs);
     let mut plain = make_agent("topomap", &r).unwrap();
-    plain.reset(&toponav_core::EpisodeStart {
-        goal: obs.goal,
-        goal_radius: c.sim.episode.goal_radius,
-        dt: c.sim.robot.dt,
-        seed: 1,
-    });
+    plain.reset(&start_of(&obs, &c));
     plain.act(&obs);
     assert!(known(topo.as_ref()) > 2.0 * known(plain.as_ref()));
 }

@@ -20,7 +20,7 @@ use toponav_eval::io::{write_atomic, write_json};
 use toponav_eval::journal::{fingerprint, Journal, JOURNAL_FILE};
 use toponav_eval::methods::{default_methods, make_agent};
 use toponav_eval::picture::save_episode_png;
-use toponav_eval::report::render_report;
+use toponav_eval::report::render_report_with;
 use toponav_eval::runner::{episode_seed, run_episode, EpisodeId};
 use toponav_eval::{EvalError, TopoNavConfig};
 use toponav_sim::faults::FaultConfig;
@@ -322,10 +322,15 @@ pub fn run(a: EvalArgs) -> Result<()> {
     let rows = toponav_eval::user_run::write_results(&dir, &plan, &cfg, &records)?;
     write_config(&dir, &cfg)?;
     let images = example_pictures(&plan, &cfg, &dir)?;
-    let mut report = render_report(&rows, &labels, &plan.methods, episodes, &images);
-    if let Some(k) = report.find("## Table I layout") {
-        report.insert_str(k, &toponav_eval::report_arms::arm_paragraph(cfg.teach.arm));
-    }
+    let arm_note = toponav_eval::report_arms::arm_paragraph(cfg.teach.arm);
+    let mut report = render_report_with(
+        &rows,
+        &labels,
+        &plan.methods,
+        episodes,
+        &images,
+        &[arm_note],
+    );
     let comparisons = toponav_eval::significance::compare_all(
         &records,
         "toponav",

@@ -25,7 +25,7 @@ mod tour;
 pub use config::TeachConfig;
 pub use tour::teach_traversal;
 
-use crate::arm::Arm;
+use crate::arm::{Arm, TourUse};
 use crate::config::TopoNavConfig;
 use crate::error::EvalError;
 use crate::perception::{detector_for, DetectorChoice};
@@ -123,31 +123,27 @@ pub fn prepare_agent_with(
     detector: DetectorChoice,
 ) -> Result<(), EvalError> {
     let arm = cfg.teach.arm;
-    let needs = agent.needs_experience();
-    // Same-prior arm: a method that keeps a map but needs no tour is given
-    // the tour itself (topomap's prior SLAM map) or its topological map.
-    let offer = arm.offers_prior() && !needs;
-    let takes_tour = offer && agent.accepts_experience();
-    let takes_map = offer && !takes_tour && agent.accepts_prior_map();
-    if !(needs || takes_tour || takes_map) {
+    let uses = arm.tour_use(agent);
+    if uses == TourUse::None {
         return Ok(());
     }
     let exp = experience_for(world, mask, cfg, seed, detector)?;
-    if (needs || takes_tour) && !*given {
+    if uses == TourUse::Experience && !*given {
         agent
             .set_experience(&exp)
             .map_err(|e| EvalError::Invalid(format!("{}: {e}", world.name)))?;
         *given = true;
     }
-    if takes_map {
+    if uses == TourUse::PriorMap {
         let map = toponav_nav::toponav::prior_topomap(&exp, start, &cfg.toponav_for_sim())
             .map_err(|e| EvalError::Invalid(format!("{}: prior map: {e}", world.name)))?;
         agent
             .set_prior_map(&map.to_json())
             .map_err(|e| EvalError::Invalid(format!("{}: {e}", world.name)))?;
     }
-    // No ground truth: the experience baselines localise on the tour.
-    if takes_tour || arm.gives_initial_pose() {
+    // No ground truth: the experience baselines localise on the tour (a
+    // method offered the tour, topomap, is still placed on it).
+    if arm.gives_initial_pose() || (uses == TourUse::Experience && !agent.needs_experience()) {
         agent.set_initial_pose(start);
     }
     Ok(())
