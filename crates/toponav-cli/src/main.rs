@@ -38,6 +38,8 @@ enum Command {
     Train(cmd::train::TrainArgs),
     /// Train the CNN + CBAM landmark detector (or fine-tune it on COCO-labelled images).
     TrainDetector(cmd::train_detector::TrainDetectorArgs),
+    /// Train the temporal-distance network of `ving` and `ltvn` on teach tours of training worlds.
+    TrainDistance(cmd::train_distance::TrainDistanceArgs),
     /// Score trained detectors on labelled images: AP@0.5, re-identification; write detector_eval.json, pr.png.
     EvalDetector(cmd::eval_detector::EvalDetectorArgs),
 }
@@ -65,6 +67,7 @@ fn main() {
         Command::Dataset(a) => cmd::dataset::run(a),
         Command::Train(a) => cmd::train::run(a),
         Command::TrainDetector(a) => cmd::train_detector::run(a),
+        Command::TrainDistance(a) => cmd::train_distance::run(a),
         Command::EvalDetector(a) => cmd::eval_detector::run(a),
     };
     if let Err(e) = result {

@@ -8,6 +8,7 @@ pub mod arm;
 pub mod barn;
 pub mod config;
 pub mod detection_picture;
+pub mod distance;
 pub mod error;
 pub mod evaluate;
 pub mod exit;

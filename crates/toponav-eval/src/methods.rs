@@ -77,6 +77,20 @@ pub fn default_methods() -> Vec<&'static str> {
         .collect()
 }
 
+/// The temporal-distance model `ving` and `ltvn` get: the learned network
+/// (`[experience] distance_model = "learned"`, the default), or `None` for
+/// a ridge head fitted on each world's tour.
+fn distance(
+    cfg: &TopoNavConfig,
+) -> Result<Option<std::sync::Arc<dyn toponav_nav::experience::TemporalDistance>>, EvalError> {
+    Ok(match cfg.experience.distance_model {
+        toponav_nav::experience::DistanceModel::Ridge => None,
+        toponav_nav::experience::DistanceModel::Learned => Some(
+            crate::distance::shared_distance_model(&cfg.experience.distance_weights)?,
+        ),
+    })
+}
+
 /// Builds the agent for a method name (plug its detector into the env
 /// with [`crate::perception::PerceptionConfig::plug`]).
 pub fn make_agent(name: &str, cfg: &TopoNavConfig) -> Result<Box<dyn Agent>, EvalError> {
@@ -106,11 +120,11 @@ pub fn make_agent(name: &str, cfg: &TopoNavConfig) -> Result<Box<dyn Agent>, Eva
                 .map_err(|e| EvalError::Invalid(format!("placenav: {e}")))?,
         )),
         "ving" => Ok(Box::new(
-            VingAgent::new(cfg.experience.clone(), cfg.dwa_for_robot())
+            VingAgent::with_model(cfg.experience.clone(), cfg.dwa_for_robot(), distance(cfg)?)
                 .map_err(|e| EvalError::Invalid(format!("ving: {e}")))?,
         )),
         "ltvn" => Ok(Box::new(
-            LtvnAgent::new(cfg.experience.clone(), cfg.dwa_for_robot())
+            LtvnAgent::with_model(cfg.experience.clone(), cfg.dwa_for_robot(), distance(cfg)?)
                 .map_err(|e| EvalError::Invalid(format!("ltvn: {e}")))?,
         )),
         "toponav-heuristic" => Ok(Box::new(crate::learned::heuristic_agent(cfg)?)),

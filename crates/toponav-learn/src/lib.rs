@@ -11,6 +11,7 @@
 #![warn(missing_docs)]
 
 pub mod detector;
+pub mod distance;
 pub mod error;
 pub mod hdqn;
 pub mod nn;

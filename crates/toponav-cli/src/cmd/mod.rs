@@ -12,3 +12,4 @@ pub mod map;
 pub mod run;
 pub mod train;
 pub mod train_detector;
+pub mod train_distance;

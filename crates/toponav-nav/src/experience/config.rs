@@ -82,6 +82,33 @@ pub struct ExperienceConfig {
     /// `ltvn`: while navigating, a place is added where the robot is when
     /// no place is predicted within this many seconds of it.
     pub add_place_s: f64,
+    /// `ving`, `ltvn`: the temporal-distance model. `learned` (default):
+    /// the network trained offline on teach tours of training worlds
+    /// (`distance_weights`; `toponav train-distance`), as ViNG and LTVN
+    /// train theirs on prior data; `ridge`: a ridge regression fitted on
+    /// the world's own teach tour (the model before 2026-12-21).
+    pub distance_model: DistanceModel,
+    /// `ving`, `ltvn`: weights of the learned temporal-distance network
+    /// (read by the harness; a relative path is looked up in the working
+    /// folder, then in the repository).
+    pub distance_weights: String,
+    /// `ving`, `ltvn` with a model that judges appearance alone: a place
+    /// farther than twice `edge_candidate_m` from the odometry pose is
+    /// judged from appearance, and wins localisation only when predicted
+    /// this many seconds closer than the best place near the pose, seconds
+    /// (`horizon_s` or more: never).
+    pub relocalise_margin_s: f64,
+}
+
+/// Which temporal-distance model `ving` and `ltvn` use.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum DistanceModel {
+    /// The network trained offline on training worlds.
+    #[default]
+    Learned,
+    /// A ridge head fitted on the world's teach tour.
+    Ridge,
 }
 
 impl Default for ExperienceConfig {
@@ -107,6 +134,9 @@ impl Default for ExperienceConfig {
             sparsify_s: 2.0,
             max_samples: 400,
             add_place_s: 4.0,
+            distance_model: DistanceModel::Learned,
+            distance_weights: "assets/distance/temporal_distance.safetensors".into(),
+            relocalise_margin_s: 4.0,
         }
     }
 }
@@ -131,6 +161,7 @@ impl ExperienceConfig {
         positive("experience.edge_candidate_m", self.edge_candidate_m)?;
         positive("experience.sparsify_s", self.sparsify_s)?;
         positive("experience.add_place_s", self.add_place_s)?;
+        non_negative("experience.relocalise_margin_s", self.relocalise_margin_s)?;
         for (field, v) in [
             ("experience.goal_stop_fraction", self.goal_stop_fraction),
             ("experience.revisit_appearance", self.revisit_appearance),
@@ -143,6 +174,13 @@ impl ExperienceConfig {
             return Err(NavError::config(
                 "experience.edge_max_s",
                 "must not exceed experience.horizon_s",
+            ));
+        }
+        if self.distance_model == DistanceModel::Learned && self.distance_weights.trim().is_empty()
+        {
+            return Err(NavError::config(
+                "experience.distance_weights",
+                "must name the learned model's weights file (or set distance_model = \"ridge\")",
             ));
         }
         if self.max_samples == 0 {

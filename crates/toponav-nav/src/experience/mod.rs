@@ -17,14 +17,18 @@ mod global_localiser;
 mod graph;
 mod reach_graph;
 mod reachability;
+mod temporal_distance;
 
-pub use config::ExperienceConfig;
+pub use config::{DistanceModel, ExperienceConfig};
 pub use descriptor::{PlaceDescriptor, RINGS, RING_M};
 pub use follower::{RouteEvent, RouteFollower};
 pub use global_localiser::GlobalLocaliser;
 pub use graph::{PlaceGraph, PlaceNode};
 pub use reach_graph::{connect_place, edge_time, fit_head, localise};
 pub use reachability::ReachabilityHead;
+pub use temporal_distance::{
+    pair_feature_len, pair_features, TemporalDistance, POSE_FEATURES, POSE_SCALE_M,
+};
 
 use toponav_core::{AgentSummary, Experience, Pose2};
 

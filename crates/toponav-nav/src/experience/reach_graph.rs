@@ -1,10 +1,12 @@
-//! Graph building and localisation with a [`ReachabilityHead`], shared by
-//! `ving` and `ltvn`.
+//! Graph building and localisation with a [`TemporalDistance`] model (the
+//! learned network or the per-tour [`ReachabilityHead`]), shared by `ving`
+//! and `ltvn`.
 
 use super::config::ExperienceConfig;
 use super::descriptor::PlaceDescriptor;
 use super::graph::{PlaceGraph, PlaceNode};
 use super::reachability::ReachabilityHead;
+use super::temporal_distance::TemporalDistance;
 use toponav_core::Pose2;
 
 /// Fits the head on `places` (recording order).
@@ -16,9 +18,9 @@ pub fn fit_head(places: &[PlaceNode], cfg: &ExperienceConfig, speed_mps: f64) ->
     ReachabilityHead::fit(&triples, cfg.horizon_s, cfg.negative_radius_m, speed_mps)
 }
 
-/// The head's temporal distance between two places, seconds, taken as the
+/// The model's temporal distance between two places, seconds, taken as the
 /// larger of the two directions (edges are undirected).
-pub fn edge_time(head: &ReachabilityHead, a: &PlaceNode, b: &PlaceNode) -> f64 {
+pub fn edge_time(head: &dyn TemporalDistance, a: &PlaceNode, b: &PlaceNode) -> f64 {
     head.predict(&a.pose, &a.descriptor, &b.pose, &b.descriptor)
         .max(head.predict(&b.pose, &b.descriptor, &a.pose, &a.descriptor))
 }
@@ -28,7 +30,7 @@ pub fn edge_time(head: &ReachabilityHead, a: &PlaceNode, b: &PlaceNode) -> f64 {
 /// time); returns the edges added.
 pub fn connect_place(
     graph: &mut PlaceGraph,
-    head: &ReachabilityHead,
+    head: &dyn TemporalDistance,
     cfg: &ExperienceConfig,
     i: usize,
 ) -> usize {
@@ -53,29 +55,137 @@ pub fn connect_place(
 
 /// Where the robot is on the graph: the place with the smallest predicted
 /// temporal distance from the current observation (pose in the map frame
-/// and descriptor), among places within twice `edge_candidate_m`; the
-/// nearest place when none is that close. Returns the place and the
-/// predicted time, seconds.
+/// and descriptor). Places within twice `edge_candidate_m` of the pose are
+/// judged with the pose; when the model can judge from appearance alone
+/// (the learned network), every other place is judged from appearance, so
+/// that a robot whose odometry has drifted can still be recognised far from
+/// where it believes it is (a far place must be predicted
+/// `relocalise_margin_s` closer than the best near one). With a model that needs poses (the ridge head)
+/// only the near places count, and the nearest place when none is that
+/// close. Returns the place and the predicted time, seconds.
 pub fn localise(
     graph: &PlaceGraph,
-    head: &ReachabilityHead,
+    head: &dyn TemporalDistance,
     cfg: &ExperienceConfig,
     pose: Pose2,
     desc: &PlaceDescriptor,
 ) -> Option<(usize, f64)> {
-    let mut best: Option<(usize, f64)> = None;
-    for (i, n) in graph.nodes().iter().enumerate() {
-        if pose.position().dist(n.pose.position()) > 2.0 * cfg.edge_candidate_m {
-            continue;
-        }
-        let t = head.predict(&pose, desc, &n.pose, &n.descriptor);
-        if best.is_none_or(|(_, bt)| t < bt) {
-            best = Some((i, t));
+    let radius = 2.0 * cfg.edge_candidate_m;
+    let (near, far): (Vec<usize>, Vec<usize>) = (0..graph.len())
+        .partition(|&i| pose.position().dist(graph.nodes()[i].pose.position()) <= radius);
+    let nodes = |ix: &[usize]| ix.iter().map(|&i| &graph.nodes()[i]).collect::<Vec<_>>();
+    // (place, time compared, time predicted)
+    let mut scored: Vec<(usize, f64, f64)> = near
+        .iter()
+        .copied()
+        .zip(head.predict_to(&pose, desc, &nodes(&near)))
+        .map(|(i, t)| (i, t, t))
+        .collect();
+    if !far.is_empty() {
+        if let Some(t) = head.predict_appearance_to(desc, &nodes(&far)) {
+            let m = cfg.relocalise_margin_s;
+            scored.extend(far.iter().copied().zip(t).map(|(i, t)| (i, t + m, t)));
+            scored.sort_by_key(|&(i, ..)| i);
         }
     }
+    let mut best: Option<(usize, f64, f64)> = None;
+    for s in scored {
+        if best.is_none_or(|(_, bt, _)| s.1 < bt) {
+            best = Some(s);
+        }
+    }
+    let best = best.map(|(i, _, t)| (i, t));
     best.or_else(|| {
         graph
             .nearest(pose.position())
             .map(|i| (i, head.horizon_s()))
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A model that reads place identity from the first ring bin: with
+    /// poses it predicts distance at 1 m/s; from appearance alone, 0.5 s for
+    /// the same bin and the horizon otherwise.
+    #[derive(Debug)]
+    struct ByRing;
+
+    impl TemporalDistance for ByRing {
+        fn predict(&self, a: &Pose2, _: &PlaceDescriptor, b: &Pose2, _: &PlaceDescriptor) -> f64 {
+            a.position().dist(b.position()).min(10.0)
+        }
+        fn predict_appearance_to(
+            &self,
+            da: &PlaceDescriptor,
+            to: &[&PlaceNode],
+        ) -> Option<Vec<f64>> {
+            Some(
+                to.iter()
+                    .map(|n| {
+                        if n.descriptor.ring == da.ring {
+                            0.5
+                        } else {
+                            10.0
+                        }
+                    })
+                    .collect(),
+            )
+        }
+        fn horizon_s(&self) -> f64 {
+            10.0
+        }
+        fn rmse_s(&self) -> f64 {
+            f64::NAN
+        }
+        fn kind(&self) -> &'static str {
+            "learned"
+        }
+    }
+
+    fn place(x: f64, id: f32) -> PlaceNode {
+        PlaceNode {
+            pose: Pose2::new(x, 0.0, 0.0),
+            descriptor: PlaceDescriptor {
+                ring: vec![id],
+                feature: Vec::new(),
+            },
+            time_s: x,
+        }
+    }
+
+    #[test]
+    fn localisation_searches_the_whole_graph_when_the_model_can() {
+        let mut g = PlaceGraph::new();
+        for (x, id) in [(0.0, 0.0), (3.0, 1.0), (40.0, 2.0)] {
+            g.add_node(place(x, id));
+        }
+        let cfg = ExperienceConfig {
+            relocalise_margin_s: 0.0,
+            ..ExperienceConfig::default()
+        };
+        // Odometry says 2 m; the robot sees place 2, 38 m away.
+        let seen = PlaceDescriptor {
+            ring: vec![2.0],
+            feature: Vec::new(),
+        };
+        let pose = Pose2::new(2.0, 0.0, 0.0);
+        assert_eq!(localise(&g, &ByRing, &cfg, pose, &seen), Some((2, 0.5)));
+        // What it sees matches nothing: the nearest place by pose.
+        let unknown = PlaceDescriptor {
+            ring: vec![7.0],
+            feature: Vec::new(),
+        };
+        assert_eq!(localise(&g, &ByRing, &cfg, pose, &unknown), Some((1, 1.0)));
+        // With a margin the far place must be predicted that much closer.
+        let strict = ExperienceConfig {
+            relocalise_margin_s: 1.0,
+            ..cfg.clone()
+        };
+        assert_eq!(localise(&g, &ByRing, &strict, pose, &seen), Some((1, 1.0)));
+        // The ridge head needs poses: only places near the odometry pose.
+        let head = ReachabilityHead::distance_only(1.0, 10.0);
+        assert_eq!(localise(&g, &head, &cfg, pose, &seen).map(|b| b.0), Some(1));
+    }
 }

@@ -5,7 +5,7 @@ use crate::dwa::DwaConfig;
 use crate::error::NavError;
 use crate::experience::{
     connect_place, edge_time, fit_head, graph_summary, localise, places_from, ExperienceConfig,
-    PlaceDescriptor, PlaceGraph, PlaceNode, ReachabilityHead, RouteEvent, RouteFollower,
+    PlaceDescriptor, PlaceGraph, PlaceNode, RouteEvent, RouteFollower, TemporalDistance,
 };
 use toponav_core::{Agent, AgentSummary, EpisodeStart, Experience, Observation, Pose2, Twist};
 
@@ -32,7 +32,11 @@ pub struct LtvnAgent {
     cfg: ExperienceConfig,
     speed_mps: f64,
     graph: PlaceGraph,
-    head: Option<ReachabilityHead>,
+    /// The temporal-distance model given at construction (the learned
+    /// network); `None`: a ridge head is fitted on each traversal.
+    model: Option<std::sync::Arc<dyn TemporalDistance>>,
+    /// The model in use (set with the traversal).
+    head: Option<std::sync::Arc<dyn TemporalDistance>>,
     /// Failures per edge `(min, max)` since its last success.
     failures: std::collections::BTreeMap<(usize, usize), u32>,
     follow: RouteFollower,
@@ -56,8 +60,19 @@ impl LtvnAgent {
     /// traversal ([`Agent::set_experience`]) and keeps its graph across
     /// the episodes of one world.
     pub fn new(cfg: ExperienceConfig, dwa: DwaConfig) -> Result<Self, NavError> {
+        Self::with_model(cfg, dwa, None)
+    }
+
+    /// [`LtvnAgent::new`] with a temporal-distance model trained offline
+    /// (`None`: a ridge head fitted on the traversal).
+    pub fn with_model(
+        cfg: ExperienceConfig,
+        dwa: DwaConfig,
+        model: Option<std::sync::Arc<dyn TemporalDistance>>,
+    ) -> Result<Self, NavError> {
         cfg.validate()?;
         Ok(Self {
+            model,
             speed_mps: dwa.v_max,
             follow: RouteFollower::new(&cfg, dwa)?,
             graph: PlaceGraph::new(),
@@ -77,7 +92,7 @@ impl LtvnAgent {
     /// graph when no place already in it is predicted within `sparsify_s`.
     fn sample_graph(
         places: &[PlaceNode],
-        head: &ReachabilityHead,
+        head: &dyn TemporalDistance,
         cfg: &ExperienceConfig,
     ) -> PlaceGraph {
         let mut g = PlaceGraph::new();
@@ -101,7 +116,7 @@ impl LtvnAgent {
     }
 
     fn decide(&mut self, obs: &Observation, now: f64) {
-        let Some(head) = self.head.as_ref() else {
+        let Some(head) = self.head.as_deref() else {
             return;
         };
         let desc = PlaceDescriptor::new(&obs.scan, &obs.detections.items);
@@ -170,8 +185,11 @@ impl Agent for LtvnAgent {
         }
         self.follow.set_prior(experience);
         let places = places_from(experience, self.cfg.node_spacing_m);
-        let head = fit_head(&places, &self.cfg, self.speed_mps);
-        self.graph = Self::sample_graph(&places, &head, &self.cfg);
+        let head: std::sync::Arc<dyn TemporalDistance> = match &self.model {
+            Some(m) => m.clone(),
+            None => std::sync::Arc::new(fit_head(&places, &self.cfg, self.speed_mps)),
+        };
+        self.graph = Self::sample_graph(&places, head.as_ref(), &self.cfg);
         self.failures.clear();
         self.head = Some(head);
         self.life = Lifelong::default();

@@ -5,8 +5,9 @@ use crate::dwa::DwaConfig;
 use crate::error::NavError;
 use crate::experience::{
     connect_place, fit_head, graph_summary, localise, places_from, ExperienceConfig,
-    PlaceDescriptor, PlaceGraph, ReachabilityHead, RouteEvent, RouteFollower,
+    PlaceDescriptor, PlaceGraph, RouteEvent, RouteFollower, TemporalDistance,
 };
+use std::sync::Arc;
 use toponav_core::{Agent, AgentSummary, EpisodeStart, Experience, Observation, Pose2, Twist};
 
 /// Contract method name of this agent.
@@ -21,7 +22,11 @@ pub struct VingAgent {
     base: PlaceGraph,
     /// This episode's copy (failed edges removed).
     graph: PlaceGraph,
-    head: Option<ReachabilityHead>,
+    /// The temporal-distance model given at construction (the learned
+    /// network); `None`: a ridge head is fitted on each traversal.
+    model: Option<Arc<dyn TemporalDistance>>,
+    /// The model in use (set with the traversal).
+    head: Option<Arc<dyn TemporalDistance>>,
     follow: RouteFollower,
     failed_edges: u64,
     replans: u64,
@@ -31,8 +36,19 @@ impl VingAgent {
     /// An agent with `cfg`, driving with a DWA of `dwa`. It needs a prior
     /// traversal ([`Agent::set_experience`]) before its first episode.
     pub fn new(cfg: ExperienceConfig, dwa: DwaConfig) -> Result<Self, NavError> {
+        Self::with_model(cfg, dwa, None)
+    }
+
+    /// [`VingAgent::new`] with a temporal-distance model trained offline
+    /// (`None`: a ridge head fitted on the traversal).
+    pub fn with_model(
+        cfg: ExperienceConfig,
+        dwa: DwaConfig,
+        model: Option<Arc<dyn TemporalDistance>>,
+    ) -> Result<Self, NavError> {
         cfg.validate()?;
         Ok(Self {
+            model,
             speed_mps: dwa.v_max,
             follow: RouteFollower::new(&cfg, dwa)?,
             base: PlaceGraph::new(),
@@ -44,9 +60,9 @@ impl VingAgent {
         })
     }
 
-    /// The reachability head trained on the traversal.
-    pub fn head(&self) -> Option<&ReachabilityHead> {
-        self.head.as_ref()
+    /// The temporal-distance model in use (after the traversal is given).
+    pub fn head(&self) -> Option<&dyn TemporalDistance> {
+        self.head.as_deref()
     }
 
     /// The graph of this episode (map frame; weights in seconds).
@@ -55,7 +71,7 @@ impl VingAgent {
     }
 
     fn decide(&mut self, obs: &Observation, now: f64) {
-        let Some(head) = self.head.as_ref() else {
+        let Some(head) = self.head.as_deref() else {
             return;
         };
         let desc = PlaceDescriptor::new(&obs.scan, &obs.detections.items);
@@ -84,13 +100,16 @@ impl Agent for VingAgent {
         }
         self.follow.set_prior(experience);
         let places = places_from(experience, self.cfg.node_spacing_m);
-        let head = fit_head(&places, &self.cfg, self.speed_mps);
+        let head: Arc<dyn TemporalDistance> = match &self.model {
+            Some(m) => m.clone(),
+            None => Arc::new(fit_head(&places, &self.cfg, self.speed_mps)),
+        };
         let mut g = PlaceGraph::new();
         for p in places {
             g.add_node(p);
         }
         for i in 0..g.len() {
-            connect_place(&mut g, &head, &self.cfg, i);
+            connect_place(&mut g, head.as_ref(), &self.cfg, i);
         }
         self.base = g;
         self.graph = self.base.clone();
@@ -140,7 +159,7 @@ impl Agent for VingAgent {
                 ("replans", self.replans as f64),
                 (
                     "head_rmse_s",
-                    self.head.as_ref().map_or(f64::NAN, |h| h.rmse_s),
+                    self.head.as_ref().map_or(f64::NAN, |h| h.rmse_s()),
                 ),
             ],
         )

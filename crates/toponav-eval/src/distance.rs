@@ -1,0 +1,206 @@
+//! The learned temporal-distance model of `ving` and `ltvn`: its training
+//! data (teach tours of training worlds, recorded here because the agents'
+//! crates have no simulator), its training run, and the process-wide copy
+//! the method builder hands to the agents.
+//!
+//! A tour is the harness's teach traversal (the reference arm: legs
+//! registered at their start, CNN detector), so the pairs look like what
+//! the methods see in their own worlds. Training worlds only; the held-out
+//! error that picks the epoch comes from tours of validation worlds.
+
+use crate::error::EvalError;
+use crate::perception::{resolve, DetectorChoice};
+use crate::teach::teach_traversal;
+use crate::TopoNavConfig;
+use rayon::prelude::*;
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+use std::sync::{Arc, Mutex};
+use toponav_core::SeedRange;
+use toponav_learn::distance::{
+    train_distance, DistanceNet, DistanceNetConfig, DistanceTrainConfig, EpochLog, PairSampling,
+    PairSet,
+};
+use toponav_nav::experience::places_from;
+use toponav_sim::coverage::FreeMask;
+use toponav_sim::Scenario;
+
+/// What one training run of the model uses.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DistanceRun {
+    /// First world seed of the training tours (training range).
+    pub seed: u64,
+    /// Training worlds per scenario.
+    pub worlds: u64,
+    /// First world seed of the held-out tours (validation range).
+    pub val_seed: u64,
+    /// Held-out worlds per scenario.
+    pub val_worlds: u64,
+    /// Pairs kept per tour (at most).
+    pub max_pairs_per_tour: usize,
+    /// Hidden layer widths.
+    pub hidden: Vec<usize>,
+    /// Optimiser settings.
+    pub train: DistanceTrainConfig,
+}
+
+impl Default for DistanceRun {
+    fn default() -> Self {
+        Self {
+            seed: 0,
+            worlds: 20,
+            val_seed: SeedRange::Validation.start(),
+            val_worlds: 5,
+            max_pairs_per_tour: 6000,
+            hidden: vec![64, 64],
+            train: DistanceTrainConfig::default(),
+        }
+    }
+}
+
+impl DistanceRun {
+    /// Checks ranges; messages name the option.
+    pub fn validate(&self) -> Result<(), EvalError> {
+        let bad = |m: String| Err(EvalError::Invalid(m));
+        let in_range = |s: u64, n: u64, r: SeedRange| {
+            SeedRange::of(s) == Some(r) && s.checked_add(n).is_some_and(|e| e <= r.end())
+        };
+        if !(1..=1000).contains(&self.worlds) || !(1..=1000).contains(&self.val_worlds) {
+            return bad("--worlds and --val-worlds: must be in 1..=1000 per scenario".into());
+        }
+        if !in_range(self.seed, self.worlds, SeedRange::Training) {
+            return bad(format!(
+                "--seed: {} + {} worlds must stay in the training seeds 0..{}",
+                self.seed,
+                self.worlds,
+                SeedRange::Training.end()
+            ));
+        }
+        if !in_range(self.val_seed, self.val_worlds, SeedRange::Validation) {
+            return bad(format!(
+                "--val-seed: {} + {} worlds must stay in the validation seeds {}..{}",
+                self.val_seed,
+                self.val_worlds,
+                SeedRange::Validation.start(),
+                SeedRange::Validation.end()
+            ));
+        }
+        if !(100..=1_000_000).contains(&self.max_pairs_per_tour) {
+            return bad("max_pairs_per_tour: must be in 100..=1000000".into());
+        }
+        self.train
+            .validate()
+            .map_err(|e| EvalError::Invalid(e.to_string()))
+    }
+}
+
+/// What a training run produced.
+#[derive(Debug, Clone)]
+pub struct DistanceOutcome {
+    /// The network of the best epoch.
+    pub net: DistanceNet,
+    /// Every epoch's figures.
+    pub log: Vec<EpochLog>,
+    /// Training pairs and tours.
+    pub train_pairs: usize,
+    /// Held-out pairs.
+    pub val_pairs: usize,
+    /// Tours recorded (training, held-out).
+    pub tours: (usize, usize),
+}
+
+/// The places of the teach tours of `worlds` worlds per scenario from
+/// `seed` on, in a fixed order (recorded in parallel).
+fn tours(
+    cfg: &TopoNavConfig,
+    seed: u64,
+    worlds: u64,
+    on_tour: &(dyn Fn() + Sync),
+) -> Result<Vec<Vec<toponav_nav::experience::PlaceNode>>, EvalError> {
+    let jobs: Vec<(Scenario, u64)> = Scenario::ALL
+        .iter()
+        .flat_map(|&sc| (0..worlds).map(move |w| (sc, seed + w)))
+        .collect();
+    jobs.par_iter()
+        .map(|&(sc, s)| {
+            let world = Arc::new(sc.generate(s, &cfg.sim)?);
+            let mask = Arc::new(FreeMask::new(&world, cfg.sim.coverage.resolution));
+            let e = teach_traversal(&world, &mask, cfg, s, DetectorChoice::Cnn)?;
+            on_tour();
+            Ok(places_from(&e, cfg.experience.node_spacing_m))
+        })
+        .collect()
+}
+
+/// Records the tours, builds the pairs and trains the network. `on_tour`
+/// is called after each tour, `on_epoch` after each epoch.
+pub fn train_model(
+    cfg: &TopoNavConfig,
+    run: &DistanceRun,
+    on_tour: &(dyn Fn() + Sync),
+    on_epoch: impl FnMut(&EpochLog),
+) -> Result<DistanceOutcome, EvalError> {
+    run.validate()?;
+    let mut teach_cfg = cfg.clone();
+    teach_cfg.teach.arm = crate::arm::Arm::Reference;
+    let train_tours = tours(&teach_cfg, run.seed, run.worlds, on_tour)?;
+    let val_tours = tours(&teach_cfg, run.val_seed, run.val_worlds, on_tour)?;
+    let feature_len = train_tours
+        .iter()
+        .flatten()
+        .map(|p| p.descriptor.feature.len())
+        .max()
+        .unwrap_or(0);
+    let sampling = PairSampling {
+        horizon_s: cfg.experience.horizon_s,
+        negative_radius_m: cfg.experience.negative_radius_m,
+        max_pairs_per_tour: run.max_pairs_per_tour,
+    };
+    let mut rng = <rand_chacha::ChaCha8Rng as rand::SeedableRng>::seed_from_u64(run.train.seed);
+    let mut build = |ts: &[Vec<_>]| {
+        let mut set = PairSet::new(feature_len);
+        for t in ts {
+            set.add_tour(t, &sampling, feature_len, &mut rng);
+        }
+        set
+    };
+    let (train, val) = (build(&train_tours), build(&val_tours));
+    let net_cfg = DistanceNetConfig {
+        feature_len,
+        hidden: run.hidden.clone(),
+        horizon_s: cfg.experience.horizon_s,
+        range_m: 2.0 * cfg.experience.negative_radius_m,
+        rmse_pose_s: f64::NAN,
+        rmse_appearance_s: f64::NAN,
+    };
+    let (net, log) = train_distance(net_cfg, &run.train, &train, &val, on_epoch)
+        .map_err(|e| EvalError::Invalid(e.to_string()))?;
+    Ok(DistanceOutcome {
+        net,
+        log,
+        train_pairs: train.len(),
+        val_pairs: val.len(),
+        tours: (train_tours.len(), val_tours.len()),
+    })
+}
+
+static MODELS: Mutex<BTreeMap<PathBuf, Arc<DistanceNet>>> = Mutex::new(BTreeMap::new());
+
+/// Loads (once per process) the network stored at `path` (a relative path
+/// is looked up in the working folder, then in the repository).
+pub fn shared_distance_model(path: &str) -> Result<Arc<DistanceNet>, EvalError> {
+    let p = resolve(path);
+    let mut cache = MODELS.lock().unwrap_or_else(|e| e.into_inner());
+    if let Some(m) = cache.get(&p) {
+        return Ok(m.clone());
+    }
+    let net = Arc::new(DistanceNet::load(&p).map_err(|e| EvalError::Input {
+        path: p.clone(),
+        message: format!(
+            "experience.distance_weights: {e} (train them with `toponav train-distance`, \
+             or set [experience] distance_model = \"ridge\")"
+        ),
+    })?);
+    cache.insert(p, net.clone());
+    Ok(net)
+}
