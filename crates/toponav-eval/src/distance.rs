@@ -16,12 +16,14 @@ use rayon::prelude::*;
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 use std::sync::{Arc, Mutex};
+use toponav_core::detector::range_at_bearing;
+use toponav_core::LaserScan;
 use toponav_core::SeedRange;
 use toponav_learn::distance::{
     train_distance, DistanceNet, DistanceNetConfig, DistanceTrainConfig, EpochLog, PairSampling,
     PairSet,
 };
-use toponav_nav::experience::places_from;
+use toponav_nav::experience::{places_with_keyframes, PlaceNode};
 use toponav_sim::coverage::FreeMask;
 use toponav_sim::Scenario;
 
@@ -109,14 +111,35 @@ pub struct DistanceOutcome {
     pub tours: (usize, usize),
 }
 
-/// The places of the teach tours of `worlds` worlds per scenario from
-/// `seed` on, in a fixed order (recorded in parallel).
+/// One tour's places and each place's LiDAR scan.
+type Tour = (Vec<PlaceNode>, Vec<LaserScan>);
+
+/// Robot half-width the way between two places must leave free, metres.
+const CORRIDOR_M: f64 = 0.3;
+
+/// Whether place `b` is in line of sight of place `a` in `a`'s own scan:
+/// no return nearer than `b` within the bearings a robot-wide corridor to
+/// `b` spans (the laser frame is `base_link`'s).
+fn in_sight(a: &PlaceNode, scan: &LaserScan, b: &PlaceNode) -> bool {
+    let local = a.pose.inverse_transform(b.pose.position());
+    let d = local.norm();
+    if d < 1e-6 {
+        return true;
+    }
+    let half = (CORRIDOR_M / d)
+        .atan()
+        .max(0.5 * scan.angle_increment.abs());
+    range_at_bearing(scan, local.angle(), half).is_none_or(|r| r >= d)
+}
+
+/// The places (with their scans) of the teach tours of `worlds` worlds
+/// per scenario from `seed` on, in a fixed order (recorded in parallel).
 fn tours(
     cfg: &TopoNavConfig,
     seed: u64,
     worlds: u64,
     on_tour: &(dyn Fn() + Sync),
-) -> Result<Vec<Vec<toponav_nav::experience::PlaceNode>>, EvalError> {
+) -> Result<Vec<Tour>, EvalError> {
     let jobs: Vec<(Scenario, u64)> = Scenario::ALL
         .iter()
         .flat_map(|&sc| (0..worlds).map(move |w| (sc, seed + w)))
@@ -127,7 +150,11 @@ fn tours(
             let mask = Arc::new(FreeMask::new(&world, cfg.sim.coverage.resolution));
             let e = teach_traversal(&world, &mask, cfg, s, DetectorChoice::Cnn)?;
             on_tour();
-            Ok(places_from(&e, cfg.experience.node_spacing_m))
+            let (places, scans) = places_with_keyframes(&e, cfg.experience.node_spacing_m)
+                .into_iter()
+                .map(|(p, k)| (p, e.keyframes[k].scan.clone()))
+                .unzip();
+            Ok((places, scans))
         })
         .collect()
 }
@@ -147,7 +174,7 @@ pub fn train_model(
     let val_tours = tours(&teach_cfg, run.val_seed, run.val_worlds, on_tour)?;
     let feature_len = train_tours
         .iter()
-        .flatten()
+        .flat_map(|t| &t.0)
         .map(|p| p.descriptor.feature.len())
         .max()
         .unwrap_or(0);
@@ -157,10 +184,11 @@ pub fn train_model(
         max_pairs_per_tour: run.max_pairs_per_tour,
     };
     let mut rng = <rand_chacha::ChaCha8Rng as rand::SeedableRng>::seed_from_u64(run.train.seed);
-    let mut build = |ts: &[Vec<_>]| {
+    let mut build = |ts: &[Tour]| {
         let mut set = PairSet::new(feature_len);
-        for t in ts {
-            set.add_tour(t, &sampling, feature_len, &mut rng);
+        for (places, scans) in ts {
+            let visible = |i: usize, j: usize| in_sight(&places[i], &scans[i], &places[j]);
+            set.add_tour(places, &sampling, feature_len, &visible, &mut rng);
         }
         set
     };

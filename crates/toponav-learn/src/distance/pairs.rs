@@ -10,12 +10,20 @@
 //!   horizon ("not reachable directly");
 //! - **negatives from appearance**: places at least `negative_radius_m`
 //!   apart recorded more than `horizon_s` apart; target the horizon;
-//! - pairs closer than `negative_radius_m` but far apart in time are the
-//!   same area passed again: reachable, but at an unknown time, so left
-//!   out.
+//! - **revisits**: pairs closer than `negative_radius_m` but recorded more
+//!   than `horizon_s` apart are the same area passed again, often facing
+//!   another way (so the camera sees other landmarks). They are reachable,
+//!   at a time the tour did not measure; when the first place's own LiDAR
+//!   scan shows the way to the second free (the caller's `visible`), their
+//!   target is the straight-line drive at the tour's mean speed (clipped
+//!   to the horizon), with the pose and from appearance alone; revisits
+//!   behind a wall are left out. Without them the network learns that
+//!   a place seen from another heading is far away, and localisation on a
+//!   route driven the other way jumps between places.
 //!
 //! Negatives are sampled to at most the number of positives of the same
-//! kind, and each tour gives at most `max_pairs_per_tour` pairs.
+//! kind, revisits to at most the number of positives, and each tour gives
+//! at most `max_pairs_per_tour` pairs.
 
 use rand::seq::SliceRandom;
 use rand::Rng;
@@ -74,18 +82,22 @@ impl PairSet {
         places: &[PlaceNode],
         s: &PairSampling,
         feature_len: usize,
+        visible: &dyn Fn(usize, usize) -> bool,
         rng: &mut R,
     ) -> usize {
-        let (pos, mut neg_pose, mut neg_app) = candidate_pairs(places, s);
+        let [pos, mut neg_pose, mut neg_app, mut revisit] = candidate_pairs(places, s, visible);
         neg_pose.shuffle(rng);
         neg_app.shuffle(rng);
+        revisit.shuffle(rng);
         let n_pose = pos.iter().filter(|p| p.2).count();
         let n_app = pos.len() - n_pose;
         neg_pose.truncate(n_pose);
         neg_app.truncate(n_app);
+        revisit.truncate(pos.len());
         let mut all = pos;
         all.extend(neg_pose);
         all.extend(neg_app);
+        all.extend(revisit);
         if all.len() > s.max_pairs_per_tour {
             all.shuffle(rng);
             all.truncate(s.max_pairs_per_tour);
@@ -104,10 +116,34 @@ impl PairSet {
     }
 }
 
-/// Positives, pose negatives and appearance negatives of one tour.
-fn candidate_pairs(places: &[PlaceNode], s: &PairSampling) -> (Vec<Pair>, Vec<Pair>, Vec<Pair>) {
-    let (mut pos, mut neg_pose, mut neg_app) = (Vec::new(), Vec::new(), Vec::new());
+/// The tour's mean speed (path length over duration), metres per second.
+fn mean_speed(places: &[PlaceNode]) -> f64 {
+    let len: f64 = places
+        .windows(2)
+        .map(|w| w[0].pose.position().dist(w[1].pose.position()))
+        .sum();
+    let dur = match (places.first(), places.last()) {
+        (Some(a), Some(b)) => b.time_s - a.time_s,
+        _ => 0.0,
+    };
+    if dur.is_finite() && dur > 0.0 && len > 0.0 {
+        len / dur
+    } else {
+        0.0
+    }
+}
+
+/// Positives, pose negatives, appearance negatives and revisits of one
+/// tour.
+fn candidate_pairs(
+    places: &[PlaceNode],
+    s: &PairSampling,
+    visible: &dyn Fn(usize, usize) -> bool,
+) -> [Vec<Pair>; 4] {
+    let mut out: [Vec<Pair>; 4] = Default::default();
+    let [pos, neg_pose, neg_app, revisit] = &mut out;
     let r = s.negative_radius_m;
+    let speed = mean_speed(places);
     for (i, a) in places.iter().enumerate() {
         for (j, b) in places.iter().enumerate().skip(i + 1) {
             let dt = b.time_s - a.time_s;
@@ -123,10 +159,13 @@ fn candidate_pairs(places: &[PlaceNode], s: &PairSampling) -> (Vec<Pair>, Vec<Pa
                     neg_pose.extend([(i, j, true, s.horizon_s), (j, i, true, s.horizon_s)]);
                 }
                 neg_app.push((i, j, false, s.horizon_s));
+            } else if speed > 0.0 && visible(i, j) {
+                let t = (d / speed).min(s.horizon_s);
+                revisit.extend([(i, j, true, t), (j, i, true, t), (i, j, false, t)]);
             }
         }
     }
-    (pos, neg_pose, neg_app)
+    out
 }
 
 #[cfg(test)]
@@ -152,17 +191,25 @@ mod tests {
             negative_radius_m: 3.0,
             max_pairs_per_tour: 100_000,
         };
-        let (pos, neg_pose, neg_app) = candidate_pairs(&places, &s);
+        let all = |_: usize, _: usize| true;
+        let [pos, neg_pose, neg_app, revisit] = candidate_pairs(&places, &s, &all);
         assert!(pos.iter().all(|p| p.3 <= 5.5));
         assert!(neg_pose.iter().all(|p| p.3 == 5.5 && p.2));
-        // The place passed again (0 m at t = 0 and t = 40) is no negative.
+        // The place passed again (0 m at t = 0 and t = 40) is no negative
+        // but a revisit, at the straight-line time (here 0 s).
         assert!(!neg_app.iter().any(|&(i, j, ..)| i == 0 && j == 40));
+        assert!(revisit.contains(&(0, 40, true, 0.0)));
+        assert!(revisit.iter().all(|p| p.3 < 3.0));
+        // Behind a wall (not visible): no revisits.
+        let none = |_: usize, _: usize| false;
+        assert!(candidate_pairs(&places, &s, &none)[3].is_empty());
         let mut set = PairSet::new(0);
-        let n = set.add_tour(&places, &s, 0, &mut ChaCha8Rng::seed_from_u64(1));
+        let n = set.add_tour(&places, &s, 0, &all, &mut ChaCha8Rng::seed_from_u64(1));
         assert_eq!(set.len(), n);
         assert_eq!(set.x.len(), n * set.inputs);
         let negs = set.y.iter().filter(|&&y| y == 1.0).count();
         assert!(negs > 0 && negs <= n / 2, "{negs} of {n}");
+        assert!(set.y.iter().all(|y| (0.0..=1.0).contains(y)));
         // The cap holds.
         let capped = PairSampling {
             max_pairs_per_tour: 10,
@@ -170,7 +217,7 @@ mod tests {
         };
         let mut small = PairSet::new(0);
         assert_eq!(
-            small.add_tour(&places, &capped, 0, &mut ChaCha8Rng::seed_from_u64(1)),
+            small.add_tour(&places, &capped, 0, &all, &mut ChaCha8Rng::seed_from_u64(1)),
             10
         );
     }

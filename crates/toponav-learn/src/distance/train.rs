@@ -216,9 +216,9 @@ mod tests {
         let mut rng = ChaCha8Rng::seed_from_u64(3);
         let (mut tr, mut va) = (PairSet::new(0), PairSet::new(0));
         for o in [0.0, 0.5, 1.0] {
-            tr.add_tour(&tour(o), &s, 0, &mut rng);
+            tr.add_tour(&tour(o), &s, 0, &|_, _| true, &mut rng);
         }
-        va.add_tour(&tour(0.25), &s, 0, &mut rng);
+        va.add_tour(&tour(0.25), &s, 0, &|_, _| true, &mut rng);
         let cfg = DistanceNetConfig {
             feature_len: 0,
             hidden: vec![32, 32],

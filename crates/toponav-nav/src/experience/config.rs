@@ -98,6 +98,13 @@ pub struct ExperienceConfig {
     /// this many seconds closer than the best place near the pose, seconds
     /// (`horizon_s` or more: never).
     pub relocalise_margin_s: f64,
+    /// `ving`, `ltvn` with the learned model: its edge threshold, seconds
+    /// (in place of `edge_max_s`, which the ridge head keeps). Ours: 4 s,
+    /// chosen on validation seeds over 3, 4 and 6 s
+    /// (`configs/tuning/experience.distance_model.toml`): the network
+    /// predicts short times more readily than the ridge head fitted on the
+    /// world itself, and at 6 s joined places across terrain's barriers.
+    pub learned_edge_max_s: f64,
 }
 
 /// Which temporal-distance model `ving` and `ltvn` use.
@@ -137,11 +144,22 @@ impl Default for ExperienceConfig {
             distance_model: DistanceModel::Learned,
             distance_weights: "assets/distance/temporal_distance.safetensors".into(),
             relocalise_margin_s: 4.0,
+            learned_edge_max_s: 4.0,
         }
     }
 }
 
 impl ExperienceConfig {
+    /// The edge threshold for a temporal-distance model of `kind`
+    /// ([`crate::experience::TemporalDistance::kind`]), seconds.
+    pub fn edge_max_for(&self, kind: &str) -> f64 {
+        if kind == "learned" {
+            self.learned_edge_max_s
+        } else {
+            self.edge_max_s
+        }
+    }
+
     /// Checks ranges; the error names the field.
     pub fn validate(&self) -> Result<(), NavError> {
         positive("experience.node_spacing_m", self.node_spacing_m)?;
@@ -162,6 +180,13 @@ impl ExperienceConfig {
         positive("experience.sparsify_s", self.sparsify_s)?;
         positive("experience.add_place_s", self.add_place_s)?;
         non_negative("experience.relocalise_margin_s", self.relocalise_margin_s)?;
+        positive("experience.learned_edge_max_s", self.learned_edge_max_s)?;
+        if self.learned_edge_max_s > self.horizon_s {
+            return Err(NavError::config(
+                "experience.learned_edge_max_s",
+                "must not exceed experience.horizon_s",
+            ));
+        }
         for (field, v) in [
             ("experience.goal_stop_fraction", self.goal_stop_fraction),
             ("experience.revisit_appearance", self.revisit_appearance),

@@ -35,10 +35,18 @@ use toponav_core::{AgentSummary, Experience, Pose2};
 /// The places of a traversal: its keyframes at least `spacing_m` apart
 /// along the driven path (the first always), with their descriptors.
 pub fn places_from(experience: &Experience, spacing_m: f64) -> Vec<PlaceNode> {
-    let mut out: Vec<PlaceNode> = Vec::new();
+    places_with_keyframes(experience, spacing_m)
+        .into_iter()
+        .map(|(p, _)| p)
+        .collect()
+}
+
+/// [`places_from`] with the index of each place's keyframe.
+pub fn places_with_keyframes(experience: &Experience, spacing_m: f64) -> Vec<(PlaceNode, usize)> {
+    let mut out: Vec<(PlaceNode, usize)> = Vec::new();
     let mut travelled = 0.0;
     let mut prev: Option<Pose2> = None;
-    for k in &experience.keyframes {
+    for (i, k) in experience.keyframes.iter().enumerate() {
         if !(k.pose.is_finite() && k.time_s.is_finite()) {
             continue;
         }
@@ -48,11 +56,12 @@ pub fn places_from(experience: &Experience, spacing_m: f64) -> Vec<PlaceNode> {
         prev = Some(k.pose);
         if out.is_empty() || travelled >= spacing_m {
             travelled = 0.0;
-            out.push(PlaceNode {
+            let node = PlaceNode {
                 pose: k.pose,
                 descriptor: PlaceDescriptor::new(&k.scan, &k.detections),
                 time_s: k.time_s,
-            });
+            };
+            out.push((node, i));
         }
     }
     out

@@ -26,8 +26,9 @@ pub fn edge_time(head: &dyn TemporalDistance, a: &PlaceNode, b: &PlaceNode) -> f
 }
 
 /// Joins place `i` to every other place within `edge_candidate_m` whose
-/// predicted temporal distance is at most `edge_max_s` (weight: that
-/// time); returns the edges added.
+/// predicted temporal distance is at most the model's edge threshold
+/// ([`ExperienceConfig::edge_max_for`]; weight: that time); returns the
+/// edges added.
 pub fn connect_place(
     graph: &mut PlaceGraph,
     head: &dyn TemporalDistance,
@@ -45,7 +46,7 @@ pub fn connect_place(
             continue;
         }
         let t = edge_time(head, &a, b);
-        if t <= cfg.edge_max_s && graph.edge(i, j).is_none() {
+        if t <= cfg.edge_max_for(head.kind()) && graph.edge(i, j).is_none() {
             graph.set_edge(i, j, t);
             added += 1;
         }

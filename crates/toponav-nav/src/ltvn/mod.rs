@@ -12,7 +12,9 @@
 //! the traversal (as `ving`'s); candidates are taken in a fixed shuffled
 //! order and join the graph only when no place already in it is predicted
 //! within `sparsify_s` (sampling-based sparsification, a sparse graph);
-//! places predicted within `edge_max_s` of each other are joined.
+//! places predicted within the edge threshold of each other are joined
+//! (`learned_edge_max_s` for the learned model, `edge_max_s` for the ridge
+//! head).
 //!
 //! Per control step: localisation by the head, Dijkstra to the place
 //! nearest the goal, the DWA to the next place, then straight at the goal.
