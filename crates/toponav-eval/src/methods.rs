@@ -11,7 +11,7 @@ use toponav_nav::{
 
 /// Every method name of the project's contract (the names `--methods`,
 /// `results.json` and REPORT.md use), implemented or not.
-pub const CONTRACT_METHODS: [&str; 16] = [
+pub const CONTRACT_METHODS: [&str; 18] = [
     "toponav",
     "toponav-heuristic",
     "toponav-grid",
@@ -24,6 +24,8 @@ pub const CONTRACT_METHODS: [&str; 16] = [
     "topomap",
     "ving",
     "ltvn",
+    "ving-ridge",
+    "ltvn-ridge",
     "dwa",
     "frontier",
     "frontier-nearest",
@@ -37,9 +39,14 @@ pub const CONTRACT_METHODS: [&str; 16] = [
 /// candidates; nor are `toponav-grid` and `toponav-grid-heuristic`, the
 /// occupancy-grid variant (a deviation from the paper) and its Algorithm 1
 /// twin, which would push the default run past 15 minutes on 2 cores (run
-/// them with `--methods`; REPORT.md's grid section says how).
-pub const OPT_IN_METHODS: [&str; 4] = [
+/// them with `--methods`; REPORT.md's grid section says how); nor are
+/// `ving-ridge` and `ltvn-ridge`, `ving` and `ltvn` with the ridge head
+/// fitted on each world's tour in place of the learned temporal-distance
+/// network (the component ablation).
+pub const OPT_IN_METHODS: [&str; 6] = [
     "frontier-nearest",
+    "ving-ridge",
+    "ltvn-ridge",
     "toponav-alg2",
     "toponav-grid",
     "toponav-grid-heuristic",
@@ -60,6 +67,8 @@ pub fn available_methods() -> Vec<&'static str> {
         "topomap",
         "ving",
         "ltvn",
+        "ving-ridge",
+        "ltvn-ridge",
         "dwa",
         "frontier",
         "frontier-nearest",
@@ -127,6 +136,26 @@ pub fn make_agent(name: &str, cfg: &TopoNavConfig) -> Result<Box<dyn Agent>, Eva
             LtvnAgent::with_model(cfg.experience.clone(), cfg.dwa_for_robot(), distance(cfg)?)
                 .map_err(|e| EvalError::Invalid(format!("ltvn: {e}")))?,
         )),
+        // The component ablation: the per-tour ridge head, reported under
+        // its own name.
+        "ving-ridge" | "ltvn-ridge" => {
+            let (exp, dwa) = (cfg.experience.clone(), cfg.dwa_for_robot());
+            let inner: Box<dyn Agent> = if name == "ving-ridge" {
+                Box::new(
+                    VingAgent::with_model(exp, dwa, None)
+                        .map_err(|e| EvalError::Invalid(format!("{name}: {e}")))?,
+                )
+            } else {
+                Box::new(
+                    LtvnAgent::with_model(exp, dwa, None)
+                        .map_err(|e| EvalError::Invalid(format!("{name}: {e}")))?,
+                )
+            };
+            Ok(Box::new(crate::renamed::Renamed {
+                name: name.to_string(),
+                inner,
+            }))
+        }
         "toponav-heuristic" => Ok(Box::new(crate::learned::heuristic_agent(cfg)?)),
         // Its twin over `toponav-grid`'s candidates (the grid variant).
         "toponav-grid-heuristic" => Ok(Box::new(crate::learned::fresh_agent(name, cfg, 0)?)),

@@ -39,7 +39,8 @@ pub struct EvalArgs {
     scenarios: Option<Vec<String>>,
     /// Comma-separated methods (default: every method this build implements
     /// but the opt-in ones, which run when named: frontier-nearest,
-    /// toponav-alg2, toponav-grid, toponav-grid-heuristic).
+    /// toponav-alg2, toponav-grid, toponav-grid-heuristic, ving-ridge,
+    /// ltvn-ridge).
     #[arg(long, value_delimiter = ',')]
     methods: Option<Vec<String>>,
     /// Episodes per scenario and method (10 worlds x 10 start/goal pairs = 100; at most 100000).

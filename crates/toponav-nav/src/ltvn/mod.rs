@@ -8,15 +8,16 @@
 //! in one episode helps the next.
 //!
 //! Building the graph ([`LtvnAgent::set_experience`]): the traversal's
-//! keyframes become candidate places; a reachability head is trained on
-//! the traversal (as `ving`'s); candidates are taken in a fixed shuffled
+//! keyframes become candidate places; `ving`'s temporal-distance model
+//! (the network trained offline on training worlds, or the ridge head
+//! fitted on the traversal) judges them; candidates are taken in a fixed shuffled
 //! order and join the graph only when no place already in it is predicted
 //! within `sparsify_s` (sampling-based sparsification, a sparse graph);
 //! places predicted within the edge threshold of each other are joined
 //! (`learned_edge_max_s` for the learned model, `edge_max_s` for the ridge
 //! head).
 //!
-//! Per control step: localisation by the head, Dijkstra to the place
+//! Per control step: localisation by the model, Dijkstra to the place
 //! nearest the goal, the DWA to the next place, then straight at the goal.
 //!
 //! Lifelong refinement (kept across episodes):
@@ -27,10 +28,10 @@
 //! - when localisation puts the robot, confidently (within `sparsify_s`),
 //!   at a place the graph does not join to the place it came from, that
 //!   traversal becomes an edge weighted by the time it took (an edge the
-//!   head had pruned, or never predicted);
+//!   model had pruned, or never predicted);
 //! - where the robot is farther than `add_place_s` (predicted) from every
 //!   place, its current place joins the graph, linked to the last place by
-//!   the driving time and to its neighbours by the head.
+//!   the driving time and to its neighbours by the model.
 //!
 //! # Faithful to Wiyatno et al. (2022)
 //! - A sparse graph sampled from prior trajectories, with a learned
@@ -41,10 +42,12 @@
 //!   added where the graph has none.
 //!
 //! # Adapted or simplified, and why
-//! - **The reachability estimator** is the ridge regression head of
-//!   [`crate::experience::ReachabilityHead`] (pose differences, range ring
-//!   keys, TopoNav's `f_ROI` features) trained on the one traversal given,
-//!   not a CNN trained offline; LTVN's edge confidences are reduced to a
+//! - **The reachability estimator** is `ving`'s temporal-distance network
+//!   (an MLP on range ring keys, TopoNav's `f_ROI` features and the
+//!   relative pose, trained offline on teach tours of training worlds; see
+//!   [`crate::ving`]), not a CNN on images; `distance_model = "ridge"`
+//!   fits [`crate::experience::ReachabilityHead`] on the one traversal
+//!   given instead (the ablation). LTVN's edge confidences are reduced to a
 //!   failure count (a penalty on the first failure, removal on the second)
 //!   and the measured driving time replacing the prediction on success.
 //! - **Waypoints from poses** through the initial pose the harness gives
