@@ -381,3 +381,61 @@ fn a_closed_stdout_ends_the_program_quietly() {
         o.status
     );
 }
+
+#[test]
+fn train_distance_writes_the_model_its_sidecar_and_log() {
+    let out = tmp("train-distance");
+    std::fs::create_dir_all(&out).unwrap();
+    let cfg = out.join("short.toml");
+    std::fs::write(&cfg, "[teach]\nduration_s = 60.0\n").unwrap();
+    let o = run(&[
+        "train-distance",
+        "--out",
+        out.to_str().unwrap(),
+        "--seed",
+        "4400",
+        "--worlds",
+        "1",
+        "--val-worlds",
+        "1",
+        "--epochs",
+        "2",
+        "--config",
+        cfg.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    for f in ["temporal_distance.safetensors", "log.csv", "curve.png"] {
+        assert!(out.join(f).is_file(), "{f}");
+    }
+    let side: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.join("temporal_distance.json")).unwrap())
+            .unwrap();
+    assert_eq!(side["training"]["tours"], 3);
+    assert!(side["model"]["rmse_pose_s"].as_f64().unwrap() > 0.0);
+    let log = std::fs::read_to_string(out.join("log.csv")).unwrap();
+    assert_eq!(log.lines().count(), 3, "{log}");
+    // The model it wrote drives ving.
+    let w = out.join("temporal_distance.safetensors");
+    std::fs::write(
+        &cfg,
+        format!(
+            "[experience]\ndistance_weights = {:?}\n",
+            w.to_str().unwrap()
+        ),
+    )
+    .unwrap();
+    let ep = out.join("ep");
+    let o = run(&[
+        "run",
+        "--scenario",
+        "open",
+        "--method",
+        "ving",
+        "--config",
+        cfg.to_str().unwrap(),
+        "--out",
+        ep.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let _ = std::fs::remove_dir_all(&out);
+}

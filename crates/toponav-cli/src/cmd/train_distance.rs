@@ -19,14 +19,16 @@ use toponav_eval::plot::{LineChart, Series};
 
 /// Arguments of `toponav train-distance`.
 #[derive(Args, Debug)]
-#[command(after_help = "Writes OUT/temporal_distance.safetensors (the network), \
+#[command(
+    after_help = "Writes OUT/temporal_distance.safetensors (the network), \
 temporal_distance.json (how it was made: command, commit, model, data, best epoch, \
 held-out errors), log.csv and curve.png (held-out error per epoch). The defaults \
 (75 teach tours of 300 s with the CNN detector, 360 000 pairs, 20 epochs) take \
 about 5 minutes on 2 cores. To use the result, copy the four files into \
 assets/distance/ or set [experience] distance_weights to OUT/temporal_distance.safetensors; \
 `[experience] distance_model = \"ridge\"` goes back to the per-tour ridge head. \
-Evaluation seeds (2000000 and up) are refused.")]
+Evaluation seeds (2000000 and up) are refused."
+)]
 pub struct TrainDistanceArgs {
     /// Output folder (the shipped model lives in assets/distance).
     #[arg(long)]
