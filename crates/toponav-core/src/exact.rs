@@ -52,6 +52,7 @@ mod tests {
     #[test]
     fn extra_or_missing_elements_are_refused() {
         let ok: T = serde_json::from_str(r#"{"a": [1, 2], "r": [[1, 2], [3, 4]]}"#).unwrap();
+        assert_eq!(ok.a, [1.0, 2.0]);
         assert_eq!(ok.r, vec![[1.0, 2.0], [3.0, 4.0]]);
         let e = serde_json::from_str::<T>(r#"{"a": [1, 2, 3], "r": []}"#).unwrap_err();
         assert!(

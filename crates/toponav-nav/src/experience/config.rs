@@ -226,15 +226,33 @@ mod tests {
     #[test]
     fn defaults_are_valid_and_bad_values_name_their_field() {
         ExperienceConfig::default().validate().unwrap();
-        let mut c = ExperienceConfig::default();
-        c.revisit_appearance = 1.5;
-        assert_eq!(bad_field(c.validate()), "experience.revisit_appearance");
-        let mut c = ExperienceConfig::default();
-        c.motion_sigma_m = 0.0;
-        assert_eq!(bad_field(c.validate()), "experience.motion_sigma_m");
-        let mut c = ExperienceConfig::default();
-        c.edge_max_s = 100.0;
-        assert_eq!(bad_field(c.validate()), "experience.edge_max_s");
+        let bad = |c: ExperienceConfig| bad_field(c.validate());
+        let d = ExperienceConfig::default;
+        let c = ExperienceConfig {
+            revisit_appearance: 1.5,
+            ..d()
+        };
+        assert_eq!(bad(c), "experience.revisit_appearance");
+        let c = ExperienceConfig {
+            motion_sigma_m: 0.0,
+            ..d()
+        };
+        assert_eq!(bad(c), "experience.motion_sigma_m");
+        let c = ExperienceConfig {
+            edge_max_s: 100.0,
+            ..d()
+        };
+        assert_eq!(bad(c), "experience.edge_max_s");
+        let c = ExperienceConfig {
+            learned_edge_max_s: 20.0,
+            ..d()
+        };
+        assert_eq!(bad(c), "experience.learned_edge_max_s");
+        let c = ExperienceConfig {
+            distance_weights: " ".into(),
+            ..d()
+        };
+        assert_eq!(bad(c), "experience.distance_weights");
         assert_serde_round_trip::<ExperienceConfig>(r#"{"nope": 1}"#);
     }
 }

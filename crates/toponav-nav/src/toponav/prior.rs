@@ -86,7 +86,6 @@ mod tests {
                     range,
                     score: 0.9,
                     feature: vec![1.0; TopoNavAgentConfig::default().map.feature_len],
-                    ..Detection::default()
                 })
                 .into_iter()
                 .collect(),
