@@ -103,7 +103,9 @@ pub struct DistanceOutcome {
     pub net: DistanceNet,
     /// Every epoch's figures.
     pub log: Vec<EpochLog>,
-    /// Training pairs and tours.
+    /// The epoch whose network is kept, from 1.
+    pub best_epoch: usize,
+    /// Training pairs.
     pub train_pairs: usize,
     /// Held-out pairs.
     pub val_pairs: usize,
@@ -201,11 +203,12 @@ pub fn train_model(
         rmse_pose_s: f64::NAN,
         rmse_appearance_s: f64::NAN,
     };
-    let (net, log) = train_distance(net_cfg, &run.train, &train, &val, on_epoch)
+    let t = train_distance(net_cfg, &run.train, &train, &val, on_epoch)
         .map_err(|e| EvalError::Invalid(e.to_string()))?;
     Ok(DistanceOutcome {
-        net,
-        log,
+        net: t.net,
+        log: t.log,
+        best_epoch: t.best_epoch,
         train_pairs: train.len(),
         val_pairs: val.len(),
         tours: (train_tours.len(), val_tours.len()),

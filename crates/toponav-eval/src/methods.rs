@@ -86,17 +86,34 @@ pub fn default_methods() -> Vec<&'static str> {
         .collect()
 }
 
-/// The temporal-distance model `ving` and `ltvn` get: the learned network
-/// (`[experience] distance_model = "learned"`, the default), or `None` for
-/// a ridge head fitted on each world's tour.
-fn distance(
-    cfg: &TopoNavConfig,
-) -> Result<Option<std::sync::Arc<dyn toponav_nav::experience::TemporalDistance>>, EvalError> {
-    Ok(match cfg.experience.distance_model {
-        toponav_nav::experience::DistanceModel::Ridge => None,
-        toponav_nav::experience::DistanceModel::Learned => Some(
-            crate::distance::shared_distance_model(&cfg.experience.distance_weights)?,
-        ),
+/// `ving` or `ltvn`: with the learned temporal-distance network
+/// (`[experience] distance_model = "learned"`, the default), or with a
+/// ridge head fitted on each world's tour (`distance_model = "ridge"`, and
+/// always for `ving-ridge` / `ltvn-ridge`, the component ablation reported
+/// under its own name).
+fn experience_agent(name: &str, cfg: &TopoNavConfig) -> Result<Box<dyn Agent>, EvalError> {
+    use toponav_nav::experience::{DistanceModel, TemporalDistance};
+    let base = name.strip_suffix("-ridge");
+    let model: Option<std::sync::Arc<dyn TemporalDistance>> =
+        match (base, cfg.experience.distance_model) {
+            (None, DistanceModel::Learned) => Some(crate::distance::shared_distance_model(
+                &cfg.experience.distance_weights,
+            )?),
+            _ => None,
+        };
+    let (exp, dwa) = (cfg.experience.clone(), cfg.dwa_for_robot());
+    let bad = |e: toponav_nav::NavError| EvalError::Invalid(format!("{name}: {e}"));
+    let agent: Box<dyn Agent> = if base.unwrap_or(name) == "ving" {
+        Box::new(VingAgent::with_model(exp, dwa, model).map_err(bad)?)
+    } else {
+        Box::new(LtvnAgent::with_model(exp, dwa, model).map_err(bad)?)
+    };
+    Ok(match base {
+        None => agent,
+        Some(_) => Box::new(crate::renamed::Renamed {
+            name: name.to_string(),
+            inner: agent,
+        }),
     })
 }
 
@@ -128,34 +145,7 @@ pub fn make_agent(name: &str, cfg: &TopoNavConfig) -> Result<Box<dyn Agent>, Eva
             PlaceNavAgent::new(cfg.experience.clone(), cfg.dwa_for_robot())
                 .map_err(|e| EvalError::Invalid(format!("placenav: {e}")))?,
         )),
-        "ving" => Ok(Box::new(
-            VingAgent::with_model(cfg.experience.clone(), cfg.dwa_for_robot(), distance(cfg)?)
-                .map_err(|e| EvalError::Invalid(format!("ving: {e}")))?,
-        )),
-        "ltvn" => Ok(Box::new(
-            LtvnAgent::with_model(cfg.experience.clone(), cfg.dwa_for_robot(), distance(cfg)?)
-                .map_err(|e| EvalError::Invalid(format!("ltvn: {e}")))?,
-        )),
-        // The component ablation: the per-tour ridge head, reported under
-        // its own name.
-        "ving-ridge" | "ltvn-ridge" => {
-            let (exp, dwa) = (cfg.experience.clone(), cfg.dwa_for_robot());
-            let inner: Box<dyn Agent> = if name == "ving-ridge" {
-                Box::new(
-                    VingAgent::with_model(exp, dwa, None)
-                        .map_err(|e| EvalError::Invalid(format!("{name}: {e}")))?,
-                )
-            } else {
-                Box::new(
-                    LtvnAgent::with_model(exp, dwa, None)
-                        .map_err(|e| EvalError::Invalid(format!("{name}: {e}")))?,
-                )
-            };
-            Ok(Box::new(crate::renamed::Renamed {
-                name: name.to_string(),
-                inner,
-            }))
-        }
+        "ving" | "ltvn" | "ving-ridge" | "ltvn-ridge" => experience_agent(name, cfg),
         "toponav-heuristic" => Ok(Box::new(crate::learned::heuristic_agent(cfg)?)),
         // Its twin over `toponav-grid`'s candidates (the grid variant).
         "toponav-grid-heuristic" => Ok(Box::new(crate::learned::fresh_agent(name, cfg, 0)?)),

@@ -119,11 +119,7 @@ pub fn run(a: TrainDistanceArgs) -> Result<()> {
     }
     write_atomic(&a.out.join("log.csv"), csv.as_bytes())?;
     curve(&a.out, &outcome.log)?;
-    let best = outcome
-        .log
-        .iter()
-        .find(|e| e.val_rmse_pose_s == outcome.net.cfg.rmse_pose_s)
-        .map_or(0, |e| e.epoch);
+    let best = outcome.best_epoch;
     let args: Vec<String> = std::env::args().collect();
     write_json(
         &a.out.join("temporal_distance.json"),

@@ -26,4 +26,4 @@ pub mod train;
 
 pub use net::{DistanceNet, DistanceNetConfig, DISTANCE_FORMAT};
 pub use pairs::{PairSampling, PairSet};
-pub use train::{rmse_s, train_distance, DistanceTrainConfig, EpochLog};
+pub use train::{rmse_s, train_distance, DistanceTrainConfig, EpochLog, TrainedDistance};

@@ -12,7 +12,7 @@ use std::collections::BTreeMap;
 use std::path::Path;
 use toponav_core::Pose2;
 use toponav_nav::experience::{
-    pair_feature_len, pair_features, PlaceDescriptor, PlaceNode, TemporalDistance,
+    pair_feature_len, pair_features, DistanceModel, PlaceDescriptor, PlaceNode, TemporalDistance,
 };
 
 /// The metadata `format` value of temporal-distance weight files.
@@ -108,23 +108,28 @@ impl DistanceNet {
         }
     }
 
-    /// Predictions for the pairs `(a, to[k])`, with poses or without.
-    fn batch(&self, a: Option<&Pose2>, da: &PlaceDescriptor, to: &[&PlaceNode]) -> Vec<f64> {
+    /// Predictions for the pairs `(a, to[k])` (pose and descriptor of each
+    /// place), with poses or without.
+    fn batch(
+        &self,
+        a: Option<&Pose2>,
+        da: &PlaceDescriptor,
+        to: &[(&Pose2, &PlaceDescriptor)],
+    ) -> Vec<f64> {
+        if to.is_empty() {
+            return Vec::new();
+        }
         let n = self.inputs();
         let mut x = vec![0f32; n * to.len()];
-        for (row, b) in x.chunks_exact_mut(n).zip(to) {
-            let poses = a.map(|a| (a, &b.pose));
-            pair_features(poses, da, &b.descriptor, self.cfg.feature_len, row);
+        for (row, (pb, db)) in x.chunks_exact_mut(n).zip(to) {
+            let poses = a.map(|a| (a, *pb));
+            pair_features(poses, da, db, self.cfg.feature_len, row);
         }
-        let y = if to.is_empty() {
-            Vec::new()
-        } else {
-            self.forward(&x, to.len())
-        };
-        y.iter()
+        self.forward(&x, to.len())
+            .iter()
             .zip(to)
-            .map(|(&v, b)| match a {
-                Some(a) if a.position().dist(b.pose.position()) > self.cfg.range_m => {
+            .map(|(&v, (pb, _))| match a {
+                Some(a) if a.position().dist(pb.position()) > self.cfg.range_m => {
                     self.cfg.horizon_s
                 }
                 _ => self.to_seconds(v),
@@ -181,22 +186,22 @@ impl DistanceNet {
     }
 }
 
+/// The pose and descriptor of each place.
+fn views<'a>(to: &[&'a PlaceNode]) -> Vec<(&'a Pose2, &'a PlaceDescriptor)> {
+    to.iter().map(|n| (&n.pose, &n.descriptor)).collect()
+}
+
 impl TemporalDistance for DistanceNet {
     fn predict(&self, a: &Pose2, da: &PlaceDescriptor, b: &Pose2, db: &PlaceDescriptor) -> f64 {
-        let node = PlaceNode {
-            pose: *b,
-            descriptor: db.clone(),
-            time_s: 0.0,
-        };
-        self.batch(Some(a), da, &[&node])[0]
+        self.batch(Some(a), da, &[(b, db)])[0]
     }
 
     fn predict_to(&self, a: &Pose2, da: &PlaceDescriptor, to: &[&PlaceNode]) -> Vec<f64> {
-        self.batch(Some(a), da, to)
+        self.batch(Some(a), da, &views(to))
     }
 
     fn predict_appearance_to(&self, da: &PlaceDescriptor, to: &[&PlaceNode]) -> Option<Vec<f64>> {
-        Some(self.batch(None, da, to))
+        Some(self.batch(None, da, &views(to)))
     }
 
     fn horizon_s(&self) -> f64 {
@@ -207,7 +212,7 @@ impl TemporalDistance for DistanceNet {
         self.cfg.rmse_pose_s
     }
 
-    fn kind(&self) -> &'static str {
-        "learned"
+    fn kind(&self) -> DistanceModel {
+        DistanceModel::Learned
     }
 }

@@ -96,17 +96,28 @@ pub fn rmse_s(net: &DistanceNet, set: &PairSet) -> (f64, f64) {
     (f(0), f(1))
 }
 
+/// What [`train_distance`] returns.
+#[derive(Debug, Clone)]
+pub struct TrainedDistance {
+    /// The network of the best epoch, its held-out errors in its
+    /// configuration.
+    pub net: DistanceNet,
+    /// Every epoch's figures.
+    pub log: Vec<EpochLog>,
+    /// The epoch whose network is kept, from 1.
+    pub best_epoch: usize,
+}
+
 /// Trains a network of `net_cfg` on `train`, scoring every epoch on `val`;
-/// returns the network of the best epoch (lowest mean of the two held-out
-/// errors, written into its configuration) and the log. `on_epoch` sees
-/// each epoch's figures as they come.
+/// keeps the network of the best epoch (lowest mean of the two held-out
+/// errors). `on_epoch` sees each epoch's figures as they come.
 pub fn train_distance(
     net_cfg: DistanceNetConfig,
     tc: &DistanceTrainConfig,
     train: &PairSet,
     val: &PairSet,
     mut on_epoch: impl FnMut(&EpochLog),
-) -> Result<(DistanceNet, Vec<EpochLog>), LearnError> {
+) -> Result<TrainedDistance, LearnError> {
     tc.validate()?;
     let mut net = DistanceNet::new(net_cfg, tc.seed)?;
     if train.is_empty() || train.inputs != net.inputs() {
@@ -129,7 +140,8 @@ pub fn train_distance(
     );
     let mut rng = ChaCha8Rng::seed_from_u64(tc.seed ^ 0xD157);
     let mut order: Vec<usize> = (0..train.len()).collect();
-    let (mut log, mut best): (Vec<EpochLog>, Option<(f64, DistanceNet)>) = (Vec::new(), None);
+    let mut log = Vec::new();
+    let mut best: Option<(f64, usize, DistanceNet)> = None;
     let n = train.inputs;
     for epoch in 1..=tc.epochs {
         order.shuffle(&mut rng);
@@ -165,15 +177,19 @@ pub fn train_distance(
         on_epoch(&entry);
         log.push(entry);
         let score = if a.is_nan() { p } else { 0.5 * (p + a) };
-        if best.as_ref().is_none_or(|(s, _)| score < *s || s.is_nan()) {
+        if best.as_ref().is_none_or(|(s, ..)| score < *s || s.is_nan()) {
             let mut kept = net.clone();
             kept.cfg.rmse_pose_s = p;
             kept.cfg.rmse_appearance_s = a;
-            best = Some((score, kept));
+            best = Some((score, epoch, kept));
         }
     }
-    let (_, net) = best.expect("at least one epoch");
-    Ok((net, log))
+    let (_, best_epoch, net) = best.expect("at least one epoch");
+    Ok(TrainedDistance {
+        net,
+        log,
+        best_epoch,
+    })
 }
 
 #[cfg(test)]
@@ -234,7 +250,7 @@ mod tests {
             seed: 5,
             ..DistanceTrainConfig::default()
         };
-        let (net, log) = train_distance(cfg, &tc, &tr, &va, |_| {}).unwrap();
+        let TrainedDistance { net, log, .. } = train_distance(cfg, &tc, &tr, &va, |_| {}).unwrap();
         assert_eq!(log.len(), 30);
         let after = net.cfg.rmse_pose_s;
         assert!(after < 0.6 * before, "rmse {before} -> {after}");

@@ -152,11 +152,10 @@ impl Default for ExperienceConfig {
 impl ExperienceConfig {
     /// The edge threshold for a temporal-distance model of `kind`
     /// ([`crate::experience::TemporalDistance::kind`]), seconds.
-    pub fn edge_max_for(&self, kind: &str) -> f64 {
-        if kind == "learned" {
-            self.learned_edge_max_s
-        } else {
-            self.edge_max_s
+    pub fn edge_max_for(&self, kind: DistanceModel) -> f64 {
+        match kind {
+            DistanceModel::Learned => self.learned_edge_max_s,
+            DistanceModel::Ridge => self.edge_max_s,
         }
     }
 

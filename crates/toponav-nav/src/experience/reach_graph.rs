@@ -72,27 +72,46 @@ pub fn localise(
     desc: &PlaceDescriptor,
 ) -> Option<(usize, f64)> {
     let radius = 2.0 * cfg.edge_candidate_m;
-    let (near, far): (Vec<usize>, Vec<usize>) = (0..graph.len())
-        .partition(|&i| pose.position().dist(graph.nodes()[i].pose.position()) <= radius);
-    let nodes = |ix: &[usize]| ix.iter().map(|&i| &graph.nodes()[i]).collect::<Vec<_>>();
-    // (place, time compared, time predicted)
-    let mut scored: Vec<(usize, f64, f64)> = near
+    let nodes = graph.nodes();
+    let is_near: Vec<bool> = nodes
         .iter()
-        .copied()
-        .zip(head.predict_to(&pose, desc, &nodes(&near)))
-        .map(|(i, t)| (i, t, t))
+        .map(|n| pose.position().dist(n.pose.position()) <= radius)
         .collect();
-    if !far.is_empty() {
-        if let Some(t) = head.predict_appearance_to(desc, &nodes(&far)) {
-            let m = cfg.relocalise_margin_s;
-            scored.extend(far.iter().copied().zip(t).map(|(i, t)| (i, t + m, t)));
-            scored.sort_by_key(|&(i, ..)| i);
-        }
-    }
+    let pick = |want: bool| -> Vec<&PlaceNode> {
+        nodes
+            .iter()
+            .zip(&is_near)
+            .filter(|(_, &k)| k == want)
+            .map(|(n, _)| n)
+            .collect()
+    };
+    let near_t = head.predict_to(&pose, desc, &pick(true));
+    let near_best = near_t.iter().copied().fold(f64::INFINITY, f64::min);
+    // A far place is compared at its time plus the margin, so it cannot win
+    // once a near place is predicted below the margin: its appearance is
+    // not judged at all then.
+    let margin = cfg.relocalise_margin_s;
+    let far = pick(false);
+    let far_t = if far.is_empty() || near_best < margin {
+        None
+    } else {
+        head.predict_appearance_to(desc, &far)
+    };
+    let (mut near_t, mut far_t) = (near_t.into_iter(), far_t.map(Vec::into_iter));
     let mut best: Option<(usize, f64, f64)> = None;
-    for s in scored {
-        if best.is_none_or(|(_, bt, _)| s.1 < bt) {
-            best = Some(s);
+    for (i, &k) in is_near.iter().enumerate() {
+        let scored = if k {
+            near_t.next().map(|t| (t, t))
+        } else {
+            far_t
+                .as_mut()
+                .and_then(Iterator::next)
+                .map(|t| (t + margin, t))
+        };
+        if let Some((c, t)) = scored {
+            if best.is_none_or(|(_, bc, _)| c < bc) {
+                best = Some((i, c, t));
+            }
         }
     }
     let best = best.map(|(i, _, t)| (i, t));
@@ -140,8 +159,8 @@ mod tests {
         fn rmse_s(&self) -> f64 {
             f64::NAN
         }
-        fn kind(&self) -> &'static str {
-            "learned"
+        fn kind(&self) -> crate::experience::DistanceModel {
+            crate::experience::DistanceModel::Learned
         }
     }
 

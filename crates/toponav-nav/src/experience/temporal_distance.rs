@@ -15,6 +15,7 @@
 //! localisation look at every place of the graph, not only those near the
 //! odometry pose ([`crate::experience::localise`]).
 
+use super::config::DistanceModel;
 use super::descriptor::{PlaceDescriptor, RINGS};
 use super::graph::PlaceNode;
 use super::reachability::ReachabilityHead;
@@ -49,8 +50,9 @@ pub trait TemporalDistance: std::fmt::Debug + Send + Sync {
     /// pairs, seconds (NaN: unknown).
     fn rmse_s(&self) -> f64;
 
-    /// `"ridge"` or `"learned"` (for summaries).
-    fn kind(&self) -> &'static str;
+    /// Which kind of model this is (it picks the edge threshold,
+    /// [`crate::experience::ExperienceConfig::edge_max_for`]).
+    fn kind(&self) -> DistanceModel;
 }
 
 impl TemporalDistance for ReachabilityHead {
@@ -66,8 +68,8 @@ impl TemporalDistance for ReachabilityHead {
         self.rmse_s
     }
 
-    fn kind(&self) -> &'static str {
-        "ridge"
+    fn kind(&self) -> DistanceModel {
+        DistanceModel::Ridge
     }
 }
 
@@ -198,6 +200,6 @@ mod tests {
         let m: &dyn TemporalDistance = &head;
         assert_eq!(m.predict_appearance_to(&d, &[&n]), None);
         assert_eq!(m.predict_to(&Pose2::default(), &d, &[&n]), vec![2.0]);
-        assert_eq!(m.kind(), "ridge");
+        assert_eq!(m.kind(), DistanceModel::Ridge);
     }
 }
