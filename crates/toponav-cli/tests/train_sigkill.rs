@@ -45,6 +45,10 @@ fn args(out: &Path) -> Vec<String> {
         "1500",
         "--validation-episodes",
         "1",
+        // The binary probes and the library run does not: probes leave no
+        // trace, so both must end with the same bytes.
+        "--probe-episodes",
+        "2",
         "--scenarios",
         "open",
         "--out",
@@ -148,6 +152,7 @@ fn library_run(cfg: &TopoNavConfig, out: &Path) -> Reference {
         checkpoint_every: 1,
         validate_every: 1500,
         validation_episodes: 1,
+        probe_episodes: 0,
         train_pairs: 2,
         barn: None,
     };

@@ -54,6 +54,10 @@ impl Learner for HdqnLearner {
     fn init_weights(&mut self, dir: &Path) -> Result<(), String> {
         self.0.load_weights_only(dir).map_err(|e| e.to_string())
     }
+    fn set_probe(&mut self, on: bool) -> bool {
+        self.0.set_probe(on);
+        true
+    }
     fn end_episode(&mut self, final_obs: Option<&Observation>, reached_goal: bool) {
         self.0.end_episode(final_obs, Some(reached_goal))
     }

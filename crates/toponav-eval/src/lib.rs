@@ -21,6 +21,7 @@ pub mod metrics;
 pub mod perception;
 pub mod picture;
 pub mod plot;
+pub mod probes;
 pub mod renamed;
 pub mod render;
 pub mod report;

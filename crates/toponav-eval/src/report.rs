@@ -162,7 +162,7 @@ pub fn render_report_with(
     let _ = writeln!(s, "# TopoNav evaluation report\n");
     let _ = writeln!(
         s,
-        "{episodes} episodes per scenario and method (worlds x start/goal pairs), evaluation seeds. \
+        "{episodes} episodes per scenario and method (worlds x start/goal pairs). \
          Rates and coverage in percent, times in seconds, lengths in metres; times and lengths over \
          successful episodes, as in the paper. Brackets: 95 % intervals (Wilson for rates, bootstrap \
          for means). Every number below comes from this run (`results.json`, `episodes.csv`).\n"

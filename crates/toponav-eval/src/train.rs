@@ -37,6 +37,14 @@ pub trait Learner: Agent {
             dir.display()
         ))
     }
+    /// Enters or leaves probe mode ([`crate::probes`]): greedy, the
+    /// low-level controller alone driving to each episode's goal, leaving
+    /// no trace in training. Returns whether the learner has one (the
+    /// default: no).
+    fn set_probe(&mut self, on: bool) -> bool {
+        let _ = on;
+        false
+    }
     /// The episode just ended: its final observation and whether the goal
     /// was reached (ground truth), so the last transition is exact.
     fn end_episode(&mut self, final_obs: Option<&toponav_core::Observation>, reached_goal: bool) {
@@ -62,6 +70,9 @@ pub struct TrainPlan {
     /// Validation episodes per scenario (validation seeds, pairs 0 and 1
     /// of each world: `validation_episodes / 2` worlds).
     pub validation_episodes: usize,
+    /// Probe targets per scenario driven after each validation round
+    /// ([`crate::probes`]; 0: none).
+    pub probe_episodes: usize,
     /// Start/goal pairs driven per training world before the next world
     /// (at most `sim.scenario.pairs_per_world`): fewer pairs, more worlds.
     pub train_pairs: u64,
@@ -230,6 +241,8 @@ pub enum TrainEvent<'a> {
     Episode(&'a EpisodeRecord, &'a TrainState, serde_json::Value),
     /// A validation round ended.
     Validated(&'a Validation),
+    /// The probes after a validation round ended.
+    Probed(&'a crate::probes::ProbeRound),
     /// A checkpoint is about to be written (with this state): files that
     /// must not fall behind the checkpoint (the logs up to it) are written
     /// now; a resume drops rows past its checkpoint, never misses one.
@@ -456,6 +469,11 @@ pub fn train(
                 write_best(agent, out)?;
             }
             on(TrainEvent::Validated(&v));
+            let probes =
+                crate::probes::run_probes(agent, cfg, plan, plan.probe_episodes, state.env_steps)?;
+            if let Some(p) = probes {
+                on(TrainEvent::Probed(&p));
+            }
         }
         if state.env_steps - state.last_checkpoint >= plan.checkpoint_every || last {
             state.last_checkpoint = state.env_steps;

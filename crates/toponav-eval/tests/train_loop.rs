@@ -78,6 +78,7 @@ fn resumed_training_ends_where_an_uninterrupted_run_ends() {
         checkpoint_every: 300,
         validate_every: 600,
         validation_episodes: 1,
+        probe_episodes: 0,
         train_pairs: 10,
         barn: None,
     };

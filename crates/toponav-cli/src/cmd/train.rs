@@ -1,7 +1,8 @@
 //! `toponav train`: trains a learned method on the training seeds, picks
 //! its best weights on the validation seeds, and writes `weights/` (the
 //! best), `weights.json` (how they were made), `train_log.csv` (one row per
-//! episode), `validation.csv`, `curve.png`, and `checkpoint/` (weights,
+//! episode), `validation.csv`, `probes.csv` (the sub-controller on fixed
+//! probe targets after each validation round), `curve.png`, and `checkpoint/` (weights,
 //! optimisers, replay and the loop's position, swapped in atomically every
 //! `--checkpoint-every` steps; `--resume` continues from it exactly).
 
@@ -54,6 +55,15 @@ pub struct TrainArgs {
     /// the last round of the best 3-round moving average of the score.
     #[arg(long, default_value_t = 50, value_parser = clap::value_parser!(u64).range(1..=10_000))]
     validation_episodes: u64,
+    /// Probe targets per scenario after each validation round (0: none):
+    /// the sub-controller alone drives greedily to fixed targets 2, 4 and
+    /// 6 m away in line of sight, within the option timeout, in worlds of
+    /// its own (validation seeds 1400000 on). `probes.csv` gets one row per
+    /// round, scenario and distance, so the sub-controller's quality shows
+    /// apart from the meta-controller's. Probes leave no trace: a run
+    /// trains to the same bytes with or without them.
+    #[arg(long, default_value_t = 20, value_parser = clap::value_parser!(u64).range(0..=1000))]
+    probe_episodes: u64,
     /// Start/goal pairs per training world (fewer pairs, more worlds).
     #[arg(long, default_value_t = 2, value_parser = clap::value_parser!(u64).range(1..=1000))]
     train_pairs: u64,
@@ -144,6 +154,7 @@ pub fn run(a: TrainArgs) -> Result<()> {
         checkpoint_every: a.checkpoint_every,
         validate_every: a.validate_every,
         validation_episodes: a.validation_episodes as usize,
+        probe_episodes: a.probe_episodes as usize,
         train_pairs: a.train_pairs,
         barn,
     };
@@ -230,6 +241,12 @@ pub fn run(a: TrainArgs) -> Result<()> {
             }
         }
     }
+    let probes_path = a.out.join("probes.csv");
+    let mut probes_csv = format!("{}\n", toponav_eval::probes::ProbeRound::CSV_HEADER);
+    if a.resume {
+        let old = read_run_file(&probes_path).unwrap_or_default();
+        probes_csv.push_str(&rows_up_to(&old, keep));
+    }
     let bar = ProgressBar::new(a.steps);
     bar.set_style(
         ProgressStyle::with_template(
@@ -272,6 +289,19 @@ pub fn run(a: TrainArgs) -> Result<()> {
                     recent.len()
                 ));
             }
+            TrainEvent::Probed(p) => {
+                probes_csv.push_str(&p.csv_rows());
+                let line = format!(
+                    "probes at {} steps: sub-controller reached {:.0} % of its targets",
+                    p.env_steps,
+                    100.0 * p.success_rate()
+                );
+                if bar.is_hidden() {
+                    eprintln!("{line}");
+                } else {
+                    bar.println(line);
+                }
+            }
             TrainEvent::Validated(v) => {
                 vals.push((v.env_steps as f64, v.success_rate, v.spl));
                 val_csv.push_str(&format!(
@@ -310,6 +340,10 @@ pub fn run(a: TrainArgs) -> Result<()> {
                         )
                         .map_err(anyhow::Error::from)
                     })
+                    .and_then(|_| {
+                        toponav_eval::io::write_atomic(&probes_path, probes_csv.as_bytes())
+                            .map_err(anyhow::Error::from)
+                    })
                     .and_then(|_| write_curve(&a.out, &eps, &vals));
                 if let Err(e) = r {
                     io_error.get_or_insert(e);
@@ -342,6 +376,7 @@ pub fn run(a: TrainArgs) -> Result<()> {
         "validation_rule": "greedy episodes on validation seeds 1000000-1499999 (two pairs per world); score = (success rate + SPL) / 2; shipped: the last round of the best 3-round moving average (once a run has 3 rounds, only full windows compete)",
         "train_pairs_per_world": a.train_pairs,
         "validation_episodes_per_scenario": a.validation_episodes,
+        "probe_episodes_per_scenario": a.probe_episodes,
         // validation.csv holds every sitting's rounds.
         "best_validation": validation_row(&val_csv, final_state.best_at_steps),
         "stats": agent.stats(),
@@ -461,6 +496,22 @@ fn copy_files(from: &Path, to: &Path) -> Result<(), toponav_eval::EvalError> {
         toponav_eval::io::write_atomic(&to.join(&n), &bytes)?;
     }
     Ok(())
+}
+
+/// The data rows of a CSV text whose first field (a step count) is at
+/// most `keep`, header dropped: what survives a resume from a checkpoint
+/// at `keep` steps.
+fn rows_up_to(csv: &str, keep: u64) -> String {
+    csv.lines()
+        .skip(1)
+        .filter(|l| {
+            l.split(',')
+                .next()
+                .and_then(|v| v.parse::<u64>().ok())
+                .is_some_and(|s| s <= keep)
+        })
+        .map(|l| format!("{l}\n"))
+        .collect()
 }
 
 /// A text file of a run folder (its log, commands, validation rounds) read

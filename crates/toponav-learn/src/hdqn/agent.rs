@@ -93,6 +93,9 @@ pub struct HdqnAgent {
     pub(super) external: Option<(Level, SharedPolicy)>,
     /// The DWA driver (with `driver = dwa`).
     pub(super) dwa_driver: Option<DwaDriver>,
+    /// In probe mode ([`super::probe`]): what probe mode restores when it
+    /// ends. `None`: not probing.
+    pub(super) probe: Option<Box<super::probe::ProbeSaved>>,
 }
 
 /// SplitMix64 finaliser, to derive independent seeds.
@@ -170,6 +173,7 @@ impl HdqnAgent {
             ep: Episode::new(map, RewardShaper::new(toponav.reward.clone())),
             scratch: Scratch::default(),
             external: None,
+            probe: None,
             dwa_driver: (cfg.driver == Driver::Dwa)
                 .then(|| DwaDriver::new(&dwa))
                 .flatten(),
@@ -255,6 +259,20 @@ impl HdqnAgent {
             .map(|o| (o.target.category, o.target.anchor))
     }
 
+    /// The sub-controller's training epsilon for an option of `category`:
+    /// the per-category adaptive tracker (hierarchical), the same tracker
+    /// over whole episodes (flat, `flat_adaptive_epsilon`), or the fixed
+    /// schedule `sub.epsilon` (flat, otherwise).
+    pub(super) fn sub_exploration(&self, category: Category) -> f32 {
+        if self.cfg.hierarchy {
+            self.goal_eps.epsilon(category.index())
+        } else if self.cfg.flat_adaptive_epsilon {
+            self.goal_eps.epsilon(Category::Goal.index())
+        } else {
+            self.sub.epsilon()
+        }
+    }
+
     /// Counters and learning state.
     pub fn stats(&self) -> HdqnStats {
         let c = &self.counters;
@@ -262,7 +280,7 @@ impl HdqnAgent {
         let sub_epsilon = if self.cfg.hierarchy {
             Category::ALL.iter().map(|&k| eps(k)).sum::<f32>() / N_CATEGORIES as f32
         } else {
-            self.sub.epsilon()
+            self.sub_exploration(Category::Goal)
         };
         HdqnStats {
             training: self.training,

@@ -161,6 +161,22 @@ pub struct HdqnConfig {
     /// progress, reach, step or collision terms and no shaped terms. This
     /// is the `dqn` method, the paper's starting point. Default `false`.
     pub extrinsic_only: bool,
+    /// `true` (flat variants only, `hierarchy = false`): the flat learner
+    /// explores as the hierarchical sub-controller does, by `sub_epsilon`'s
+    /// adaptive tracker with the whole episode as one attempt at the goal
+    /// (the ramp over `anneal_attempts` episodes, then epsilon follows the
+    /// failure rate of the last `window` episodes up to
+    /// `adaptive_ceiling`), instead of `sub.epsilon`'s fixed schedule.
+    /// Default `false`. Tried against the flat learners' collapse (with the
+    /// fixed schedule, `toponav-no-hierarchy` fell from 0.85 validation
+    /// success at 300 000 steps to 0.36-0.47 from 600 000 on) in two pilot
+    /// runs of 1 M steps (seeds 0 and 1, 2026-12-21): both still collapsed,
+    /// sooner and further (0.87 and 0.85 at 300 000-400 000 steps, 0.21
+    /// and 0.28 at 800 000), while their own training episodes, exploring
+    /// at 0.15-0.19, held 99 % in `open` until 500 000 steps and then fell
+    /// too: exploration is not what fails. Kept for the record and for
+    /// experiments; see `assets/hdqn/README.md`.
+    pub flat_adaptive_epsilon: bool,
     /// The meta-policy: learned (default) or Algorithm 1 over the same
     /// candidates (`toponav-heuristic`); see [`super::rules`].
     pub meta_rule: MetaRule,
@@ -241,6 +257,7 @@ impl Default for HdqnConfig {
             use_map: true,
             grid: false,
             extrinsic_only: false,
+            flat_adaptive_epsilon: false,
             meta_rule: MetaRule::Learned,
             driver: Driver::Learned,
             rule_selection: Some(toponav_nav::toponav::SelectionConfig {

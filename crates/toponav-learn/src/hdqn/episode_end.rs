@@ -97,6 +97,11 @@ impl HdqnAgent {
             // A cut option (time limit, or the goal reached on the way to
             // another subgoal) is neither a success nor a failure of its own.
             self.end_option(&opt, own, own);
+            if self.training && !self.cfg.hierarchy {
+                // The flat learner's attempt is the whole episode: a time
+                // limit is a failure here.
+                self.goal_eps.record(Category::Goal.index(), reached_goal);
+            }
             if let (true, true, Some(run)) = (self.training, self.cfg.hierarchy, opt.run) {
                 let cands = self.candidates(obs, pose);
                 let mask = self.meta_state(obs, twist, &cands);

@@ -63,7 +63,8 @@
 // The agent and its control step: `agent` (the type, its constructor,
 // accessors and `Agent` impl), `episode` (per-episode state), `step` (the
 // control step and the sub-controller's decisions), `options` (the
-// meta-controller's option ends and subgoal choice), `episode_end`.
+// meta-controller's option ends and subgoal choice), `episode_end`,
+// `probe` (the sub-controller alone, for the training loop's probes).
 pub mod agent;
 mod episode;
 mod episode_end;
@@ -71,6 +72,7 @@ pub mod external;
 pub mod grid_memory;
 mod hindsight;
 mod options;
+pub mod probe;
 pub mod rules;
 mod step;
 // Subgoal candidates: one candidate, and the pool of a decision.

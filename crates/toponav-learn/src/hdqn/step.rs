@@ -243,7 +243,7 @@ impl HdqnAgent {
             self.counters.shield_all_masked += 1;
         }
         self.close_decision(pose, twist, &verdict.allowed, false);
-        if self.cfg.hierarchy {
+        if self.cfg.hierarchy && self.probe.is_none() {
             let end = self.option_end(p, t);
             if self.ep.option.is_none() || end.is_some() {
                 self.switch_option(obs, end.unwrap_or(false), twist, Some(&verdict.allowed));
@@ -282,11 +282,7 @@ impl HdqnAgent {
         let a = if let Some(a) = ext {
             Some(a)
         } else if self.training {
-            let eps = if self.cfg.hierarchy {
-                self.goal_eps.epsilon(category.index())
-            } else {
-                self.sub.epsilon()
-            };
+            let eps = self.sub_exploration(category);
             self.sub
                 .act_with_epsilon(state, Some(mask), eps, &mut self.explore_rng)
         } else {

@@ -48,6 +48,14 @@ pub struct TaskRewardConfig {
     /// Cap on the positive shaped income per episode (after
     /// `shaped_weight`). Ours: 0.5, half the goal bonus.
     pub intrinsic_cap: f64,
+    /// Cap on the shaped penalties per episode (after `shaped_weight`),
+    /// as a positive number: once an episode's penalties reach it, further
+    /// ones are not charged. `None` (default): uncapped, the paper's
+    /// terms as they are (the revisit penalty `r_p` grows with the time
+    /// spent in a cell: -11.6 in one stuck 147 s episode against +1 for
+    /// the goal).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub penalty_cap: Option<f64>,
 }
 
 impl Default for TaskRewardConfig {
@@ -58,6 +66,7 @@ impl Default for TaskRewardConfig {
             goal_bonus: 1.0,
             shaped_weight: 0.1,
             intrinsic_cap: 0.5,
+            penalty_cap: None,
         }
     }
 }
@@ -71,6 +80,7 @@ impl TaskRewardConfig {
             ("goal_bonus", self.goal_bonus),
             ("shaped_weight", self.shaped_weight),
             ("intrinsic_cap", self.intrinsic_cap),
+            ("penalty_cap", self.penalty_cap.unwrap_or(0.0)),
         ] {
             if !(v.is_finite() && (0.0..=1000.0).contains(&v)) {
                 return Err(LearnError::Config {
@@ -156,9 +166,12 @@ impl TaskReward {
                 * (r_in + f(terms.r_sg) + f(terms.r_fe) + f(terms.r_ep) + f(terms.r_ue));
         let room = (cfg.intrinsic_cap - self.sums.intrinsic).max(0.0);
         let paid = (cfg.shaped_weight * income.max(0.0)).min(room);
-        let penalty = cfg.shaped_weight
+        let mut penalty = cfg.shaped_weight
             * rc.weight_penalty
             * (f(terms.r_p) + f(terms.r_sd) + f(terms.r_te) + f(terms.r_ob)).min(0.0);
+        if let Some(cap) = cfg.penalty_cap {
+            penalty = penalty.max((-cap - self.sums.penalty).min(0.0));
+        }
         let goal = if s.reached_goal { cfg.goal_bonus } else { 0.0 };
         self.sums.time += time;
         self.sums.intrinsic += paid;
@@ -243,6 +256,40 @@ mod tests {
             },
         );
         assert!(v < 0.0 && r.sums.intrinsic == 0.0);
+    }
+
+    #[test]
+    fn a_penalty_cap_bounds_an_episodes_penalties_and_none_leaves_them() {
+        let rc = RewardConfig::default();
+        let stuck = RewardTerms {
+            r_p: -2.0,
+            ..Default::default()
+        };
+        let step = TaskStep {
+            dt: 0.1,
+            reached_goal: false,
+            first_milestone: false,
+        };
+        let run = |cap: Option<f64>| {
+            let cfg = TaskRewardConfig {
+                penalty_cap: cap,
+                ..TaskRewardConfig::default()
+            };
+            let mut t = TaskReward::default();
+            let total: f64 = (0..600).map(|_| t.step(&cfg, &rc, &stuck, step)).sum();
+            (t.sums.penalty, total)
+        };
+        let (uncapped, _) = run(None);
+        assert!(uncapped < -10.0, "{uncapped}");
+        let (capped, total) = run(Some(0.5));
+        assert!((capped + 0.5).abs() < 1e-9, "{capped}");
+        // Time still costs once the cap is reached.
+        assert!((total - (-0.5 - 0.01 * 60.0)).abs() < 1e-9, "{total}");
+        let bad = TaskRewardConfig {
+            penalty_cap: Some(-1.0),
+            ..TaskRewardConfig::default()
+        };
+        assert!(bad.validate("hdqn.task_reward").is_err());
     }
 
     #[test]
