@@ -177,6 +177,14 @@ pub struct HdqnConfig {
     /// too: exploration is not what fails. Kept for the record and for
     /// experiments; see `assets/hdqn/README.md`.
     pub flat_adaptive_epsilon: bool,
+    /// `true`: at every meta decision the scan's openings (the LiDAR's
+    /// frontier, `super::openings`) become subgoal nodes of the map unless
+    /// a node lies within `toponav.d_thresh`, so the map itself remembers
+    /// where unexplored space was seen (the paper's frontier nodes) after
+    /// the scan stops showing it. Default `false` (the shipped weights
+    /// were trained without); an experiment toward issue 16's dead-end
+    /// memory.
+    pub remember_openings: bool,
     /// The meta-policy: learned (default) or Algorithm 1 over the same
     /// candidates (`toponav-heuristic`); see [`super::rules`].
     pub meta_rule: MetaRule,
@@ -258,6 +266,7 @@ impl Default for HdqnConfig {
             grid: false,
             extrinsic_only: false,
             flat_adaptive_epsilon: false,
+            remember_openings: false,
             meta_rule: MetaRule::Learned,
             driver: Driver::Learned,
             rule_selection: Some(toponav_nav::toponav::SelectionConfig {

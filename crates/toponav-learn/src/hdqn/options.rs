@@ -121,6 +121,9 @@ impl HdqnAgent {
         if let Some(g) = self.ep.grid.as_mut() {
             g.prepare(pose.position());
         }
+        if self.cfg.remember_openings && self.cfg.use_map {
+            self.remember_openings(obs, pose, t);
+        }
         let cands = self.candidates(obs, pose);
         let mask = self.meta_state(obs, twist, &cands);
         let state = &self.scratch.meta_state;
@@ -199,6 +202,30 @@ impl HdqnAgent {
             timeout_s,
             trace: Vec::new(),
         });
+    }
+
+    /// Adds the current scan's openings ([`super::openings`]) to the map as
+    /// subgoal nodes, each unless a node lies within `d_thresh` of it, so
+    /// that a gap seen once stays a candidate (a frontier node while the
+    /// map's explored grid says its neighbourhood is unexplored) after it
+    /// leaves the scan (`remember_openings`).
+    fn remember_openings(&mut self, obs: &Observation, pose: Pose2, t: f64) {
+        let openings = super::openings::scan_openings(
+            &obs.scan,
+            pose,
+            self.dwa.robot_radius,
+            self.nav.detection_range,
+            super::candidate_pool::OPENING_JUMP_M,
+            super::candidate_pool::MAX_OPENINGS,
+        );
+        let d = self.nav.d_thresh;
+        for q in openings {
+            let near = self.ep.map.nearest(q).is_some_and(|(_, dist)| dist < d);
+            if !near {
+                let f = vec![0.0; self.nav.map.feature_len];
+                let _ = self.ep.map.add_node(NodeKind::Subgoal, q, f, t, None);
+            }
+        }
     }
 
     /// Map, exploration and counter bookkeeping of an option that ended
