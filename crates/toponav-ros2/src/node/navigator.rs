@@ -89,7 +89,15 @@ pub struct Navigator {
     /// Scan stamp (s) and wall time at the episode's first action.
     t0: Option<(f64, Instant)>,
     last_time: f64,
+    /// Episode time (s, the scan stamps' clock) from which the next
+    /// action is due: the agent acts at most once per `dt`, however fast
+    /// scans arrive.
+    next_act: Option<f64>,
 }
+
+/// How early (as a fraction of `dt`) a scan may come and still be acted
+/// on at its control period: scans at the nominal rate jitter.
+const ACT_SLACK: f64 = 0.25;
 
 impl Navigator {
     /// A navigator driving `agent`.
@@ -108,6 +116,7 @@ impl Navigator {
             episodes: 0,
             t0: None,
             last_time: 0.0,
+            next_act: None,
         }
     }
 
@@ -196,13 +205,17 @@ impl Navigator {
         self.reached = false;
         self.t0 = None;
         self.last_time = 0.0;
+        self.next_act = None;
         GoalUpdate::New
     }
 
     /// Decides what to publish at `now`: nothing before any data arrived;
     /// zero when the scan or odometry is stale (checked first, on every
-    /// tick); nothing without a goal or a new scan; else the agent's
-    /// command for the new scan.
+    /// tick); nothing without a goal or a new scan, or before the next
+    /// control period is due (the agent acts at most once per `dt` of the
+    /// scans' clock, at `dt`'s rate on average however fast scans come,
+    /// with `ACT_SLACK` for jitter); else the agent's command for the
+    /// newest scan.
     pub fn tick(&mut self, now: Instant) -> Command {
         let fresh = |t: Instant| now.saturating_duration_since(t) <= self.cfg.stale_timeout;
         if self.scan.is_none() && self.odom.is_none() {
@@ -227,8 +240,8 @@ impl Navigator {
         if self.reached || !self.fresh_scan {
             return Command::Wait;
         }
-        self.fresh_scan = false;
         if odom.pose.position().dist(goal) <= self.cfg.goal_radius {
+            self.fresh_scan = false;
             self.reached = true;
             return Command::Stop(StopReason::GoalReached);
         }
@@ -240,6 +253,18 @@ impl Navigator {
         } else {
             now.duration_since(w0).as_secs_f64()
         };
+        // One action per control period: a scan that comes early waits
+        // (still fresh) for its period, and the newest scan is then used.
+        let dt = if self.cfg.dt.is_finite() && self.cfg.dt > 0.0 {
+            self.cfg.dt
+        } else {
+            0.1
+        };
+        if self.next_act.is_some_and(|next| t < next - ACT_SLACK * dt) {
+            return Command::Wait;
+        }
+        self.next_act = Some(self.next_act.map_or(t + dt, |next| (next + dt).max(t - dt)));
+        self.fresh_scan = false;
         self.last_time = t.max(self.last_time);
         let obs = Observation {
             time: self.last_time,

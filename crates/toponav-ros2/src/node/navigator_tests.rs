@@ -115,3 +115,38 @@ fn images_without_a_detector_give_no_detections() {
     let mut n = navigator("dwa");
     assert_eq!(n.on_image(Image::new(8, 4)), None);
 }
+
+#[test]
+fn scans_ten_times_faster_than_the_control_period_still_give_one_action_per_period() {
+    let mut n = navigator("dwa");
+    let t = Instant::now();
+    n.on_odom(odom_at(0.0, 0.0, 0.0), t);
+    assert_eq!(n.on_goal(Vec2::new(50.0, 0.0)), GoalUpdate::New);
+    // 10 s of scans at 100 Hz (stamps 0.01 s apart), one tick per scan.
+    let mut drives = 0;
+    for k in 1..=1000u64 {
+        let now = t + Duration::from_millis(10 * k);
+        n.on_scan(open_scan(0.01 * k as f64, k), now);
+        n.on_odom(odom_at(0.0, 0.0, 0.01 * k as f64), now);
+        if let Command::Drive(_) = n.tick(now) {
+            drives += 1;
+        }
+    }
+    assert!((99..=101).contains(&drives), "{drives} actions in 10 s");
+    // Scans at the nominal 10 Hz with +-20 ms of jitter: every one acted on.
+    let mut n = navigator("dwa");
+    n.on_odom(odom_at(0.0, 0.0, 0.0), t);
+    n.on_goal(Vec2::new(50.0, 0.0));
+    let mut drives = 0;
+    for k in 1..=100u64 {
+        let jitter = if k % 2 == 0 { 0.02 } else { -0.02 };
+        let stamp = 0.1 * k as f64 + jitter;
+        let now = t + Duration::from_secs_f64(stamp + 0.05);
+        n.on_scan(open_scan(stamp, k), now);
+        n.on_odom(odom_at(0.0, 0.0, stamp), now);
+        if let Command::Drive(_) = n.tick(now) {
+            drives += 1;
+        }
+    }
+    assert_eq!(drives, 100);
+}

@@ -31,6 +31,11 @@ pub struct NodeLoop<'a> {
     last_zero: Option<Instant>,
     burst_until: Option<Instant>,
     stop_period: Duration,
+    /// The last drive command and when it was published: held (published
+    /// again) while the navigator waits for a fresh scan, so `/cmd_vel`
+    /// never falls silent mid-drive (a base's watchdog would stop the
+    /// robot) until the data go stale and zero follows.
+    last_drive: Option<(Twist, Instant)>,
     next_graph: Instant,
     next_save: Instant,
 }
@@ -50,6 +55,7 @@ impl<'a> NodeLoop<'a> {
             last_zero: None,
             burst_until: None,
             stop_period: Duration::from_secs_f64(1.0 / p.node.stop_rate_hz),
+            last_drive: None,
             next_graph: now,
             next_save: now + Duration::from_secs_f64(p.node.map_save_period_s),
         }
@@ -183,11 +189,13 @@ impl<'a> NodeLoop<'a> {
         match cmd {
             Command::Drive(t) => {
                 self.send(t);
+                self.last_drive = Some((t, now));
                 if self.stop_reason.take().is_some() {
                     self.warn.info("driving");
                 }
             }
             Command::Stop(reason) => {
+                self.last_drive = None;
                 if self.stop_reason != Some(reason) {
                     self.announce(reason);
                     self.stop_reason = Some(reason);
@@ -205,6 +213,13 @@ impl<'a> NodeLoop<'a> {
             Command::Wait => {
                 if self.burst_until.is_some_and(|t| now < t) {
                     self.zero_if_due(now);
+                } else if let Some((t, at)) = self.last_drive {
+                    // Held at 1.5 periods of the stop rate: scans at the
+                    // nominal rate (jittering) are not doubled.
+                    if now.duration_since(at) >= self.stop_period.mul_f64(1.5) {
+                        self.send(t);
+                        self.last_drive = Some((t, now));
+                    }
                 }
             }
         }
