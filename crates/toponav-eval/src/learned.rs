@@ -101,9 +101,14 @@ pub fn hdqn_config_for(method: &str, cfg: &TopoNavConfig) -> Result<HdqnConfig, 
         "toponav-no-map" => h.use_map = false,
         "toponav-no-hierarchy" => {
             // The flat ablation optimises the meta-controller's task
-            // reward, so it gets the meta-controller's discount too.
+            // reward decision by decision, with its own discount
+            // (`hdqn.sub.gamma`, 0.99 per 0.3 s decision; the task
+            // reward's goal progress is potential-based for it). With the
+            // meta-controller's 0.998 it collapsed in every 1 M-step run
+            // (validation success 0.85 at 300 000-400 000 steps, 0.2-0.5
+            // from 600 000 on, in three runs and both exploration rules);
+            // with 0.99 it did not (assets/hdqn/README.md).
             h.hierarchy = false;
-            h.sub.gamma = h.meta.gamma;
         }
         "dqn" => {
             h.hierarchy = false;

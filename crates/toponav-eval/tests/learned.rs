@@ -25,6 +25,12 @@ fn each_learned_method_is_its_variant() {
     assert_eq!(flags("toponav-no-map"), (true, false, false));
     assert_eq!(flags("toponav-no-hierarchy"), (false, true, false));
     assert_eq!(flags("dqn"), (false, true, true));
+    // The flat learners learn with their own discount (0.99 per decision),
+    // not the meta-controller's (0.998).
+    for m in ["toponav-no-hierarchy", "dqn"] {
+        let h = hdqn_config_for(m, &cfg).unwrap();
+        assert_eq!((h.sub.gamma, h.meta.gamma), (0.99, 0.998), "{m}");
+    }
     // Only the grid variant and its Algorithm 1 twin keep the grid.
     for m in ["toponav-grid", "toponav-grid-heuristic"] {
         let h = hdqn_config_for(m, &cfg).unwrap();

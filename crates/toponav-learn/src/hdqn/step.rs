@@ -364,7 +364,15 @@ impl HdqnAgent {
         } else {
             self.cfg.task_reward.potential(to_go)
         };
-        let shaping = self.meta.learner.cfg.gamma as f64 * phi_now - pend.phi_start;
+        // The discount of the learner the shaping is paid to (the flat
+        // learner's own, the meta-controller's otherwise), so that it is
+        // potential-based for that learner's return.
+        let gamma = if self.cfg.hierarchy {
+            self.meta.learner.cfg.gamma
+        } else {
+            self.sub.cfg.gamma
+        };
+        let shaping = gamma as f64 * phi_now - pend.phi_start;
         if shaping.is_finite() {
             acc += shaping;
             self.ep.task.add_progress(shaping);
