@@ -158,7 +158,7 @@ fn publish_load(stop: Arc<AtomicBool>) {
         let stalled = now >= STALL_AT && now < STALL_AT + STALL;
         if !stalled {
             publish(&scans, scan(wall_s(), &frames), |_| ());
-            if k % 2 == 0 {
+            if k.is_multiple_of(2) {
                 publish(&odoms, odom(wall_s(), &frames), |_| ());
             }
         }
