@@ -56,6 +56,14 @@ pub struct LearnedConfig {
     /// the spread across seeds (REPORT.md, `seeds.json`; see
     /// [`crate::report_seeds`]). Default: true.
     pub seed_spread: bool,
+    /// Only these methods get the spread across seeds (`None`: every
+    /// evaluated learned method with extra seeds). `toponav eval` without
+    /// `--methods` sets `["toponav"]` when the file leaves it unset, so
+    /// that the default evaluation stays under 15 minutes on 2 cores (with
+    /// `toponav-no-hierarchy`'s two extra seeds too it took 16 min 42 s);
+    /// `--methods toponav-no-hierarchy` reports that method's spread.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub seed_spread_methods: Option<Vec<String>>,
 }
 
 impl Default for LearnedConfig {
@@ -64,6 +72,7 @@ impl Default for LearnedConfig {
             dir: "assets/hdqn".into(),
             weights: BTreeMap::new(),
             seed_spread: true,
+            seed_spread_methods: None,
         }
     }
 }

@@ -62,6 +62,12 @@ pub fn seed_methods(methods: &[String], cfg: &TopoNavConfig) -> Vec<(String, Vec
     methods
         .iter()
         .filter(|m| is_learned(m) && !cfg.learned.weights.contains_key(*m))
+        .filter(|m| {
+            cfg.learned
+                .seed_spread_methods
+                .as_ref()
+                .is_none_or(|only| only.contains(m))
+        })
         .map(|m| (m.clone(), extra_seed_dirs(cfg, m)))
         .filter(|(_, s)| !s.is_empty())
         .collect()

@@ -40,7 +40,9 @@ pub struct EvalArgs {
     /// Comma-separated methods (default: every method this build implements
     /// but the opt-in ones, which run when named: frontier-nearest,
     /// toponav-alg2, toponav-grid, toponav-grid-heuristic, ving-ridge,
-    /// ltvn-ridge).
+    /// ltvn-ridge). The default set reports the spread across training
+    /// seeds of `toponav` only (`[learned] seed_spread_methods`); named
+    /// methods get theirs when extra seeds ship.
     #[arg(long, value_delimiter = ',')]
     methods: Option<Vec<String>>,
     /// Episodes per scenario and method (10 worlds x 10 start/goal pairs = 100; at most 100000).
@@ -239,6 +241,12 @@ pub fn run(a: EvalArgs) -> Result<()> {
     };
     if methods.is_empty() {
         return Err(bad("--methods: give at least one method"));
+    }
+    // The default evaluation reports the spread across seeds of `toponav`
+    // only (the 15-minute budget); naming methods reports theirs.
+    let default_set: Vec<String> = default_methods().into_iter().map(String::from).collect();
+    if methods == default_set && cfg.learned.seed_spread_methods.is_none() {
+        cfg.learned.seed_spread_methods = Some(vec!["toponav".into()]);
     }
     // A name given twice would run (and report) the same rows twice.
     for (flag, names) in [("--methods", &methods), ("--scenarios", &scenario_names)] {
