@@ -31,9 +31,6 @@ const RUN: Duration = Duration::from_secs(60);
 /// The valid scan and odometry stream stops here for `STALL`.
 const STALL_AT: Duration = Duration::from_secs(30);
 const STALL: Duration = Duration::from_secs(3);
-/// The node's control period (`sim.robot.dt`) and stale timeout.
-const PERIOD: f64 = 0.1;
-const STALE_S: f64 = 0.5;
 
 fn wall_s() -> f64 {
     SystemTime::now()
@@ -232,6 +229,12 @@ fn the_node_survives_a_flood_a_fast_scan_and_a_stall() {
     }
     stop.store(true, Ordering::Relaxed);
     load.join().expect("publisher thread");
+    // The node's control period (`sim.robot.dt`) and stale timeout, as it
+    // runs them (defaults).
+    let period = toponav_eval::TopoNavConfig::default().sim.robot.dt;
+    let stale_s = toponav_ros2::params::RosParams::default()
+        .node
+        .stale_timeout_s;
     let at = |c: &(Instant, f64, f64)| c.0.duration_since(t0).as_secs_f64();
     // Never silent for more than 3 control periods (5 ms polling slack).
     let gap = cmds
@@ -246,7 +249,7 @@ fn the_node_survives_a_flood_a_fast_scan_and_a_stall() {
         .map(|c| at(c) - s0);
     let moving_in_stall = cmds
         .iter()
-        .filter(|c| at(c) > s0 + STALE_S + 0.3 && at(c) < s1 && (c.1 != 0.0 || c.2 != 0.0))
+        .filter(|c| at(c) > s0 + stale_s + 0.3 && at(c) < s1 && (c.1 != 0.0 || c.2 != 0.0))
         .count();
     let drives_after = cmds
         .iter()
@@ -261,7 +264,7 @@ fn the_node_survives_a_flood_a_fast_scan_and_a_stall() {
         "load test: {} commands, rate {rate:.2} Hz while driving (nominal {:.0}), longest gap {:.3} s, \
          first zero {first_zero:?} s after the stall, RSS {early} KiB at 10 s, {late} KiB at {:.0} s",
         cmds.len(),
-        1.0 / PERIOD,
+        1.0 / period,
         gap,
         rss.last().map_or(0.0, |r| r.0)
     );
@@ -271,9 +274,9 @@ fn the_node_survives_a_flood_a_fast_scan_and_a_stall() {
         .map(|r| format!("{:.0} s {} KiB", r.0, r.1))
         .collect();
     eprintln!("node RSS: {}", every10.join(", "));
-    assert!(gap <= 3.0 * PERIOD + 0.05, "/cmd_vel silent for {gap:.3} s");
+    assert!(gap <= 3.0 * period + 0.05, "/cmd_vel silent for {gap:.3} s");
     let fz = first_zero.expect("a zero command in the stall");
-    assert!(fz <= STALE_S + 0.3, "zero only {fz:.2} s into the stall");
+    assert!(fz <= stale_s + 0.3, "zero only {fz:.2} s into the stall");
     assert_eq!(moving_in_stall, 0, "non-zero commands on stale data");
     assert!(drives_after, "the node did not drive again after the stall");
     assert!(
@@ -281,11 +284,20 @@ fn the_node_survives_a_flood_a_fast_scan_and_a_stall() {
         "command rate {rate:.2} Hz with scans at 100 Hz"
     );
     // Flat once warm: allocator and DDS buffers fill up in the first half
-    // minute (the flood's 800 KB scans), then nothing grows.
-    let mid = rss.iter().find(|r| r.0 >= 40.0).map_or(0, |r| r.1);
+    // minute and around the stall (the flood's 800 KB scans, the burst on
+    // resuming; one step of about 6 MB, seen anywhere from 30 to 45 s),
+    // then nothing grows: the peak of the last 15 s is that of 15-45 s.
+    let peak = |lo: f64, hi: f64| {
+        rss.iter()
+            .filter(|r| r.0 >= lo && r.0 < hi)
+            .map(|r| r.1)
+            .max()
+            .unwrap_or(0)
+    };
+    let (warm, last) = (peak(15.0, 45.0), peak(45.0, f64::INFINITY));
     assert!(
-        late <= early + 16 * 1024 && late <= mid + 2 * 1024,
-        "memory grew from {early} KiB (10 s) and {mid} KiB (40 s) to {late} KiB"
+        late <= early + 16 * 1024 && last <= warm + 2 * 1024,
+        "memory grew from {early} KiB (10 s) and a peak of {warm} KiB (15-45 s) to {last} KiB"
     );
     let log = node.log();
     for what in [
