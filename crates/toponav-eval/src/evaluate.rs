@@ -6,7 +6,7 @@ use crate::error::EvalError;
 use crate::journal::Journal;
 use crate::methods::MethodRegistry;
 use crate::metrics::EpisodeRecord;
-use crate::runner::{episode_seed, run_episode, EpisodeId};
+use crate::runner::{run_episode, EpisodeId};
 use rayon::prelude::*;
 use serde::Serialize;
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -289,12 +289,7 @@ pub fn run_plan_with(
                         &mut given,
                         registry.detector(&t.method),
                     )?;
-                    let id = EpisodeId {
-                        scenario: t.scenario.clone(),
-                        world_seed: t.world_seed,
-                        pair,
-                        episode_seed: episode_seed(t.world_seed, pair),
-                    };
+                    let id = EpisodeId::new(t.scenario.clone(), t.world_seed, pair);
                     let rec = run_episode(&mut env, agent.as_mut(), &id)?;
                     if let Some(j) = opts.journal {
                         j.record(k, &rec)?;

@@ -191,19 +191,49 @@ pub fn probe_set(
     Ok(out)
 }
 
-/// Drives `per_scenario` probes per scenario of `plan` with `agent` in
-/// probe mode. `None` when the learner has no probe mode.
+/// The fixed probes of a run: per label of the plan (scenario, or
+/// `barn`), its probes. Built once per run ([`ProbeSet::new`]) and driven
+/// at every validation round.
+#[derive(Debug, Clone)]
+pub struct ProbeSet {
+    /// `(label, probes)` in plan order.
+    pub scenarios: Vec<(String, Vec<Probe>)>,
+}
+
+impl ProbeSet {
+    /// `per_scenario` probes for each label of `plan` ([`probe_set`]).
+    pub fn new(
+        plan: &TrainPlan,
+        cfg: &TopoNavConfig,
+        per_scenario: usize,
+    ) -> Result<Self, EvalError> {
+        let scenarios = plan
+            .labels()
+            .into_iter()
+            .enumerate()
+            .map(|(si, label)| Ok((label, probe_set(plan, cfg, si, per_scenario)?)))
+            .collect::<Result<_, EvalError>>()?;
+        Ok(Self { scenarios })
+    }
+
+    /// Whether there is no probe at all.
+    pub fn is_empty(&self) -> bool {
+        self.scenarios.iter().all(|(_, p)| p.is_empty())
+    }
+}
+
+/// Drives every probe of `set` with `agent` in probe mode. `None` when the
+/// set is empty or the learner has no probe mode.
 pub fn run_probes(
     agent: &mut dyn Learner,
     cfg: &TopoNavConfig,
-    plan: &TrainPlan,
-    per_scenario: usize,
+    set: &ProbeSet,
     env_steps: u64,
 ) -> Result<Option<ProbeRound>, EvalError> {
-    if per_scenario == 0 || !agent.set_probe(true) {
+    if set.is_empty() || !agent.set_probe(true) {
         return Ok(None);
     }
-    let result = drive_probes(agent, cfg, plan, per_scenario, env_steps);
+    let result = drive_probes(agent, cfg, set, env_steps);
     agent.set_probe(false);
     result.map(Some)
 }
@@ -211,13 +241,11 @@ pub fn run_probes(
 fn drive_probes(
     agent: &mut dyn Learner,
     cfg: &TopoNavConfig,
-    plan: &TrainPlan,
-    per_scenario: usize,
+    set: &ProbeSet,
     env_steps: u64,
 ) -> Result<ProbeRound, EvalError> {
     let mut scores = Vec::new();
-    for (si, label) in plan.labels().iter().enumerate() {
-        let probes = probe_set(plan, cfg, si, per_scenario)?;
+    for (label, probes) in &set.scenarios {
         for &d in &PROBE_DISTANCES_M {
             let (mut n, mut reached, mut time) = (0, 0, 0.0);
             for p in probes.iter().filter(|p| p.distance_m == d) {

@@ -147,6 +147,27 @@ pub fn render_report(
     render_report_with(rows, scenarios, methods, episodes, images, &[])
 }
 
+/// The paragraph above Table I on which worlds a run used: its first seed
+/// and that seed's range, so that a run on validation or training seeds
+/// never reads as one on the evaluation seeds.
+pub fn seed_paragraph(seed: u64) -> String {
+    use toponav_core::SeedRange;
+    match SeedRange::of(seed) {
+        Some(r) => format!(
+            "Worlds from seed {seed} on: {} seeds ({}-{}){}.\n\n",
+            r.name(),
+            r.start(),
+            r.end() - 1,
+            if r == SeedRange::Evaluation {
+                ""
+            } else {
+                "; numbers to report come from the evaluation seeds (2000000-2999999)"
+            }
+        ),
+        None => format!("Worlds from seed {seed} on, outside the named seed ranges.\n\n"),
+    }
+}
+
 /// [`render_report`] with `notes`, paragraphs placed right above Table I
 /// (for example the information arm its numbers come from).
 pub fn render_report_with(

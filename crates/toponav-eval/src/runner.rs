@@ -18,6 +18,19 @@ pub struct EpisodeId {
     pub episode_seed: u64,
 }
 
+impl EpisodeId {
+    /// Pair `pair` of world `world_seed` under `scenario`, with the
+    /// [`episode_seed`] every method shares for it.
+    pub fn new(scenario: impl Into<String>, world_seed: u64, pair: usize) -> Self {
+        Self {
+            scenario: scenario.into(),
+            world_seed,
+            pair,
+            episode_seed: episode_seed(world_seed, pair),
+        }
+    }
+}
+
 /// Derives the episode seed from the world seed and pair, so every method
 /// sees the same sensor noise on the same episode (paired comparisons).
 pub fn episode_seed(world_seed: u64, pair: usize) -> u64 {

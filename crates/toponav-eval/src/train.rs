@@ -9,7 +9,7 @@
 use crate::config::TopoNavConfig;
 use crate::error::EvalError;
 use crate::metrics::EpisodeRecord;
-use crate::runner::{episode_seed, run_episode, EpisodeId};
+use crate::runner::{run_episode, EpisodeId};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 use std::sync::Arc;
@@ -318,12 +318,7 @@ pub fn validate(
             let mut env = Env::new(world, cfg.sim.clone())?;
             env.set_coverage_enabled(false);
             cfg.perception.plug(&mut env, &plan.method)?;
-            let id = EpisodeId {
-                scenario: label.clone(),
-                world_seed: seed,
-                pair,
-                episode_seed: episode_seed(seed, pair),
-            };
+            let id = EpisodeId::new(label.clone(), seed, pair);
             let r = run_episode(&mut env, agent, &id)?;
             agent.end_episode(env.observation(), r.success);
             ok += r.success as usize;
@@ -433,6 +428,7 @@ pub fn train(
         .clamp(1, cfg.sim.scenario.pairs_per_world.max(1) as u64);
     agent.set_training(true);
     let mut current: Option<(u64, String, u64, Arc<World>)> = None;
+    let mut probe_set: Option<crate::probes::ProbeSet> = None;
     while state.env_steps < plan.steps {
         let (w, pair) = (state.cursor / ppw, state.cursor % ppw);
         if current.as_ref().map(|c| c.0) != Some(w) {
@@ -447,12 +443,7 @@ pub fn train(
         let mut env = Env::new(world, cfg.sim.clone())?;
         env.set_coverage_enabled(false);
         cfg.perception.plug(&mut env, &plan.method)?;
-        let id = EpisodeId {
-            scenario: sc,
-            world_seed: seed,
-            pair: pair as usize,
-            episode_seed: episode_seed(seed, pair as usize),
-        };
+        let id = EpisodeId::new(sc, seed, pair as usize);
         let rec = run_episode(&mut env, agent, &id)?;
         agent.end_episode(env.observation(), rec.success);
         state.env_steps += env.stats().steps;
@@ -469,10 +460,19 @@ pub fn train(
                 write_best(agent, out)?;
             }
             on(TrainEvent::Validated(&v));
-            let probes =
-                crate::probes::run_probes(agent, cfg, plan, plan.probe_episodes, state.env_steps)?;
-            if let Some(p) = probes {
-                on(TrainEvent::Probed(&p));
+            if plan.probe_episodes > 0 {
+                // The probe set is fixed: built at the first round of the sitting.
+                let set = match &probe_set {
+                    Some(set) => set,
+                    None => probe_set.insert(crate::probes::ProbeSet::new(
+                        plan,
+                        cfg,
+                        plan.probe_episodes,
+                    )?),
+                };
+                if let Some(p) = crate::probes::run_probes(agent, cfg, set, state.env_steps)? {
+                    on(TrainEvent::Probed(&p));
+                }
             }
         }
         if state.env_steps - state.last_checkpoint >= plan.checkpoint_every || last {

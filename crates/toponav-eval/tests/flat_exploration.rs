@@ -7,7 +7,7 @@
 
 use std::sync::Arc;
 use toponav_eval::learners::make_learner;
-use toponav_eval::runner::{episode_seed, run_episode, EpisodeId};
+use toponav_eval::runner::{run_episode, EpisodeId};
 use toponav_eval::TopoNavConfig;
 use toponav_sim::{Env, Scenario};
 
@@ -26,12 +26,7 @@ fn epsilon_after_failures(method: &str, adaptive: bool, episodes: usize) -> f64 
     let world = Arc::new(Scenario::Open.generate(seed, &cfg.sim).unwrap());
     for pair in 0..episodes {
         let mut env = Env::new(world.clone(), cfg.sim.clone()).unwrap();
-        let id = EpisodeId {
-            scenario: "open".into(),
-            world_seed: seed,
-            pair,
-            episode_seed: episode_seed(seed, pair),
-        };
+        let id = EpisodeId::new("open", seed, pair);
         let r = run_episode(&mut env, agent.as_mut(), &id).unwrap();
         assert!(!r.success);
         agent.end_episode(env.observation(), r.success);

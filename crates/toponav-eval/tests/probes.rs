@@ -7,7 +7,7 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use toponav_core::SeedRange;
 use toponav_eval::learners::make_learner;
-use toponav_eval::probes::{probe_set, run_probes, PROBE_SEED_OFFSET};
+use toponav_eval::probes::{probe_set, run_probes, ProbeSet, PROBE_SEED_OFFSET};
 use toponav_eval::train::{train, TrainPlan, TrainState};
 use toponav_eval::TopoNavConfig;
 use toponav_sim::planner::GridPlanner;
@@ -79,8 +79,9 @@ fn the_probe_set_is_fixed_and_every_target_is_a_fair_subgoal() {
 fn a_trained_sub_controller_reaches_far_more_probes_than_a_fresh_one() {
     let cfg = TopoNavConfig::default();
     let p = plan(Scenario::ALL.to_vec(), 1, 6);
+    let set = ProbeSet::new(&p, &cfg, 6).unwrap();
     let mut fresh = make_learner("toponav", &cfg, 0).unwrap();
-    let f = run_probes(fresh.as_mut(), &cfg, &p, 6, 0).unwrap().unwrap();
+    let f = run_probes(fresh.as_mut(), &cfg, &set, 0).unwrap().unwrap();
     let mut trained = make_learner("toponav", &cfg, 0).unwrap();
     trained
         .init_weights(
@@ -89,7 +90,7 @@ fn a_trained_sub_controller_reaches_far_more_probes_than_a_fresh_one() {
                 .as_path(),
         )
         .unwrap();
-    let t = run_probes(trained.as_mut(), &cfg, &p, 6, 0)
+    let t = run_probes(trained.as_mut(), &cfg, &set, 0)
         .unwrap()
         .unwrap();
     assert_eq!(t.scores.len(), 9);

@@ -5,7 +5,7 @@
 
 use std::sync::Arc;
 use toponav_eval::methods::make_agent;
-use toponav_eval::runner::{episode_seed, run_episode, EpisodeId};
+use toponav_eval::runner::{run_episode, EpisodeId};
 use toponav_eval::TopoNavConfig;
 use toponav_sim::{Env, Scenario};
 
@@ -20,12 +20,7 @@ fn map_nodes(remember: bool) -> Vec<u32> {
             let mut env = Env::new(world.clone(), cfg.sim.clone()).unwrap();
             cfg.perception.plug(&mut env, "toponav-heuristic").unwrap();
             let mut agent = make_agent("toponav-heuristic", &cfg).unwrap();
-            let id = EpisodeId {
-                scenario: "terrain".into(),
-                world_seed: seed,
-                pair,
-                episode_seed: episode_seed(seed, pair),
-            };
+            let id = EpisodeId::new("terrain", seed, pair);
             run_episode(&mut env, agent.as_mut(), &id)
                 .unwrap()
                 .map_nodes

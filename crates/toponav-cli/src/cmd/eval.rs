@@ -338,7 +338,7 @@ pub fn run(a: EvalArgs) -> Result<()> {
         &plan.methods,
         episodes,
         &images,
-        &[seed_note(seed), arm_note],
+        &[toponav_eval::report::seed_paragraph(seed), arm_note],
     );
     let comparisons = toponav_eval::significance::compare_all(
         &records,
@@ -576,25 +576,4 @@ fn run_benchmark(a: EvalArgs, saved: Option<super::eval_barn::BarnInvocation>) -
 pub(super) fn first_repeated(names: &[String]) -> Option<&str> {
     let mut seen = std::collections::HashSet::new();
     names.iter().map(|n| n.trim()).find(|n| !seen.insert(*n))
-}
-
-/// The report's paragraph on which worlds it ran: the first seed and its range,
-/// so that a run on validation or training seeds never reads as one on
-/// the evaluation seeds.
-fn seed_note(seed: u64) -> String {
-    use toponav_core::SeedRange;
-    match SeedRange::of(seed) {
-        Some(r) => format!(
-            "Worlds from seed {seed} on: {} seeds ({}-{}){}.\n\n",
-            r.name(),
-            r.start(),
-            r.end() - 1,
-            if r == SeedRange::Evaluation {
-                ""
-            } else {
-                "; numbers to report come from the evaluation seeds (2000000-2999999)"
-            }
-        ),
-        None => format!("Worlds from seed {seed} on, outside the named seed ranges.\n\n"),
-    }
 }

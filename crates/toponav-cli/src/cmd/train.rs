@@ -203,18 +203,11 @@ pub fn run(a: TrainArgs) -> Result<()> {
     };
     // Keep only rows up to the checkpoint's step count (rows after it are replayed).
     let keep = state.env_steps;
-    log = log
-        .lines()
-        .enumerate()
-        .filter(|(i, l)| {
-            *i == 0
-                || l.split(',')
-                    .next()
-                    .and_then(|v| v.parse::<u64>().ok())
-                    .is_some_and(|s| s <= keep)
-        })
-        .map(|(_, l)| format!("{l}\n"))
-        .collect();
+    log = format!(
+        "{}\n{}",
+        log.lines().next().unwrap_or(LOG_HEADER),
+        rows_up_to(&log, keep)
+    );
     let mut eps: Vec<(f64, f64)> = log
         .lines()
         .skip(1)

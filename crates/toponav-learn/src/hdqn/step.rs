@@ -243,7 +243,7 @@ impl HdqnAgent {
             self.counters.shield_all_masked += 1;
         }
         self.close_decision(pose, twist, &verdict.allowed, false);
-        if self.cfg.hierarchy && self.probe.is_none() {
+        if self.cfg.hierarchy && !self.probing() {
             let end = self.option_end(p, t);
             if self.ep.option.is_none() || end.is_some() {
                 self.switch_option(obs, end.unwrap_or(false), twist, Some(&verdict.allowed));
