@@ -5,6 +5,7 @@
 
 mod cmd;
 mod exit;
+mod record;
 
 use clap::{Parser, Subcommand};
 

@@ -43,18 +43,21 @@ pub fn run_episode(
     agent: &mut dyn Agent,
     id: &EpisodeId,
 ) -> Result<EpisodeRecord, SimError> {
-    run_episode_observed(env, agent, id, &mut |_, _, _| {})
+    run_episode_observed(env, agent, id, &mut |_, _, _, _| {})
 }
 
-/// [`run_episode`] with `on_step(env, agent, done)` called once per control
-/// step after the agent has acted (first right after its first action,
-/// `done` true on the step that ends the episode). The observer only reads,
+/// [`run_episode`] with `on_step(env, agent, cmd, done)` called once per
+/// control step after the agent has acted (first right after its first
+/// action, `done` true on the step that ends the episode). `cmd` is the
+/// command just issued (m/s, rad/s, robot frame; zero while the harness
+/// holds the robot on stale data, and on the final call), which the next
+/// step applies. The observer only reads,
 /// so the record is the same as [`run_episode`]'s.
 pub fn run_episode_observed(
     env: &mut Env,
     agent: &mut dyn Agent,
     id: &EpisodeId,
-    on_step: &mut dyn FnMut(&Env, &dyn Agent, bool),
+    on_step: &mut dyn FnMut(&Env, &dyn Agent, Twist, bool),
 ) -> Result<EpisodeRecord, SimError> {
     run_episode_logged(env, agent, id, on_step).map(|(r, _)| r)
 }
@@ -67,7 +70,7 @@ pub fn run_episode_logged(
     env: &mut Env,
     agent: &mut dyn Agent,
     id: &EpisodeId,
-    on_step: &mut dyn FnMut(&Env, &dyn Agent, bool),
+    on_step: &mut dyn FnMut(&Env, &dyn Agent, Twist, bool),
 ) -> Result<(EpisodeRecord, Vec<SensorEvent>), SimError> {
     let cfg = env.config().clone();
     let mut guard = StaleGuard::new(cfg.episode.sensor_timeout_s);
@@ -86,16 +89,16 @@ pub fn run_episode_logged(
         }
     };
     let mut cmd = act(agent, &obs);
-    on_step(env, agent, false);
+    on_step(env, agent, cmd, false);
     loop {
         let out = env.step(cmd);
         if out.terminated || out.truncated {
-            on_step(env, agent, true);
+            on_step(env, agent, Twist::ZERO, true);
             break;
         }
         let obs = env.observation().expect("episode running");
         cmd = act(agent, obs);
-        on_step(env, agent, false);
+        on_step(env, agent, cmd, false);
     }
     let s = env.stats();
     let summary = agent.summary();

@@ -27,7 +27,7 @@ fn animate(max_frames: usize) -> (Vec<u8>, GifInfo, String, Vec<u8>) {
         max_frames,
         ..AnimationOptions::default()
     });
-    let rec = run_episode_observed(&mut env, agent.as_mut(), &id, &mut |e, a, done| {
+    let rec = run_episode_observed(&mut env, agent.as_mut(), &id, &mut |e, a, _, done| {
         anim.observe(e, a, done)
     })
     .unwrap();

@@ -35,7 +35,7 @@ fn run(
     let dt = cfg.sim.robot.dt;
     let mut last: Option<toponav_core::Pose2> = None;
     let mut speeds = Vec::new();
-    let (rec, events) = run_episode_logged(&mut env, agent.as_mut(), &id, &mut |env, _, _| {
+    let (rec, events) = run_episode_logged(&mut env, agent.as_mut(), &id, &mut |env, _, _, _| {
         let p = env.true_pose().unwrap();
         if let Some(l) = last {
             speeds.push((env.stats().time_s, l.position().dist(p.position()) / dt));

@@ -4,6 +4,7 @@
 use crate::error::bad;
 use crate::msgs::RosType;
 use anyhow::Result;
+use ros2_client::MessageTypeName;
 use ros2_client::{Name, Node, Publisher, QosProfile, Subscription};
 use serde::de::DeserializeOwned;
 use serde::Serialize;
@@ -27,7 +28,7 @@ pub fn publisher<T: RosType + Serialize>(
     qos: QosProfile,
 ) -> Result<Publisher<T>> {
     let t = node
-        .create_topic(&topic_name(field, name)?, T::type_name(), &qos)
+        .create_topic(&topic_name(field, name)?, type_name::<T>(), &qos)
         .map_err(|e| anyhow::anyhow!("{field}: creating topic `{name}`: {e:?}"))?;
     node.create_publisher(&t, Some(qos))
         .map_err(|e| anyhow::anyhow!("{field}: creating a publisher on `{name}`: {e:?}"))
@@ -41,7 +42,7 @@ pub fn subscription<T: RosType + DeserializeOwned + 'static>(
     qos: QosProfile,
 ) -> Result<Subscription<T>> {
     let t = node
-        .create_topic(&topic_name(field, name)?, T::type_name(), &qos)
+        .create_topic(&topic_name(field, name)?, type_name::<T>(), &qos)
         .map_err(|e| anyhow::anyhow!("{field}: creating topic `{name}`: {e:?}"))?;
     node.create_subscription(&t, Some(qos))
         .map_err(|e| anyhow::anyhow!("{field}: subscribing to `{name}`: {e:?}"))
@@ -68,4 +69,10 @@ pub fn publish<T: Serialize, R>(p: &Publisher<T>, m: T, on_err: impl FnOnce(Stri
     if let Err(e) = p.publish(m) {
         on_err(e.to_string());
     }
+}
+
+/// The name ros2-client turns into the DDS type name (`sensor_msgs` +
+/// `LaserScan` becomes `sensor_msgs::msg::dds_::LaserScan_`).
+pub fn type_name<T: RosType>() -> MessageTypeName {
+    MessageTypeName::new(T::PACKAGE, T::NAME)
 }

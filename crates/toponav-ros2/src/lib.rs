@@ -1,6 +1,7 @@
 //! TopoNav on ROS 2, with no ROS installation: a pure-Rust DDS stack
 //! (ros2-client over RustDDS), message types written as serde structs
-//! matching the ROS 2 Jazzy `.msg` layouts, and two programs:
+//! matching the ROS 2 Jazzy `.msg` layouts (Humble's with `--features
+//! humble`; they live in `toponav-rosmsg`), and two programs:
 //!
 //! - `toponav-ros2 node`: subscribes `/scan`, `/odom`, `/goal_pose` (and
 //!   optionally `/camera/image_raw`), runs the same agent `toponav run`
@@ -13,10 +14,19 @@
 //! By default all DDS traffic stays on 127.0.0.1 ([`participant`]).
 #![warn(missing_docs)]
 
+#[cfg(all(feature = "jazzy", feature = "humble"))]
+compile_error!(
+    "toponav-ros2: pick one ROS 2 release; for Humble build with \
+     `--no-default-features --features humble`"
+);
+#[cfg(not(any(feature = "jazzy", feature = "humble")))]
+compile_error!("toponav-ros2: enable the `jazzy` (default) or the `humble` feature");
+
 pub mod convert;
 pub mod endpoints;
 pub mod error;
-pub mod msgs;
+/// The message types (`toponav-rosmsg`, shared with the CLI's MCAP writer).
+pub use toponav_rosmsg as msgs;
 pub mod node;
 pub mod params;
 pub mod participant;

@@ -58,7 +58,8 @@ fn odom(stamp: f64, frames: &FrameParams) -> RosOdometry {
             pose: Pose2::new(0.0, 0.0, 0.0),
             twist: Twist::ZERO,
         },
-        frames,
+        &frames.odom,
+        &frames.base_link,
     )
 }
 

@@ -5,6 +5,7 @@ use super::common::{
     RUN_DEFAULT_SEED,
 };
 use crate::exit::bad;
+use crate::record::bag::BagRecorder;
 use anyhow::Result;
 use clap::Args;
 use serde_json::json;
@@ -80,6 +81,14 @@ pub struct RunArgs {
     /// With --benchmark barn: the BARN world, 0-299.
     #[arg(long)]
     world_index: Option<usize>,
+    /// Also write the episode as a rosbag2 file in MCAP storage:
+    /// /scan, /odom, /tf, /tf_static, /cmd_vel, /toponav/graph,
+    /// /toponav/subgoal and (for camera methods) /camera/image_raw, in CDR
+    /// with the ROS 2 (Jazzy) message definitions embedded, on simulated
+    /// time. Open it with `ros2 bag play FILE.mcap`, Foxglove or the
+    /// Python `mcap` package.
+    #[arg(long, value_name = "FILE.mcap")]
+    mcap: Option<PathBuf>,
 }
 
 /// `--benchmark barn --world-index N`: the world (with `--pair + 1` runs'
@@ -211,12 +220,25 @@ pub fn run(a: RunArgs) -> Result<()> {
     let mut animator = a
         .animate
         .then(|| EpisodeAnimator::new(AnimationOptions::default()));
-    let (rec, sensor_events) =
-        run_episode_logged(&mut env, agent.as_mut(), &id, &mut |env, agent, done| {
+    let mut bag = a
+        .mcap
+        .as_deref()
+        .map(|p| BagRecorder::create(p, cfg.perception.camera.mount_height_m))
+        .transpose()?;
+    let (rec, sensor_events) = run_episode_logged(
+        &mut env,
+        agent.as_mut(),
+        &id,
+        &mut |env, agent, cmd, done| {
             if let Some(anim) = animator.as_mut() {
                 anim.observe(env, agent, done);
             }
-        })?;
+            if let Some(bag) = bag.as_mut() {
+                bag.observe(env, agent, cmd, done);
+            }
+        },
+    )?;
+    let bag = bag.map(BagRecorder::finish).transpose()?;
     let pair = world.pairs[a.pair];
     let traj: Vec<[f64; 4]> = env
         .trajectory()
@@ -309,6 +331,14 @@ pub fn run(a: RunArgs) -> Result<()> {
             g.width,
             g.height,
             g.bytes as f64 / 1024.0
+        );
+    }
+    if let (Some(counts), Some(p)) = (&bag, &a.mcap) {
+        let total: u32 = counts.values().sum();
+        println!(
+            "rosbag2 (MCAP): {}, {total} messages on {} topics",
+            p.display(),
+            counts.len()
         );
     }
     println!("wrote {}", dir.display());

@@ -1,16 +1,17 @@
 //! Conversions between ROS 2 messages ([`crate::msgs`]) and TopoNav's core
-//! types. Inbound conversions validate: a malformed message (non-finite
+//! types (the outbound ones live in `toponav_rosmsg::outbound`, without DDS). Inbound conversions validate: a malformed message (non-finite
 //! pose, wrong array lengths, unknown frame, ...) becomes a [`Malformed`]
 //! error, which the node logs and drops.
 
 mod inbound;
-mod outbound;
+#[cfg(test)]
+mod round_trip_tests;
 
 pub use inbound::{
     goal_to_core, image_to_core, odom_to_core, scan_to_core, twist_to_core, GoalFrame,
     MAX_IMAGE_SIDE, MAX_SCAN_BEAMS,
 };
-pub use outbound::{
+pub use toponav_rosmsg::outbound::{
     clock, image_to_ros, odom_to_ros, scan_to_ros, static_transform, transform, twist_to_ros,
 };
 

@@ -4,11 +4,28 @@ use crate::endpoints::{publisher, subscription};
 use crate::msgs::geometry_msgs::{PointStamped, PoseStamped, Twist};
 use crate::msgs::nav_msgs::Odometry;
 use crate::msgs::sensor_msgs::{Image, LaserScan};
-use crate::msgs::visualization_msgs::MarkerArray;
 use crate::params::RosParams;
 use crate::qos;
 use anyhow::Result;
 use ros2_client::{Node, Publisher, Subscription};
+
+/// The `/toponav/graph` message of this build's ROS 2 release: Jazzy's
+/// `visualization_msgs/MarkerArray`, or with `--features humble` Humble's
+/// (which lacks the marker fields Iron added).
+#[cfg(not(feature = "humble"))]
+pub type GraphMarkers = crate::msgs::visualization_msgs::MarkerArray;
+/// The `/toponav/graph` message of this build's ROS 2 release (Humble's
+/// `visualization_msgs/MarkerArray`).
+#[cfg(feature = "humble")]
+pub type GraphMarkers = crate::msgs::humble::MarkerArray;
+
+/// The map's markers in this build's layout.
+pub fn graph_message(m: crate::msgs::visualization_msgs::MarkerArray) -> GraphMarkers {
+    #[cfg(feature = "humble")]
+    return GraphMarkers::from(&m);
+    #[cfg(not(feature = "humble"))]
+    m
+}
 
 /// Subscriptions and publishers of `toponav-ros2 node`.
 pub struct NodeIo {
@@ -23,7 +40,7 @@ pub struct NodeIo {
     /// `/cmd_vel` out.
     pub cmd_vel: Publisher<Twist>,
     /// `/toponav/graph` out.
-    pub graph: Publisher<MarkerArray>,
+    pub graph: Publisher<GraphMarkers>,
     /// `/toponav/subgoal` out.
     pub subgoal: Publisher<PointStamped>,
 }
@@ -50,5 +67,42 @@ impl NodeIo {
             graph: publisher(node, "topics.graph", &t.graph, qos::latched_out())?,
             subgoal: publisher(node, "topics.subgoal", &t.subgoal, qos::reliable_out(1))?,
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::msgs::{cdr, humble, visualization_msgs as jazzy};
+    use ros2_client::distributions::{RosDistro, COMPILED_ROS_DISTRO};
+    use toponav_core::{AgentSummary, Vec2};
+
+    /// `/toponav/graph` carries the marker layout of the release that
+    /// ros2-client was built for, and that layout only.
+    #[test]
+    fn graph_markers_follow_the_compiled_ros_release() {
+        let s = AgentSummary {
+            nodes: vec![(Vec2::new(1.0, 2.0), "landmark".into())],
+            subgoals: vec![Vec2::new(2.0, 2.0)],
+            ..Default::default()
+        };
+        let m = crate::node::markers::graph_markers(&s, Some(Vec2::new(3.0, 0.0)), "odom", 1.0);
+        let bytes = cdr::to_body(&graph_message(m.clone())).expect("encodes");
+        let as_humble = cdr::from_body::<humble::MarkerArray>(&bytes);
+        let as_jazzy = cdr::from_body::<jazzy::MarkerArray>(&bytes);
+        if cfg!(feature = "humble") {
+            assert_eq!(COMPILED_ROS_DISTRO, RosDistro::Humble);
+            assert_eq!(
+                as_humble.expect("a Humble array"),
+                humble::MarkerArray::from(&m)
+            );
+            assert!(as_jazzy.map(|a| a != m).unwrap_or(true));
+        } else {
+            assert_eq!(COMPILED_ROS_DISTRO, RosDistro::Jazzy);
+            assert_eq!(as_jazzy.expect("a Jazzy array"), m);
+            assert!(as_humble
+                .map(|a| a != humble::MarkerArray::from(&m))
+                .unwrap_or(true));
+        }
     }
 }

@@ -5,7 +5,8 @@
 
 mod io;
 pub mod mapfile;
-pub mod markers;
+/// The map as RViz markers (`toponav-rosmsg`).
+pub use toponav_rosmsg::markers;
 pub mod navigator;
 pub mod perception;
 mod runner;

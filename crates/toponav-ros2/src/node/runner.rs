@@ -269,7 +269,12 @@ impl<'a> NodeLoop<'a> {
         let p = self.p;
         let summary = self.nav.summary();
         let stamp = self.nav.stamp();
-        let m = markers::graph_markers(&summary, self.nav.goal(), &p.frames.odom, stamp);
+        let m = super::io::graph_message(markers::graph_markers(
+            &summary,
+            self.nav.goal(),
+            &p.frames.odom,
+            stamp,
+        ));
         let warn = &mut self.warn;
         publish(&self.io.graph, m, |e| {
             warn.warn("publish_graph", || {

@@ -188,7 +188,7 @@ fn publish_state(io: &SimIo, w: &SimWorld, p: &RosParams, t: f64, warn: &mut War
     let dt = w.env.config().robot.dt;
     let mut scan = convert::scan_to_ros(&obs.scan, &f.laser, dt);
     scan.header = Header::new(t, &f.laser);
-    let mut odom = convert::odom_to_ros(&obs.odom, f);
+    let mut odom = convert::odom_to_ros(&obs.odom, &f.odom, &f.base_link);
     odom.header = Header::new(t, &f.odom);
     let mut tfs = vec![convert::transform(&f.odom, &f.base_link, obs.odom.pose, t)];
     if let Some(m2o) = w.map_to_odom() {

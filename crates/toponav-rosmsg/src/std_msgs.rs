@@ -13,7 +13,13 @@ pub struct Header {
     /// `base_link`, `laser`, `map`).
     pub frame_id: String,
 }
-ros_type!(Header, "std_msgs", "Header");
+ros_type!(
+    Header,
+    "std_msgs",
+    "Header",
+    [Time],
+    "builtin_interfaces/Time stamp\nstring frame_id"
+);
 
 impl Header {
     /// A header at `stamp` (seconds) in `frame`.
@@ -37,7 +43,13 @@ pub struct ColorRGBA {
     /// Opacity, 0..1 (1 = opaque).
     pub a: f32,
 }
-ros_type!(ColorRGBA, "std_msgs", "ColorRGBA");
+ros_type!(
+    ColorRGBA,
+    "std_msgs",
+    "ColorRGBA",
+    [],
+    "float32 r\nfloat32 g\nfloat32 b\nfloat32 a"
+);
 
 impl ColorRGBA {
     /// An opaque colour.
@@ -49,7 +61,7 @@ impl ColorRGBA {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::msgs::cdr;
+    use crate::cdr;
 
     #[test]
     fn header_layout_is_stamp_then_cdr_string() {

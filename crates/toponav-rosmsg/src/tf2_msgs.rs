@@ -10,4 +10,10 @@ pub struct TFMessage {
     /// The transforms (parent `header.frame_id` -> `child_frame_id`).
     pub transforms: Vec<TransformStamped>,
 }
-ros_type!(TFMessage, "tf2_msgs", "TFMessage");
+ros_type!(
+    TFMessage,
+    "tf2_msgs",
+    "TFMessage",
+    [TransformStamped],
+    "geometry_msgs/TransformStamped[] transforms"
+);

@@ -16,7 +16,13 @@ pub struct Vector3 {
     /// z component (up).
     pub z: f64,
 }
-ros_type!(Vector3, "geometry_msgs", "Vector3");
+ros_type!(
+    Vector3,
+    "geometry_msgs",
+    "Vector3",
+    [],
+    "float64 x\nfloat64 y\nfloat64 z"
+);
 
 impl Vector3 {
     /// Whether every component is finite.
@@ -36,7 +42,13 @@ pub struct Point {
     /// z, metres.
     pub z: f64,
 }
-ros_type!(Point, "geometry_msgs", "Point");
+ros_type!(
+    Point,
+    "geometry_msgs",
+    "Point",
+    [],
+    "float64 x\nfloat64 y\nfloat64 z"
+);
 
 impl Point {
     /// A point on the ground plane (z = 0), metres.
@@ -62,7 +74,13 @@ pub struct Quaternion {
     /// w (real part).
     pub w: f64,
 }
-ros_type!(Quaternion, "geometry_msgs", "Quaternion");
+ros_type!(
+    Quaternion,
+    "geometry_msgs",
+    "Quaternion",
+    [],
+    "float64 x\nfloat64 y\nfloat64 z\nfloat64 w"
+);
 
 impl Default for Quaternion {
     /// The identity rotation (the `.msg` default is `w = 1`).
@@ -104,7 +122,13 @@ pub struct Pose {
     /// Orientation.
     pub orientation: Quaternion,
 }
-ros_type!(Pose, "geometry_msgs", "Pose");
+ros_type!(
+    Pose,
+    "geometry_msgs",
+    "Pose",
+    [Point, Quaternion],
+    "geometry_msgs/Point position\ngeometry_msgs/Quaternion orientation"
+);
 
 /// `geometry_msgs/PoseStamped`: a pose in `header.frame_id`.
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
@@ -114,7 +138,13 @@ pub struct PoseStamped {
     /// The pose, metres, in `header.frame_id`.
     pub pose: Pose,
 }
-ros_type!(PoseStamped, "geometry_msgs", "PoseStamped");
+ros_type!(
+    PoseStamped,
+    "geometry_msgs",
+    "PoseStamped",
+    [Header, Pose],
+    "std_msgs/Header header\ngeometry_msgs/Pose pose"
+);
 
 /// `geometry_msgs/PointStamped`: a point in `header.frame_id`.
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
@@ -124,7 +154,13 @@ pub struct PointStamped {
     /// The point, metres, in `header.frame_id`.
     pub point: Point,
 }
-ros_type!(PointStamped, "geometry_msgs", "PointStamped");
+ros_type!(
+    PointStamped,
+    "geometry_msgs",
+    "PointStamped",
+    [Header, Point],
+    "std_msgs/Header header\ngeometry_msgs/Point point"
+);
 
 /// `geometry_msgs/Twist`: a velocity in the robot frame (base_link).
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
@@ -134,7 +170,13 @@ pub struct Twist {
     /// Angular velocity, rad/s (`z` counter-clockwise).
     pub angular: Vector3,
 }
-ros_type!(Twist, "geometry_msgs", "Twist");
+ros_type!(
+    Twist,
+    "geometry_msgs",
+    "Twist",
+    [Vector3],
+    "geometry_msgs/Vector3 linear\ngeometry_msgs/Vector3 angular"
+);
 
 /// `geometry_msgs/PoseWithCovariance`.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
@@ -144,7 +186,13 @@ pub struct PoseWithCovariance {
     /// Row-major 6x6 covariance over (x, y, z, roll, pitch, yaw).
     pub covariance: Covariance,
 }
-ros_type!(PoseWithCovariance, "geometry_msgs", "PoseWithCovariance");
+ros_type!(
+    PoseWithCovariance,
+    "geometry_msgs",
+    "PoseWithCovariance",
+    [Pose],
+    "geometry_msgs/Pose pose\nfloat64[36] covariance"
+);
 
 /// `geometry_msgs/TwistWithCovariance`.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
@@ -154,7 +202,13 @@ pub struct TwistWithCovariance {
     /// Row-major 6x6 covariance over (vx, vy, vz, wx, wy, wz).
     pub covariance: Covariance,
 }
-ros_type!(TwistWithCovariance, "geometry_msgs", "TwistWithCovariance");
+ros_type!(
+    TwistWithCovariance,
+    "geometry_msgs",
+    "TwistWithCovariance",
+    [Twist],
+    "geometry_msgs/Twist twist\nfloat64[36] covariance"
+);
 
 /// `geometry_msgs/Transform`: child frame pose in the parent frame.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
@@ -164,7 +218,13 @@ pub struct Transform {
     /// Rotation from child to parent.
     pub rotation: Quaternion,
 }
-ros_type!(Transform, "geometry_msgs", "Transform");
+ros_type!(
+    Transform,
+    "geometry_msgs",
+    "Transform",
+    [Vector3, Quaternion],
+    "geometry_msgs/Vector3 translation\ngeometry_msgs/Quaternion rotation"
+);
 
 /// `geometry_msgs/TransformStamped`: `header.frame_id -> child_frame_id`.
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
@@ -176,12 +236,18 @@ pub struct TransformStamped {
     /// The child frame's pose in the parent frame.
     pub transform: Transform,
 }
-ros_type!(TransformStamped, "geometry_msgs", "TransformStamped");
+ros_type!(
+    TransformStamped,
+    "geometry_msgs",
+    "TransformStamped",
+    [Header, Transform],
+    "std_msgs/Header header\nstring child_frame_id\ngeometry_msgs/Transform transform"
+);
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::msgs::cdr;
+    use crate::cdr;
 
     #[test]
     fn yaw_round_trips_and_rejects_bad_quaternions() {

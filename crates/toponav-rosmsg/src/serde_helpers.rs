@@ -99,7 +99,7 @@ pub mod bytes {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::msgs::cdr;
+    use crate::cdr;
     use serde::{Deserialize, Serialize};
 
     #[derive(Debug, PartialEq, Serialize, Deserialize)]

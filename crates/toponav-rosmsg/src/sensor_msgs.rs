@@ -29,7 +29,7 @@ pub struct LaserScan {
     /// Intensities, device units (empty or one per range).
     pub intensities: Vec<f32>,
 }
-ros_type!(LaserScan, "sensor_msgs", "LaserScan");
+ros_type!(LaserScan, "sensor_msgs", "LaserScan", [Header], "std_msgs/Header header\nfloat32 angle_min\nfloat32 angle_max\nfloat32 angle_increment\nfloat32 time_increment\nfloat32 scan_time\nfloat32 range_min\nfloat32 range_max\nfloat32[] ranges\nfloat32[] intensities");
 
 /// `sensor_msgs/Image`: an uncompressed image.
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
@@ -50,7 +50,7 @@ pub struct Image {
     #[serde(with = "bytes")]
     pub data: Vec<u8>,
 }
-ros_type!(Image, "sensor_msgs", "Image");
+ros_type!(Image, "sensor_msgs", "Image", [Header], "std_msgs/Header header\nuint32 height\nuint32 width\nstring encoding\nuint8 is_bigendian\nuint32 step\nuint8[] data");
 
 /// `sensor_msgs/CompressedImage` (used inside `visualization_msgs/Marker`).
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
@@ -63,12 +63,18 @@ pub struct CompressedImage {
     #[serde(with = "bytes")]
     pub data: Vec<u8>,
 }
-ros_type!(CompressedImage, "sensor_msgs", "CompressedImage");
+ros_type!(
+    CompressedImage,
+    "sensor_msgs",
+    "CompressedImage",
+    [Header],
+    "std_msgs/Header header\nstring format\nuint8[] data"
+);
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::msgs::cdr;
+    use crate::cdr;
 
     #[test]
     fn laser_scan_layout() {

@@ -4,9 +4,9 @@
 //! the subgoal history as a line strip, the goal and the current subgoal as
 //! larger spheres.
 
-use crate::msgs::geometry_msgs::{Point, Pose, Vector3};
-use crate::msgs::std_msgs::{ColorRGBA, Header};
-use crate::msgs::visualization_msgs::{Marker, MarkerArray};
+use crate::geometry_msgs::{Point, Pose, Vector3};
+use crate::std_msgs::{ColorRGBA, Header};
+use crate::visualization_msgs::{Marker, MarkerArray};
 use toponav_core::{AgentSummary, Vec2};
 
 /// Marker namespace.

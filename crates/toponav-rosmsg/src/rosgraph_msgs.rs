@@ -10,4 +10,10 @@ pub struct Clock {
     /// Simulation time (seconds since the simulation started).
     pub clock: Time,
 }
-ros_type!(Clock, "rosgraph_msgs", "Clock");
+ros_type!(
+    Clock,
+    "rosgraph_msgs",
+    "Clock",
+    [Time],
+    "builtin_interfaces/Time clock"
+);

@@ -18,12 +18,12 @@ pub struct Odometry {
     /// Velocity in `child_frame_id`, m/s and rad/s.
     pub twist: TwistWithCovariance,
 }
-ros_type!(Odometry, "nav_msgs", "Odometry");
+ros_type!(Odometry, "nav_msgs", "Odometry", [Header, PoseWithCovariance, TwistWithCovariance], "std_msgs/Header header\nstring child_frame_id\ngeometry_msgs/PoseWithCovariance pose\ngeometry_msgs/TwistWithCovariance twist");
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::msgs::cdr;
+    use crate::cdr;
 
     #[test]
     fn odometry_layout_has_two_fixed_covariances() {

@@ -12,7 +12,13 @@ pub struct Time {
     /// Nanoseconds past `sec`, in `0..1_000_000_000`.
     pub nanosec: u32,
 }
-ros_type!(Time, "builtin_interfaces", "Time");
+ros_type!(
+    Time,
+    "builtin_interfaces",
+    "Time",
+    [],
+    "int32 sec\nuint32 nanosec"
+);
 
 impl Time {
     /// A time from seconds (saturating at the `i32` range; `NaN` gives zero).
@@ -48,12 +54,18 @@ pub struct Duration {
     /// Nanoseconds past `sec`, in `0..1_000_000_000`.
     pub nanosec: u32,
 }
-ros_type!(Duration, "builtin_interfaces", "Duration");
+ros_type!(
+    Duration,
+    "builtin_interfaces",
+    "Duration",
+    [],
+    "int32 sec\nuint32 nanosec"
+);
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::msgs::cdr;
+    use crate::cdr;
 
     #[test]
     fn time_converts_and_encodes_as_int32_uint32() {

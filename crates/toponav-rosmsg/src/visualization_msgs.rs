@@ -18,7 +18,13 @@ pub struct UVCoordinate {
     /// v, 0..1.
     pub v: f32,
 }
-ros_type!(UVCoordinate, "visualization_msgs", "UVCoordinate");
+ros_type!(
+    UVCoordinate,
+    "visualization_msgs",
+    "UVCoordinate",
+    [],
+    "float32 u\nfloat32 v"
+);
 
 /// `visualization_msgs/MeshFile`: an embedded mesh.
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
@@ -29,7 +35,13 @@ pub struct MeshFile {
     #[serde(with = "bytes")]
     pub data: Vec<u8>,
 }
-ros_type!(MeshFile, "visualization_msgs", "MeshFile");
+ros_type!(
+    MeshFile,
+    "visualization_msgs",
+    "MeshFile",
+    [],
+    "string filename\nuint8[] data"
+);
 
 /// `visualization_msgs/Marker` (Jazzy field order).
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
@@ -74,7 +86,24 @@ pub struct Marker {
     /// Whether to use the mesh's own materials.
     pub mesh_use_embedded_materials: bool,
 }
-ros_type!(Marker, "visualization_msgs", "Marker");
+/// `visualization_msgs/Marker`'s constants, as its `.msg` file has them
+/// (shared by the Jazzy and the Humble layout), as a literal for `concat!`.
+macro_rules! marker_constants {
+    () => {
+        "int32 ARROW=0\nint32 CUBE=1\nint32 SPHERE=2\nint32 CYLINDER=3\nint32 LINE_STRIP=4\nint32 LINE_LIST=5\nint32 CUBE_LIST=6\nint32 SPHERE_LIST=7\nint32 POINTS=8\nint32 TEXT_VIEW_FACING=9\nint32 MESH_RESOURCE=10\nint32 TRIANGLE_LIST=11\nint32 ADD=0\nint32 MODIFY=0\nint32 DELETE=2\nint32 DELETEALL=3\n"
+    };
+}
+pub(crate) use marker_constants;
+ros_type!(
+    Marker,
+    "visualization_msgs",
+    "Marker",
+    [Header, Pose, Vector3, ColorRGBA, Duration, Point, CompressedImage, UVCoordinate, MeshFile],
+    concat!(
+        marker_constants!(),
+        "std_msgs/Header header\nstring ns\nint32 id\nint32 type\nint32 action\ngeometry_msgs/Pose pose\ngeometry_msgs/Vector3 scale\nstd_msgs/ColorRGBA color\nbuiltin_interfaces/Duration lifetime\nbool frame_locked\ngeometry_msgs/Point[] points\nstd_msgs/ColorRGBA[] colors\nstring texture_resource\nsensor_msgs/CompressedImage texture\nvisualization_msgs/UVCoordinate[] uv_coordinates\nstring text\nstring mesh_resource\nvisualization_msgs/MeshFile mesh_file\nbool mesh_use_embedded_materials"
+    )
+);
 
 impl Marker {
     /// Arrow.
@@ -107,12 +136,18 @@ pub struct MarkerArray {
     /// The markers.
     pub markers: Vec<Marker>,
 }
-ros_type!(MarkerArray, "visualization_msgs", "MarkerArray");
+ros_type!(
+    MarkerArray,
+    "visualization_msgs",
+    "MarkerArray",
+    [Marker],
+    "visualization_msgs/Marker[] markers"
+);
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::msgs::cdr;
+    use crate::cdr;
 
     #[test]
     fn marker_round_trips_with_the_jazzy_fields() {
