@@ -163,3 +163,22 @@ fn python_readback(bag: &std::path::Path, scan: &[f32], counts: &BTreeMap<String
         String::from_utf8_lossy(&o.stderr)
     );
 }
+
+/// A build without the `rerun` feature refuses `--rerun` as bad input,
+/// saying how to build with it.
+#[cfg(not(feature = "rerun"))]
+#[test]
+fn rerun_without_the_feature_is_bad_input() {
+    let dir = tmp("no-rerun");
+    let rrd = dir.join("x.rrd");
+    let r = run(&[
+        "run",
+        "--out",
+        dir.join("run").to_str().unwrap(),
+        "--rerun",
+        rrd.to_str().unwrap(),
+    ]);
+    assert_eq!(r.status.code(), Some(2), "{}", stderr(&r));
+    assert!(stderr(&r).contains("--features rerun"), "{}", stderr(&r));
+    assert!(!rrd.exists());
+}

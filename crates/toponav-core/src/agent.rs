@@ -3,6 +3,7 @@
 use crate::experience::Experience;
 use crate::geometry::{Pose2, Twist, Vec2};
 use crate::msgs::Observation;
+use crate::trace::AgentTrace;
 
 /// What an agent is told when an episode starts.
 #[derive(Debug, Clone, PartialEq)]
@@ -103,5 +104,15 @@ pub trait Agent: Send {
     /// What the agent knows about its episode (default: nothing).
     fn summary(&self) -> AgentSummary {
         AgentSummary::default()
+    }
+    /// Turns decision tracing on or off (default: the agent keeps no
+    /// trace). Tracing only reads: the episode is the same either way.
+    fn set_tracing(&mut self, on: bool) {
+        let _ = on;
+    }
+    /// The agent's latest decisions ([`AgentTrace`]), while tracing is on
+    /// (default: `None`).
+    fn trace(&self) -> Option<AgentTrace> {
+        None
     }
 }

@@ -25,6 +25,7 @@ pub mod msgs;
 pub mod seeds;
 pub mod stale;
 pub mod textpos;
+pub mod trace;
 
 pub use agent::{Agent, AgentSummary, EpisodeStart};
 pub use detection::{Detection, Detections};
@@ -36,6 +37,7 @@ pub use image::{CameraIntrinsics, Image};
 pub use msgs::{ElevationPatch, Header, LaserScan, Observation, Odometry};
 pub use seeds::SeedRange;
 pub use stale::{SensorEvent, StaleGuard};
+pub use trace::{AgentTrace, CandidateView, GridView, MetaDecision, SubDecision};
 
 /// Everything a user of the core usually needs.
 pub mod prelude {

@@ -36,6 +36,12 @@ impl Agent for HdqnLearner {
     fn summary(&self) -> AgentSummary {
         self.0.summary()
     }
+    fn set_tracing(&mut self, on: bool) {
+        self.0.set_tracing(on)
+    }
+    fn trace(&self) -> Option<toponav_core::AgentTrace> {
+        self.0.trace()
+    }
 }
 
 impl Learner for HdqnLearner {

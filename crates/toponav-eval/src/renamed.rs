@@ -52,6 +52,12 @@ impl Agent for Renamed {
     fn summary(&self) -> AgentSummary {
         self.inner.summary()
     }
+    fn set_tracing(&mut self, on: bool) {
+        self.inner.set_tracing(on)
+    }
+    fn trace(&self) -> Option<toponav_core::AgentTrace> {
+        self.inner.trace()
+    }
 }
 
 /// Registers `name` in `registry`: built-in `method`, with `method`'s

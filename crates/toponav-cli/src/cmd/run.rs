@@ -89,6 +89,21 @@ pub struct RunArgs {
     /// Python `mcap` package.
     #[arg(long, value_name = "FILE.mcap")]
     mcap: Option<PathBuf>,
+    /// Also write a Rerun recording of the episode (open it with
+    /// `rerun FILE.rrd`): the world, the robot's true and odometry poses,
+    /// the LiDAR scan, the camera image with the detections, the
+    /// topological map growing, each meta decision's candidates with their
+    /// Q-values and the choice, the sub-controller's primitives under the
+    /// shield's mask, each reward term as a series, stale-sensor stops and
+    /// faults, on a `sim_time` timeline. Needs a build with `--features
+    /// rerun`.
+    #[arg(long, value_name = "FILE.rrd")]
+    rerun: Option<PathBuf>,
+    /// Stream the recording to a running Rerun viewer instead (HOST:PORT,
+    /// default 127.0.0.1:9876). Nobody listening there: a warning, and
+    /// the episode runs unrecorded. Needs `--features rerun`.
+    #[arg(long, value_name = "ADDR", num_args = 0..=1, default_missing_value = "127.0.0.1:9876", conflicts_with = "rerun")]
+    rerun_connect: Option<String>,
 }
 
 /// `--benchmark barn --world-index N`: the world (with `--pair + 1` runs'
@@ -225,6 +240,15 @@ pub fn run(a: RunArgs) -> Result<()> {
         .as_deref()
         .map(|p| BagRecorder::create(p, cfg.perception.camera.mount_height_m))
         .transpose()?;
+    #[cfg(not(feature = "rerun"))]
+    crate::record::refuse_rerun(a.rerun.is_some(), a.rerun_connect.is_some())?;
+    #[cfg(feature = "rerun")]
+    let mut rr = crate::record::rerun_recorder(
+        a.rerun.as_deref(),
+        a.rerun_connect.as_deref(),
+        &cfg,
+        agent.as_mut(),
+    )?;
     let (rec, sensor_events) = run_episode_logged(
         &mut env,
         agent.as_mut(),
@@ -236,9 +260,17 @@ pub fn run(a: RunArgs) -> Result<()> {
             if let Some(bag) = bag.as_mut() {
                 bag.observe(env, agent, cmd, done);
             }
+            #[cfg(feature = "rerun")]
+            if let Some(r) = rr.as_mut() {
+                r.observe(env, agent, cmd, done);
+            }
         },
     )?;
     let bag = bag.map(BagRecorder::finish).transpose()?;
+    #[cfg(feature = "rerun")]
+    if let Some(r) = rr {
+        r.finish(&rec, &sensor_events)?;
+    }
     let pair = world.pairs[a.pair];
     let traj: Vec<[f64; 4]> = env
         .trajectory()

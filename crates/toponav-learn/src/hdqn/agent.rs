@@ -96,6 +96,8 @@ pub struct HdqnAgent {
     /// In probe mode ([`super::probe`]): what probe mode restores when it
     /// ends. `None`: not probing.
     pub(super) probe: Option<Box<super::probe::ProbeSaved>>,
+    /// The decision trace while tracing is on ([`super::tracing`]).
+    pub(super) trace: Option<Box<toponav_core::AgentTrace>>,
 }
 
 /// SplitMix64 finaliser, to derive independent seeds.
@@ -174,6 +176,7 @@ impl HdqnAgent {
             scratch: Scratch::default(),
             external: None,
             probe: None,
+            trace: None,
             dwa_driver: (cfg.driver == Driver::Dwa)
                 .then(|| DwaDriver::new(&dwa))
                 .flatten(),
@@ -340,6 +343,14 @@ impl Agent for HdqnAgent {
         }
         self.prior = Some(m);
         Ok(())
+    }
+
+    fn set_tracing(&mut self, on: bool) {
+        self.trace = on.then(Default::default);
+    }
+
+    fn trace(&self) -> Option<toponav_core::AgentTrace> {
+        self.current_trace()
     }
 
     fn summary(&self) -> AgentSummary {

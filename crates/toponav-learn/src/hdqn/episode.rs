@@ -182,6 +182,9 @@ impl HdqnAgent {
     /// Starts the episode state (used by `reset`, and by `act` when no
     /// reset came first).
     pub(super) fn begin_episode(&mut self, start: &EpisodeStart) {
+        if let Some(t) = self.trace.as_mut() {
+            **t = Default::default();
+        }
         let map = match &self.prior {
             Some(m) => m.clone_for_episode(),
             None => TopoMap::new(self.nav.map.clone()).unwrap_or_default(),

@@ -75,6 +75,7 @@ mod options;
 pub mod probe;
 pub mod rules;
 mod step;
+mod tracing;
 // Subgoal candidates: one candidate, and the pool of a decision.
 pub mod candidate_pool;
 pub mod candidates;

@@ -153,6 +153,8 @@ impl HdqnAgent {
         // A rule (Algorithm 1) learns nothing, in training mode too.
         let run = (self.training && self.cfg.meta_rule == MetaRule::Learned)
             .then(|| OptionRun::start(state.clone(), slot, self.meta.learner.cfg.gamma));
+        let outcome = had_option.map(|_| success);
+        self.trace_meta(&cands, slot, outcome, t, ext.is_some());
         let mut c = cands
             .into_iter()
             .nth(slot)

@@ -310,6 +310,9 @@ impl HdqnAgent {
         });
         let prim = self.cfg.primitives[a];
         self.ep.command = Twist::new(prim[0], prim[1]);
+        if self.trace.is_some() {
+            self.trace_sub(a, self.ep.command, &verdict.allowed, target);
+        }
         self.ep.since_decision = 0;
         self.counters.decisions += 1;
         self.ep.decisions += 1;

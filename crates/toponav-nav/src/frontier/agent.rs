@@ -3,7 +3,7 @@
 
 use super::config::FrontierConfig;
 use super::geom::mappable;
-use super::grid::{GridFeed, OccupancyGrid};
+use super::grid::{CellState, GridFeed, OccupancyGrid};
 use super::path::PathFollower;
 use super::planner::GridPlanner;
 use super::regions::FrontierFinder;
@@ -280,6 +280,36 @@ impl FrontierAgent {
 impl Agent for FrontierAgent {
     fn name(&self) -> &str {
         self.rule.method_name()
+    }
+
+    /// Its occupancy grid, the path it follows and its frontier targets
+    /// (computed when asked: the agent keeps them anyway).
+    fn trace(&self) -> Option<toponav_core::AgentTrace> {
+        let g = self.grid.geom();
+        let res = g.res();
+        let cells = (0..g.len())
+            .map(|k| match self.grid.state(k) {
+                CellState::Unknown => -1,
+                CellState::Free => 0,
+                CellState::Occupied => 100,
+            })
+            .collect();
+        let mut frontiers = self.target.subgoals().to_vec();
+        if let Some(Target::Frontier(f)) = self.target.get() {
+            frontiers.push(f);
+        }
+        Some(toponav_core::AgentTrace {
+            route: self.path.points().to_vec(),
+            grid: Some(toponav_core::GridView {
+                origin: Vec2::new(g.x0 as f64 * res, g.y0 as f64 * res),
+                resolution_m: res,
+                width: g.nx,
+                height: g.ny,
+                cells,
+            }),
+            frontiers,
+            ..Default::default()
+        })
     }
 
     fn reset(&mut self, start: &EpisodeStart) {

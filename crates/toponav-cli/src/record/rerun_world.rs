@@ -1,0 +1,132 @@
+//! The static part of a Rerun recording: the world (obstacle outlines,
+//! landmarks, hills as a shaded grid image, ROS-map cells) and the goal,
+//! all in the world frame (`world`, metres, z up).
+
+use rerun::{Color, RecordingStream};
+use toponav_core::Vec2;
+use toponav_sim::world::World;
+
+/// Vertices of a circle's outline.
+const CIRCLE_SEGMENTS: usize = 24;
+
+/// `[x, y, z]` of a planar point at height `z`.
+pub fn p3(p: Vec2, z: f32) -> [f32; 3] {
+    [p.x as f32, p.y as f32, z]
+}
+
+/// A closed outline of the circle (`c`, `r`).
+pub fn circle(c: Vec2, r: f64, z: f32) -> Vec<[f32; 3]> {
+    (0..=CIRCLE_SEGMENTS)
+        .map(|i| {
+            let a = i as f64 / CIRCLE_SEGMENTS as f64 * std::f64::consts::TAU;
+            p3(c + Vec2::new(r * a.cos(), r * a.sin()), z)
+        })
+        .collect()
+}
+
+/// Logs the world (static): `world` axes (z up), `world/obstacles`
+/// (outlines), `world/landmarks` (labelled by class), `world/hills`
+/// (terrain heights, shaded), `world/cells` (a ROS map's blocked cells),
+/// `world/arena` (its bounds) and `world/goal` (`goal`, radius `goal_radius`).
+pub fn log_world(
+    rec: &RecordingStream,
+    w: &World,
+    goal: Vec2,
+    goal_radius: f64,
+) -> rerun::RecordingStreamResult<()> {
+    rec.log_static("world", &rerun::ViewCoordinates::RIGHT_HAND_Z_UP())?;
+    let mut strips: Vec<Vec<[f32; 3]>> = w
+        .circles
+        .iter()
+        .map(|c| circle(c.center, c.radius, 0.0))
+        .collect();
+    for poly in &w.polygons {
+        let mut s: Vec<[f32; 3]> = poly.vertices.iter().map(|v| p3(*v, 0.0)).collect();
+        if let Some(first) = s.first().copied() {
+            s.push(first);
+        }
+        strips.push(s);
+    }
+    rec.log_static(
+        "world/obstacles",
+        &rerun::LineStrips3D::new(strips)
+            .with_colors([Color::from_rgb(200, 200, 200)])
+            .with_radii([0.03]),
+    )?;
+    let (lo, hi) = (w.min, w.max);
+    let bounds = [
+        p3(lo, 0.0),
+        p3(Vec2::new(hi.x, lo.y), 0.0),
+        p3(hi, 0.0),
+        p3(Vec2::new(lo.x, hi.y), 0.0),
+        p3(lo, 0.0),
+    ];
+    rec.log_static(
+        "world/arena",
+        &rerun::LineStrips3D::new([bounds])
+            .with_colors([Color::from_rgb(90, 90, 90)])
+            .with_radii([0.02]),
+    )?;
+    if !w.landmarks.is_empty() {
+        rec.log_static(
+            "world/landmarks",
+            &rerun::Points3D::new(w.landmarks.iter().map(|l| p3(l.position, 0.05)))
+                .with_radii(w.landmarks.iter().map(|l| l.radius.max(0.1) as f32))
+                .with_colors([Color::from_rgb(255, 170, 0)])
+                .with_labels(
+                    w.landmarks
+                        .iter()
+                        .map(|l| format!("{} #{}", l.appearance.class.name(), l.id)),
+                ),
+        )?;
+    }
+    if let Some(t) = &w.terrain {
+        // Heights as a shaded grey image: 0 at the lowest cell, 255 at the highest.
+        let (min, max) = t
+            .heights
+            .iter()
+            .fold((f32::INFINITY, f32::NEG_INFINITY), |(a, b), &h| {
+                (a.min(h), b.max(h))
+            });
+        let span = (max - min).max(1e-6);
+        let data: Vec<u8> = t
+            .heights
+            .iter()
+            .map(|&h| (((h - min) / span) * 255.0).round() as u8)
+            .collect();
+        let format = rerun::components::ImageFormat::from_color_model(
+            [t.nx as u32, t.ny as u32],
+            rerun::ColorModel::L,
+            rerun::ChannelDatatype::U8,
+        );
+        rec.log_static(
+            "world/hills",
+            &rerun::GridMap::new(data, format, t.resolution as f32)
+                .with_translation([t.origin.x as f32, t.origin.y as f32, -0.01])
+                .with_colormap(rerun::components::Colormap::Grayscale)
+                .with_opacity(0.6),
+        )?;
+    }
+    if let Some(c) = &w.cells {
+        let data: Vec<u8> = c.blocked.iter().map(|&b| if b { 100 } else { 0 }).collect();
+        let format = rerun::components::ImageFormat::from_color_model(
+            [c.width as u32, c.height as u32],
+            rerun::ColorModel::L,
+            rerun::ChannelDatatype::U8,
+        );
+        rec.log_static(
+            "world/cells",
+            &rerun::GridMap::new(data, format, c.resolution as f32)
+                .with_translation([c.origin.x as f32, c.origin.y as f32, -0.02])
+                .with_colormap(rerun::components::Colormap::RvizMap),
+        )?;
+    }
+    rec.log_static(
+        "world/goal",
+        &rerun::Points3D::new([p3(goal, 0.05)])
+            .with_radii([goal_radius as f32])
+            .with_colors([Color::from_rgb(230, 30, 30)])
+            .with_labels(["goal"]),
+    )?;
+    Ok(())
+}
