@@ -184,3 +184,57 @@ fn streams_to_a_listening_viewer() {
     assert!(r.status.success(), "{}", stderr(&r));
     assert!(!stderr(&r).contains("no Rerun viewer"), "{}", stderr(&r));
 }
+
+/// `toponav train --rerun`: one success point per training episode, one
+/// validation point per round, as the run's own CSV files say.
+#[test]
+fn training_curves_match_the_logs() {
+    let dir = tmp("rerun-train");
+    let rrd = dir.join("train.rrd");
+    let out = dir.join("run");
+    let r = run(&[
+        "train",
+        "--method",
+        "toponav",
+        "--steps",
+        "2500",
+        "--validate-every",
+        "1200",
+        "--validation-episodes",
+        "2",
+        "--probe-episodes",
+        "1",
+        "--out",
+        out.to_str().unwrap(),
+        "--rerun",
+        rrd.to_str().unwrap(),
+    ]);
+    assert!(r.status.success(), "{}", stderr(&r));
+    let (py, have) = python();
+    if !have {
+        return;
+    }
+    let lines = |f: &str| {
+        std::fs::read_to_string(out.join(f))
+            .unwrap()
+            .lines()
+            .count()
+            - 1
+    };
+    let (episodes, rounds) = (lines("train_log.csv"), lines("validation.csv"));
+    let code = "import sys, collections\nfrom rerun.experimental import RrdReader\n\
+                n = collections.Counter()\n\
+                for c in RrdReader(sys.argv[1]).stream():\n    n[c.entity_path] += c.num_rows\n\
+                assert n['/train/success'] == int(sys.argv[2]), n\n\
+                assert n['/validation/success'] == int(sys.argv[3]), n\n\
+                assert n['/train/stats/meta_epsilon'] == int(sys.argv[2]), n\n\
+                assert n['/probes/success'] == int(sys.argv[3]), n\n";
+    let o = Command::new(&py)
+        .args(["-c", code])
+        .arg(&rrd)
+        .arg(episodes.to_string())
+        .arg(rounds.to_string())
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+}

@@ -38,6 +38,13 @@ pub struct TrainArgs {
     /// Continue the run in --out from its checkpoint.
     #[arg(long)]
     resume: bool,
+    /// Also write the training curves as a Rerun recording (open it with
+    /// `rerun FILE.rrd`): success, losses, epsilons, option success per
+    /// subgoal category, per-term task-reward sums, validation rounds and
+    /// probes, on an `env_steps` timeline. Needs a build with `--features
+    /// rerun`. With --resume: the new file holds the resumed part.
+    #[arg(long, value_name = "FILE.rrd")]
+    rerun: Option<PathBuf>,
     /// Configuration file (TOML); unknown keys are rejected.
     #[arg(long)]
     config: Option<PathBuf>,
@@ -240,6 +247,14 @@ pub fn run(a: TrainArgs) -> Result<()> {
         let old = read_run_file(&probes_path).unwrap_or_default();
         probes_csv.push_str(&rows_up_to(&old, keep));
     }
+    #[cfg(not(feature = "rerun"))]
+    crate::record::refuse_rerun(a.rerun.is_some(), false)?;
+    #[cfg(feature = "rerun")]
+    let mut rr = a
+        .rerun
+        .as_deref()
+        .map(crate::record::rerun_train::TrainRecorder::to_file)
+        .transpose()?;
     let bar = ProgressBar::new(a.steps);
     bar.set_style(
         ProgressStyle::with_template(
@@ -255,6 +270,12 @@ pub fn run(a: TrainArgs) -> Result<()> {
         let agent_ref: &mut dyn toponav_eval::train::Learner = agent.as_mut();
         let mut on = |e: TrainEvent| match e {
             TrainEvent::Episode(r, st, stats) => {
+                #[cfg(feature = "rerun")]
+                if let Some(rr) = rr.as_mut() {
+                    if let Err(e) = rr.episode(st.env_steps, r, &stats) {
+                        io_error.get_or_insert(e);
+                    }
+                }
                 recent.push_back(r.success);
                 if recent.len() > 50 {
                     recent.pop_front();
@@ -283,6 +304,12 @@ pub fn run(a: TrainArgs) -> Result<()> {
                 ));
             }
             TrainEvent::Probed(p) => {
+                #[cfg(feature = "rerun")]
+                if let Some(rr) = rr.as_ref() {
+                    if let Err(e) = rr.probed(p) {
+                        io_error.get_or_insert(e);
+                    }
+                }
                 probes_csv.push_str(&p.csv_rows());
                 let line = format!(
                     "probes at {} steps: sub-controller reached {:.0} % of its targets",
@@ -296,6 +323,12 @@ pub fn run(a: TrainArgs) -> Result<()> {
                 }
             }
             TrainEvent::Validated(v) => {
+                #[cfg(feature = "rerun")]
+                if let Some(rr) = rr.as_ref() {
+                    if let Err(e) = rr.validated(v) {
+                        io_error.get_or_insert(e);
+                    }
+                }
                 vals.push((v.env_steps as f64, v.success_rate, v.spl));
                 val_csv.push_str(&format!(
                     "{},{:.4},{:.4},{:.4}",
@@ -349,6 +382,10 @@ pub fn run(a: TrainArgs) -> Result<()> {
     bar.finish_and_clear();
     if let Some(e) = io_error {
         return Err(e);
+    }
+    #[cfg(feature = "rerun")]
+    if let Some(rr) = rr {
+        rr.finish()?;
     }
     // The best weights become `weights/`, swapped in whole.
     if let Some(best) = toponav_eval::io::find_dir(&a.out, "best") {

@@ -6,7 +6,8 @@
 //!   `ros2 bag play`, Foxglove and RViz.
 //! - `rerun_rec::RerunRecorder` (feature `rerun`): a Rerun recording
 //!   (`--rerun FILE.rrd`, `--rerun-connect [ADDR]`), with the agent's
-//!   decisions from its [`toponav_core::AgentTrace`].
+//!   decisions from its [`toponav_core::AgentTrace`];
+//!   `rerun_train::TrainRecorder`: `toponav train --rerun`'s curves.
 //!
 //! A recorder only reads: the episode is the same with or without it.
 
@@ -15,6 +16,8 @@ pub mod bag;
 pub mod rerun_rec;
 #[cfg(feature = "rerun")]
 mod rerun_trace;
+#[cfg(feature = "rerun")]
+pub mod rerun_train;
 #[cfg(feature = "rerun")]
 mod rerun_world;
 
