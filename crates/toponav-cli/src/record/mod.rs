@@ -15,8 +15,6 @@ pub mod bag;
 #[cfg(feature = "rerun")]
 pub mod rerun_rec;
 #[cfg(feature = "rerun")]
-mod rerun_trace;
-#[cfg(feature = "rerun")]
 pub mod rerun_train;
 #[cfg(feature = "rerun")]
 mod rerun_world;

@@ -28,20 +28,17 @@
 //!   `episode.json`'s `reward_terms`), `sub/action`, `decision/q_chosen`;
 //! - `log/events`: stale-sensor stops, injected faults, the outcome.
 
-use super::rerun_world::{circle, log_world, p3};
+use super::rerun_world::log_world;
 use anyhow::{Context, Result};
-use rerun::{Color, RecordingStream};
-use std::collections::BTreeMap;
 use std::path::Path;
-use toponav_core::{
-    Agent, AgentTrace, CameraIntrinsics, Observation, Pose2, SensorEvent, Twist, Vec2,
-};
+use toponav_core::{Agent, CameraIntrinsics, Observation, Pose2, SensorEvent, Twist, Vec2};
 use toponav_eval::metrics::EpisodeRecord;
+use toponav_rerun::geom::{circle, p3, scan_points, transform};
+use toponav_rerun::rerun::{self, Color, RecordingStream};
+use toponav_rerun::AgentLogger;
 use toponav_sim::Env;
 
-/// The map is checked for changes every this many control steps, the
-/// path and the baselines' grid redrawn every [`SLOW_EVERY_STEPS`].
-const MAP_EVERY_STEPS: u64 = 5;
+/// The path is redrawn every this many control steps.
 const SLOW_EVERY_STEPS: u64 = 10;
 
 /// What the recorder needs besides the environment.
@@ -58,12 +55,10 @@ pub struct RerunSetup {
 pub struct RerunRecorder {
     rec: RecordingStream,
     setup: RerunSetup,
+    agent: AgentLogger,
     steps: u64,
     path: Vec<[f32; 3]>,
-    terms: BTreeMap<String, f64>,
-    meta_index: u64,
     image_seq: Option<u64>,
-    map_sig: Option<(usize, usize, u64)>,
     error: Option<anyhow::Error>,
 }
 
@@ -95,29 +90,26 @@ impl RerunRecorder {
             .ok_or_else(|| {
                 crate::exit::bad(format!("--rerun-connect: `{addr}` is not HOST:PORT"))
             })?;
-        let timeout = std::time::Duration::from_secs(1);
-        if std::net::TcpStream::connect_timeout(&sock, timeout).is_err() {
+        let Some(rec) = toponav_rerun::connect("toponav", sock)
+            .with_context(|| format!("--rerun-connect {addr}"))?
+        else {
             eprintln!(
                 "warning: --rerun-connect: no Rerun viewer listens at {addr} (start one with `rerun`); the episode runs unrecorded"
             );
             return Ok(None);
-        }
-        let rec = rerun::RecordingStreamBuilder::new("toponav")
-            .connect_grpc_opts(format!("rerun+http://{addr}/proxy"))
-            .with_context(|| format!("--rerun-connect {addr}"))?;
+        };
         Ok(Some(Self::new(rec, setup)))
     }
 
     fn new(rec: RecordingStream, setup: RerunSetup) -> Self {
+        let agent = AgentLogger::new("world/odom", "world/robot", setup.primitives.clone());
         Self {
             rec,
             setup,
+            agent,
             steps: 0,
             path: Vec::new(),
-            terms: BTreeMap::new(),
-            meta_index: 0,
             image_seq: None,
-            map_sig: None,
             error: None,
         }
     }
@@ -142,14 +134,8 @@ impl RerunRecorder {
             self.first_step(env, obs)?;
         }
         self.robot(pose, obs)?;
-        self.camera(obs, agent)?;
-        let trace = agent.trace();
-        if let Some(t) = &trace {
-            self.trace(t, obs)?;
-        }
-        if done || self.steps.is_multiple_of(MAP_EVERY_STEPS) {
-            self.map(agent)?;
-        }
+        self.camera(obs)?;
+        self.agent.log_step(&self.rec, agent, self.steps, done)?;
         self.steps += 1;
         Ok(())
     }
@@ -184,17 +170,7 @@ impl RerunRecorder {
     fn robot(&mut self, pose: Pose2, obs: &Observation) -> Result<()> {
         let rec = &self.rec;
         rec.log("world/robot", &transform(pose))?;
-        let s = &obs.scan;
-        let pts: Vec<[f32; 3]> = s
-            .ranges
-            .iter()
-            .enumerate()
-            .filter(|(_, r)| r.is_finite() && **r >= s.range_min && **r <= s.range_max)
-            .map(|(i, &r)| {
-                let a = s.angle_min + i as f64 * s.angle_increment;
-                p3(Vec2::from_angle(a) * r as f64, 0.1)
-            })
-            .collect();
+        let pts = scan_points(&obs.scan, 0.1);
         rec.log(
             "world/robot/scan",
             &rerun::Points3D::new(pts)
@@ -221,8 +197,7 @@ impl RerunRecorder {
     }
 
     /// The camera frame (when new) with a box at each detection.
-    fn camera(&mut self, obs: &Observation, agent: &dyn Agent) -> Result<()> {
-        let _ = agent;
+    fn camera(&mut self, obs: &Observation) -> Result<()> {
         let rec = &self.rec;
         let Some(img) = &obs.image else {
             return Ok(());
@@ -252,67 +227,6 @@ impl RerunRecorder {
             &rerun::Boxes2D::from_centers_and_sizes(centers, sizes).with_labels(labels),
         )?;
         Ok(())
-    }
-
-    /// Decisions, reward increments and the baselines' grids and routes.
-    fn trace(&mut self, t: &AgentTrace, obs: &Observation) -> Result<()> {
-        let rec = &self.rec;
-        for (k, v) in &t.reward_terms {
-            let before = self.terms.insert(k.clone(), *v).unwrap_or(0.0);
-            let inc = v - before;
-            if inc != 0.0 {
-                rec.log(format!("reward/{k}"), &rerun::Scalars::single(inc))?;
-            }
-        }
-        if let Some(m) = &t.meta {
-            if m.index != self.meta_index {
-                self.meta_index = m.index;
-                super::rerun_trace::log_meta(rec, m)?;
-            }
-        }
-        if let Some(s) = &t.sub {
-            super::rerun_trace::log_sub(rec, s, &self.setup.primitives)?;
-        }
-        if !t.route.is_empty() {
-            let route: Vec<[f32; 3]> = t.route.iter().map(|p| p3(*p, 0.04)).collect();
-            rec.log(
-                "world/odom/route",
-                &rerun::LineStrips3D::new([route]).with_colors([Color::from_rgb(0, 220, 220)]),
-            )?;
-        }
-        if !t.frontiers.is_empty() {
-            rec.log(
-                "world/odom/frontiers",
-                &rerun::Points3D::new(t.frontiers.iter().map(|p| p3(*p, 0.05)))
-                    .with_radii([0.15])
-                    .with_colors([Color::from_rgb(255, 140, 0)]),
-            )?;
-        }
-        if let Some(g) = &t.grid {
-            if self.steps.is_multiple_of(SLOW_EVERY_STEPS) && g.width > 0 && g.height > 0 {
-                super::rerun_trace::log_grid(rec, g)?;
-            }
-        }
-        let _ = obs;
-        Ok(())
-    }
-
-    /// The topological map when it changed.
-    fn map(&mut self, agent: &dyn Agent) -> Result<()> {
-        let s = agent.summary();
-        let Some(json) = &s.topomap_json else {
-            return Ok(());
-        };
-        let subgoal_bits = s
-            .subgoals
-            .last()
-            .map_or(0, |p| p.x.to_bits() ^ p.y.to_bits().rotate_left(1));
-        let sig = (s.nodes.len(), s.edges.len(), subgoal_bits);
-        if self.map_sig == Some(sig) {
-            return Ok(());
-        }
-        self.map_sig = Some(sig);
-        super::rerun_trace::log_map(&self.rec, json, s.subgoals.last().copied())
     }
 
     /// Logs the episode's end (`rec`) and its sensor events (stale-sensor
@@ -345,12 +259,4 @@ impl RerunRecorder {
             .context("Rerun recording: flushing")?;
         Ok(())
     }
-}
-
-/// A planar pose as a Rerun transform (rotation about z).
-pub fn transform(p: Pose2) -> rerun::Transform3D {
-    rerun::Transform3D::from_translation_rotation(
-        [p.x as f32, p.y as f32, 0.0],
-        rerun::RotationAxisAngle::new([0.0, 0.0, 1.0], rerun::Angle::from_radians(p.theta as f32)),
-    )
 }

@@ -15,12 +15,12 @@
 //!   round, `probes/success` (the sub-controller's probe targets).
 
 use anyhow::{Context, Result};
-use rerun::RecordingStream;
 use std::collections::{BTreeMap, VecDeque};
 use std::path::Path;
 use toponav_eval::metrics::EpisodeRecord;
 use toponav_eval::probes::ProbeRound;
 use toponav_eval::train::Validation;
+use toponav_rerun::rerun::{self, RecordingStream};
 
 /// Episodes in the moving success rate.
 const WINDOW: usize = 50;
@@ -42,8 +42,7 @@ impl TrainRecorder {
                 path.display()
             ))
         })?;
-        let rec = rerun::RecordingStreamBuilder::new("toponav_train")
-            .save(path)
+        let rec = toponav_rerun::save("toponav_train", path)
             .with_context(|| format!("--rerun {}", path.display()))?;
         Ok(Self {
             rec,

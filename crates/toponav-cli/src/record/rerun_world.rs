@@ -2,27 +2,10 @@
 //! landmarks, hills as a shaded grid image, ROS-map cells) and the goal,
 //! all in the world frame (`world`, metres, z up).
 
-use rerun::{Color, RecordingStream};
 use toponav_core::Vec2;
+use toponav_rerun::geom::{circle, p3};
+use toponav_rerun::rerun::{self, Color, RecordingStream};
 use toponav_sim::world::World;
-
-/// Vertices of a circle's outline.
-const CIRCLE_SEGMENTS: usize = 24;
-
-/// `[x, y, z]` of a planar point at height `z`.
-pub fn p3(p: Vec2, z: f32) -> [f32; 3] {
-    [p.x as f32, p.y as f32, z]
-}
-
-/// A closed outline of the circle (`c`, `r`).
-pub fn circle(c: Vec2, r: f64, z: f32) -> Vec<[f32; 3]> {
-    (0..=CIRCLE_SEGMENTS)
-        .map(|i| {
-            let a = i as f64 / CIRCLE_SEGMENTS as f64 * std::f64::consts::TAU;
-            p3(c + Vec2::new(r * a.cos(), r * a.sin()), z)
-        })
-        .collect()
-}
 
 /// Logs the world (static): `world` axes (z up), `world/obstacles`
 /// (outlines), `world/landmarks` (labelled by class), `world/hills`

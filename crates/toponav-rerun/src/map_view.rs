@@ -1,11 +1,12 @@
-//! What the agent knows and chooses, as Rerun entities: its topological
-//! map (from `topomap.json`), each meta decision's candidate slots, the
-//! sub-controller's primitives under the shield's mask, and a baseline's
-//! occupancy grid. Positions are in the agent's odom frame
-//! (`world/odom`).
+//! What the agent knows and chooses, as Rerun entities under its odom
+//! frame's entity `frame` (`world/odom` in `toponav run`, `odom` in the
+//! ROS 2 node): its topological map (from `topomap.json`), each meta
+//! decision's candidate slots, the sub-controller's primitives under the
+//! shield's mask (under the robot's entity), and a baseline's occupancy
+//! grid. Positions are in the agent's odom frame, metres.
 
-use super::rerun_world::p3;
-use anyhow::Result;
+use crate::geom::p3;
+use crate::Result;
 use rerun::{Color, RecordingStream};
 use toponav_core::{GridView, MetaDecision, SubDecision, Vec2};
 
@@ -23,10 +24,15 @@ fn node_color(kind: &str, frontier: bool) -> Color {
     }
 }
 
-/// Logs `world/odom/map/{nodes,edges}` and `world/odom/subgoal` from a
+/// Logs `<frame>/map/{nodes,edges}` and `<frame>/subgoal` from a
 /// `topomap.json` text (nodes labelled `#id kind v=visits`; edges with
 /// failures and no success red, blocked edges dark).
-pub fn log_map(rec: &RecordingStream, topomap_json: &str, subgoal: Option<Vec2>) -> Result<()> {
+pub fn log_map(
+    rec: &RecordingStream,
+    frame: &str,
+    topomap_json: &str,
+    subgoal: Option<Vec2>,
+) -> Result<()> {
     let v: serde_json::Value = serde_json::from_str(topomap_json)?;
     let empty = Vec::new();
     let nodes = v["nodes"].as_array().unwrap_or(&empty);
@@ -50,7 +56,7 @@ pub fn log_map(rec: &RecordingStream, topomap_json: &str, subgoal: Option<Vec2>)
         ));
     }
     rec.log(
-        "world/odom/map/nodes",
+        format!("{frame}/map/nodes"),
         &rerun::Points3D::new(pts)
             .with_colors(colors)
             .with_radii([0.18])
@@ -77,14 +83,14 @@ pub fn log_map(rec: &RecordingStream, topomap_json: &str, subgoal: Option<Vec2>)
         });
     }
     rec.log(
-        "world/odom/map/edges",
+        format!("{frame}/map/edges"),
         &rerun::LineStrips3D::new(strips)
             .with_colors(ecolors)
             .with_radii([0.03]),
     )?;
     if let Some(s) = subgoal {
         rec.log(
-            "world/odom/subgoal",
+            format!("{frame}/subgoal"),
             &rerun::Points3D::new([p3(s, 0.2)])
                 .with_radii([0.25])
                 .with_colors([Color::from_rgb(80, 130, 255)])
@@ -97,13 +103,13 @@ pub fn log_map(rec: &RecordingStream, topomap_json: &str, subgoal: Option<Vec2>)
 /// Logs one meta decision: its slots (labelled with kind and Q-value, or
 /// Algorithm 1's score for a rule), the chosen one, a text line and the
 /// chosen slot's Q-value as a scalar.
-pub fn log_meta(rec: &RecordingStream, m: &MetaDecision) -> Result<()> {
+pub fn log_meta(rec: &RecordingStream, frame: &str, m: &MetaDecision) -> Result<()> {
     let label = |c: &toponav_core::CandidateView| match c.q {
         Some(q) => format!("{} Q={q:.2}", c.category),
         None => format!("{} score={:.2}", c.category, c.score),
     };
     rec.log(
-        "world/odom/decision/candidates",
+        format!("{frame}/decision/candidates"),
         &rerun::Points3D::new(m.candidates.iter().map(|c| p3(c.position, 0.3)))
             .with_radii([0.12])
             .with_colors(m.candidates.iter().enumerate().map(|(k, _)| {
@@ -117,7 +123,7 @@ pub fn log_meta(rec: &RecordingStream, m: &MetaDecision) -> Result<()> {
     )?;
     if let Some(c) = m.candidates.get(m.chosen) {
         rec.log(
-            "world/odom/decision/chosen",
+            format!("{frame}/decision/chosen"),
             &rerun::Points3D::new([p3(c.position, 0.3)])
                 .with_radii([0.3])
                 .with_colors([Color::from_rgb(255, 255, 255)])
@@ -148,7 +154,12 @@ pub fn log_meta(rec: &RecordingStream, m: &MetaDecision) -> Result<()> {
 /// Logs the sub-controller's primitives as arcs' chords from the robot
 /// (1 s ahead): green allowed, red masked by the shield; the chosen one
 /// white. `sub/action` gets the chosen index.
-pub fn log_sub(rec: &RecordingStream, s: &SubDecision, primitives: &[[f64; 2]]) -> Result<()> {
+pub fn log_sub(
+    rec: &RecordingStream,
+    robot: &str,
+    s: &SubDecision,
+    primitives: &[[f64; 2]],
+) -> Result<()> {
     if primitives.is_empty() {
         return Ok(());
     }
@@ -173,7 +184,7 @@ pub fn log_sub(rec: &RecordingStream, s: &SubDecision, primitives: &[[f64; 2]]) 
         }
     });
     rec.log(
-        "world/robot/primitives",
+        format!("{robot}/primitives"),
         &rerun::Arrows3D::from_vectors(ends)
             .with_origins(std::iter::repeat_n([0.0f32, 0.0, 0.05], primitives.len()))
             .with_colors(colors)
@@ -183,8 +194,8 @@ pub fn log_sub(rec: &RecordingStream, s: &SubDecision, primitives: &[[f64; 2]]) 
     Ok(())
 }
 
-/// Logs a baseline's occupancy grid (`world/odom/grid`, ROS map colours).
-pub fn log_grid(rec: &RecordingStream, g: &GridView) -> Result<()> {
+/// Logs a baseline's occupancy grid (`<frame>/grid`, ROS map colours).
+pub fn log_grid(rec: &RecordingStream, frame: &str, g: &GridView) -> Result<()> {
     let data: Vec<u8> = g.cells.iter().map(|&c| c as u8).collect();
     let format = rerun::components::ImageFormat::from_color_model(
         [g.width as u32, g.height as u32],
@@ -192,7 +203,7 @@ pub fn log_grid(rec: &RecordingStream, g: &GridView) -> Result<()> {
         rerun::ChannelDatatype::U8,
     );
     rec.log(
-        "world/odom/grid",
+        format!("{frame}/grid"),
         &rerun::GridMap::new(data, format, g.resolution_m as f32)
             .with_translation([g.origin.x as f32, g.origin.y as f32, -0.005])
             .with_colormap(rerun::components::Colormap::RvizMap)
