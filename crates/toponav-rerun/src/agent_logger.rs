@@ -2,11 +2,11 @@
 //! [`toponav_core::Agent::trace`] and [`toponav_core::Agent::summary`].
 
 use crate::geom::p3;
-use crate::map_view::{log_grid, log_map, log_meta, log_sub};
+use crate::map_view::{log_grid, log_map, log_meta, log_sub, log_summary_map, MapNode};
 use crate::Result;
 use rerun::{Color, RecordingStream};
 use std::collections::BTreeMap;
-use toponav_core::{Agent, AgentTrace};
+use toponav_core::{Agent, AgentTrace, Vec2};
 
 /// The map is checked for changes every this many steps, the baselines'
 /// grid redrawn every [`AgentLogger::slow_every`].
@@ -25,6 +25,8 @@ pub struct AgentLogger {
     terms: BTreeMap<String, f64>,
     meta_index: u64,
     map_sig: Option<(usize, usize, u64)>,
+    /// The map's nodes as last logged.
+    nodes: Vec<MapNode>,
 }
 
 impl AgentLogger {
@@ -38,6 +40,7 @@ impl AgentLogger {
             terms: BTreeMap::new(),
             meta_index: 0,
             map_sig: None,
+            nodes: Vec::new(),
         }
     }
 
@@ -103,12 +106,24 @@ impl AgentLogger {
         Ok(())
     }
 
-    /// The topological map, when it changed.
+    /// The landmark node nearest to `p` (odom frame) within `max_m`
+    /// metres in the map as last logged: its id and distance.
+    pub fn nearest_landmark(&self, p: Vec2, max_m: f64) -> Option<(u64, f64)> {
+        self.nodes
+            .iter()
+            .filter(|(_, _, k)| k == "landmark")
+            .map(|(id, q, _)| (*id, q.dist(p)))
+            .filter(|(_, d)| *d <= max_m)
+            .min_by(|a, b| a.1.total_cmp(&b.1))
+    }
+
+    /// The map (a topological map, else the summary's graph), when it
+    /// changed.
     fn map(&mut self, rec: &RecordingStream, agent: &dyn Agent) -> Result<()> {
         let s = agent.summary();
-        let Some(json) = &s.topomap_json else {
+        if s.topomap_json.is_none() && s.nodes.is_empty() {
             return Ok(());
-        };
+        }
         let last = s.subgoals.last();
         let subgoal_bits = last.map_or(0, |p| p.x.to_bits() ^ p.y.to_bits().rotate_left(1));
         let sig = (s.nodes.len(), s.edges.len(), subgoal_bits);
@@ -116,6 +131,10 @@ impl AgentLogger {
             return Ok(());
         }
         self.map_sig = Some(sig);
-        log_map(rec, &self.frame, json, last.copied())
+        self.nodes = match &s.topomap_json {
+            Some(json) => log_map(rec, &self.frame, json, last.copied())?,
+            None => log_summary_map(rec, &self.frame, &s)?,
+        };
+        Ok(())
     }
 }

@@ -24,20 +24,24 @@ fn node_color(kind: &str, frontier: bool) -> Color {
     }
 }
 
+/// A map node as logged: id, position (odom frame, metres), kind.
+pub type MapNode = (u64, Vec2, String);
+
 /// Logs `<frame>/map/{nodes,edges}` and `<frame>/subgoal` from a
 /// `topomap.json` text (nodes labelled `#id kind v=visits`; edges with
-/// failures and no success red, blocked edges dark).
+/// failures and no success red, blocked edges dark); the nodes.
 pub fn log_map(
     rec: &RecordingStream,
     frame: &str,
     topomap_json: &str,
     subgoal: Option<Vec2>,
-) -> Result<()> {
+) -> Result<Vec<MapNode>> {
     let v: serde_json::Value = serde_json::from_str(topomap_json)?;
     let empty = Vec::new();
     let nodes = v["nodes"].as_array().unwrap_or(&empty);
     let mut pos = std::collections::BTreeMap::new();
     let (mut pts, mut colors, mut labels) = (Vec::new(), Vec::new(), Vec::new());
+    let mut out = Vec::new();
     for n in nodes {
         let (Some(id), Some(x), Some(y)) = (n["id"].as_u64(), n["x"].as_f64(), n["y"].as_f64())
         else {
@@ -47,6 +51,7 @@ pub fn log_map(
         let frontier = n["frontier"].as_bool().unwrap_or(false);
         let p = Vec2::new(x, y);
         pos.insert(id, p);
+        out.push((id, p, kind.to_string()));
         pts.push(p3(p, 0.15));
         colors.push(node_color(kind, frontier));
         let f = if frontier { " frontier" } else { "" };
@@ -88,6 +93,12 @@ pub fn log_map(
             .with_colors(ecolors)
             .with_radii([0.03]),
     )?;
+    log_subgoal(rec, frame, subgoal)?;
+    Ok(out)
+}
+
+/// Logs `<frame>/subgoal` (the current subgoal), if any.
+fn log_subgoal(rec: &RecordingStream, frame: &str, subgoal: Option<Vec2>) -> Result<()> {
     if let Some(s) = subgoal {
         rec.log(
             format!("{frame}/subgoal"),
@@ -98,6 +109,46 @@ pub fn log_map(
         )?;
     }
     Ok(())
+}
+
+/// Logs a map given only as an [`toponav_core::AgentSummary`]'s nodes
+/// (`(position, kind)`) and edges (the experience baselines' place
+/// graphs): `<frame>/map/{nodes,edges}` and the subgoal; the nodes
+/// (numbered in order).
+pub fn log_summary_map(
+    rec: &RecordingStream,
+    frame: &str,
+    s: &toponav_core::AgentSummary,
+) -> Result<Vec<MapNode>> {
+    rec.log(
+        format!("{frame}/map/nodes"),
+        &rerun::Points3D::new(s.nodes.iter().map(|(p, _)| p3(*p, 0.15)))
+            .with_colors(s.nodes.iter().map(|(_, k)| node_color(k, false)))
+            .with_radii([0.18])
+            .with_labels(
+                s.nodes
+                    .iter()
+                    .enumerate()
+                    .map(|(i, (_, k))| format!("#{i} {k}")),
+            )
+            .with_show_labels(false),
+    )?;
+    rec.log(
+        format!("{frame}/map/edges"),
+        &rerun::LineStrips3D::new(
+            s.edges
+                .iter()
+                .map(|(a, b)| vec![p3(*a, 0.12), p3(*b, 0.12)]),
+        )
+        .with_colors([Color::from_rgb(230, 230, 80)])
+        .with_radii([0.03]),
+    )?;
+    log_subgoal(rec, frame, s.subgoals.last().copied())?;
+    Ok(s.nodes
+        .iter()
+        .enumerate()
+        .map(|(i, (p, k))| (i as u64, *p, k.clone()))
+        .collect())
 }
 
 /// Logs one meta decision: its slots (labelled with kind and Q-value, or

@@ -86,6 +86,16 @@ struct NodeArgs {
     /// Seed of the agent's randomness.
     #[arg(long)]
     seed: Option<u64>,
+    /// Record the node into a Rerun file (`rerun FILE.rrd` opens it): the
+    /// scans and odometry it acted on, its commands, stops, the agent's
+    /// map and decisions, on a `ros_time` timeline. Needs a build with
+    /// `--features rerun`.
+    #[arg(long, value_name = "FILE.rrd")]
+    rerun: Option<PathBuf>,
+    /// Stream that recording to a running Rerun viewer instead (HOST:PORT,
+    /// default 127.0.0.1:9876; nobody listening: a warning).
+    #[arg(long, value_name = "ADDR", num_args = 0..=1, default_missing_value = "127.0.0.1:9876", conflicts_with = "rerun")]
+    rerun_connect: Option<String>,
 }
 
 #[derive(Args, Debug)]
@@ -156,8 +166,13 @@ fn node(a: NodeArgs) -> Result<()> {
         println!("{}", toml::to_string_pretty(&p)?);
         return Ok(());
     }
+    let rerun = match (a.rerun, a.rerun_connect) {
+        (Some(f), _) => toponav_ros2::node::RerunTarget::File(f),
+        (None, Some(addr)) => toponav_ros2::node::RerunTarget::Connect(addr),
+        (None, None) => toponav_ros2::node::RerunTarget::None,
+    };
     let shutdown = Shutdown::install()?;
-    toponav_ros2::node::run(&p, &cfg, &shutdown)
+    toponav_ros2::node::run(&p, &cfg, &shutdown, &rerun)
 }
 
 fn sim(a: SimArgs) -> Result<()> {

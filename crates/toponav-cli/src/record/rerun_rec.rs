@@ -40,6 +40,10 @@ use toponav_sim::Env;
 
 /// The path is redrawn every this many control steps.
 const SLOW_EVERY_STEPS: u64 = 10;
+/// A detection is matched to the nearest landmark node within this
+/// distance of where it puts the landmark, metres (the map's spatial
+/// gate is 3 m; detections are within about 0.5 m of their landmark).
+const MATCH_RADIUS_M: f64 = 1.5;
 
 /// What the recorder needs besides the environment.
 pub struct RerunSetup {
@@ -196,7 +200,10 @@ impl RerunRecorder {
         Ok(())
     }
 
-    /// The camera frame (when new) with a box at each detection.
+    /// The camera frame (when new) with a box at each detection, and the
+    /// detections in the odom frame (`world/odom/detections`), each
+    /// labelled with its score, range and the landmark node within
+    /// [`MATCH_RADIUS_M`] of it in the agent's map (the nearest).
     fn camera(&mut self, obs: &Observation) -> Result<()> {
         let rec = &self.rec;
         let Some(img) = &obs.image else {
@@ -211,7 +218,9 @@ impl RerunRecorder {
             &rerun::Image::from_rgb24(img.data.clone(), [img.width, img.height]),
         )?;
         let cam = &self.setup.camera;
-        let (mut centers, mut sizes, mut labels) = (Vec::new(), Vec::new(), Vec::new());
+        let o = obs.odom.pose;
+        let (mut centers, mut sizes, mut labels, mut points) =
+            (Vec::new(), Vec::new(), Vec::new(), Vec::new());
         for d in &obs.detections.items {
             if !(d.bearing.is_finite() && d.range.is_finite() && d.range > 0.0) {
                 continue;
@@ -220,11 +229,25 @@ impl RerunRecorder {
             let w = (cam.fx * 0.5 / d.range).clamp(4.0, cam.width as f64);
             centers.push([u as f32, cam.height as f32 * 0.5]);
             sizes.push([w as f32, (w * 1.5).min(cam.height as f64) as f32]);
-            labels.push(format!("{:.2} at {:.1} m", d.score, d.range));
+            let at = o.transform(Vec2::from_angle(d.bearing) * d.range);
+            let node = match self.agent.nearest_landmark(at, MATCH_RADIUS_M) {
+                Some((id, _)) => format!(" -> node #{id}"),
+                None => " (no node)".into(),
+            };
+            labels.push(format!("{:.2} at {:.1} m{node}", d.score, d.range));
+            points.push(p3(at, 0.3));
         }
         rec.log(
             "camera/image/detections",
-            &rerun::Boxes2D::from_centers_and_sizes(centers, sizes).with_labels(labels),
+            &rerun::Boxes2D::from_centers_and_sizes(centers, sizes).with_labels(labels.clone()),
+        )?;
+        rec.log(
+            "world/odom/detections",
+            &rerun::Points3D::new(points)
+                .with_radii([0.1])
+                .with_colors([Color::from_rgb(255, 255, 0)])
+                .with_labels(labels)
+                .with_show_labels(false),
         )?;
         Ok(())
     }

@@ -54,8 +54,9 @@ pub fn log_world(
         rec.log_static(
             "world/landmarks",
             &rerun::Points3D::new(w.landmarks.iter().map(|l| p3(l.position, 0.05)))
-                .with_radii(w.landmarks.iter().map(|l| l.radius.max(0.1) as f32))
+                .with_radii([0.12])
                 .with_colors([Color::from_rgb(255, 170, 0)])
+                .with_show_labels(false)
                 .with_labels(
                     w.landmarks
                         .iter()

@@ -5,6 +5,8 @@
 
 mod io;
 pub mod mapfile;
+#[cfg(feature = "rerun")]
+mod record;
 /// The map as RViz markers (`toponav-rosmsg`).
 pub use toponav_rosmsg::markers;
 pub mod navigator;
@@ -58,9 +60,78 @@ pub fn build_navigator(p: &RosParams, cfg: &TopoNavConfig) -> Result<Navigator> 
     Ok(nav)
 }
 
-/// Runs the node until SIGINT/SIGTERM.
-pub fn run(p: &RosParams, cfg: &TopoNavConfig, shutdown: &Shutdown) -> Result<()> {
+/// Where `--rerun` / `--rerun-connect` send a recording of the node.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub enum RerunTarget {
+    /// No recording (the default).
+    #[default]
+    None,
+    /// Write a `.rrd` file.
+    File(std::path::PathBuf),
+    /// Stream to the viewer at `HOST:PORT`.
+    Connect(String),
+}
+
+/// The recorder for `target` (`None` when there is none, or when no
+/// viewer listens: a warning). A build without the `rerun` feature
+/// refuses a target as bad input.
+#[cfg(feature = "rerun")]
+fn recorder(
+    target: &RerunTarget,
+    cfg: &TopoNavConfig,
+    warn: &mut Warnings,
+) -> Result<Option<record::NodeRecorder>> {
+    use anyhow::Context;
+    let prims = cfg.hdqn.primitives.clone();
+    let rec = match target {
+        RerunTarget::None => return Ok(None),
+        RerunTarget::File(path) => {
+            std::fs::File::create(path).map_err(|e| {
+                bad(format!(
+                    "--rerun {}: cannot write here: {e}",
+                    path.display()
+                ))
+            })?;
+            toponav_rerun::save("toponav-ros2", path)
+                .with_context(|| format!("--rerun {}", path.display()))?
+        }
+        RerunTarget::Connect(addr) => {
+            use std::net::ToSocketAddrs;
+            let sock = addr
+                .to_socket_addrs()
+                .ok()
+                .and_then(|mut a| a.next())
+                .ok_or_else(|| bad(format!("--rerun-connect: `{addr}` is not HOST:PORT")))?;
+            match toponav_rerun::connect("toponav-ros2", sock)? {
+                Some(r) => r,
+                None => {
+                    warn.warn("rerun_connect", || {
+                        format!("--rerun-connect: no Rerun viewer listens at {addr}; running unrecorded")
+                    });
+                    return Ok(None);
+                }
+            }
+        }
+    };
+    Ok(Some(record::NodeRecorder::new(rec, prims)))
+}
+
+/// Runs the node until SIGINT/SIGTERM, recording to `rerun` if asked.
+pub fn run(
+    p: &RosParams,
+    cfg: &TopoNavConfig,
+    shutdown: &Shutdown,
+    rerun: &RerunTarget,
+) -> Result<()> {
     let mut warn = Warnings::new("toponav-ros2 node", Duration::from_secs(2));
+    #[cfg(not(feature = "rerun"))]
+    if *rerun != RerunTarget::None {
+        return Err(bad(
+            "--rerun / --rerun-connect: this toponav-ros2 was built without Rerun; rebuild with `cargo build --release -p toponav-ros2 --features rerun`",
+        ));
+    }
+    #[cfg(feature = "rerun")]
+    let rec = recorder(rerun, cfg, &mut warn)?;
     let nav = build_navigator(p, cfg)?;
     if p.node.map_out.is_some() && nav.summary().topomap_json.is_none() {
         warn.warn("map_out", || {
@@ -94,6 +165,10 @@ pub fn run(p: &RosParams, cfg: &TopoNavConfig, shutdown: &Shutdown) -> Result<()
         t.subgoal,
     ));
     let mut lp = NodeLoop::new(p, nav, io, warn);
+    #[cfg(feature = "rerun")]
+    if let Some(r) = rec {
+        lp.set_recorder(r);
+    }
     while !shutdown.requested() {
         lp.step(Instant::now());
         std::thread::sleep(POLL);

@@ -125,6 +125,19 @@ impl Navigator {
         self.agent.as_ref()
     }
 
+    /// Turns the agent's decision tracing on or off (for a recording).
+    pub fn set_tracing(&mut self, on: bool) {
+        self.agent.set_tracing(on);
+    }
+
+    /// The newest scan and odometry, if any arrived (for a recording).
+    pub fn latest(&self) -> (Option<&LaserScan>, Option<&Odometry>) {
+        (
+            self.scan.as_ref().map(|(s, _)| s),
+            self.odom.as_ref().map(|(o, _)| o),
+        )
+    }
+
     /// The learned detector's name, if the method runs one on images.
     pub fn detector_name(&self) -> Option<&str> {
         self.perception.detector_name()

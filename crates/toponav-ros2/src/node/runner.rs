@@ -38,6 +38,9 @@ pub struct NodeLoop<'a> {
     last_drive: Option<(Twist, Instant)>,
     next_graph: Instant,
     next_save: Instant,
+    /// The Rerun recording, when asked for.
+    #[cfg(feature = "rerun")]
+    recorder: Option<super::record::NodeRecorder>,
 }
 
 impl<'a> NodeLoop<'a> {
@@ -58,13 +61,30 @@ impl<'a> NodeLoop<'a> {
             last_drive: None,
             next_graph: now,
             next_save: now + Duration::from_secs_f64(p.node.map_save_period_s),
+            #[cfg(feature = "rerun")]
+            recorder: None,
         }
+    }
+
+    /// Records the run into `r` (the agent's tracing turned on).
+    #[cfg(feature = "rerun")]
+    pub fn set_recorder(&mut self, r: super::record::NodeRecorder) {
+        self.nav.set_tracing(true);
+        self.recorder = Some(r);
     }
 
     /// One iteration at `now`.
     pub fn step(&mut self, now: Instant) {
         self.poll(now);
         let cmd = self.nav.tick(now);
+        #[cfg(feature = "rerun")]
+        if let Some(r) = self.recorder.as_mut() {
+            if let Err(e) = r.on_command(&self.nav, &cmd) {
+                self.warn
+                    .warn("rerun", || format!("recording stopped: {e:#}"));
+                self.recorder = None;
+            }
+        }
         self.command(cmd, now);
         if now >= self.next_graph {
             self.next_graph = now + Duration::from_secs_f64(1.0 / self.p.node.graph_rate_hz);
@@ -86,6 +106,12 @@ impl<'a> NodeLoop<'a> {
             std::thread::sleep(Duration::from_millis(20));
         }
         self.save_map();
+        #[cfg(feature = "rerun")]
+        if let Some(r) = self.recorder.take() {
+            if let Err(e) = r.finish(&self.nav) {
+                self.warn.warn("rerun", || format!("recording: {e:#}"));
+            }
+        }
         self.warn.info("stopped: published zero velocity");
     }
 
