@@ -3,8 +3,8 @@
 
 use crate::geom::p3;
 use crate::map_view::{log_grid, log_map, log_meta, log_sub, log_summary_map, MapNode};
+use crate::rerun::{self, Color, RecordingStream};
 use crate::Result;
-use rerun::{Color, RecordingStream};
 use std::collections::BTreeMap;
 use toponav_core::{Agent, AgentTrace, Vec2};
 

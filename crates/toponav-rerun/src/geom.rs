@@ -1,5 +1,6 @@
 //! Planar geometry as Rerun's 3D values (z up, metres).
 
+use crate::rerun;
 use toponav_core::{Pose2, Vec2};
 
 /// Vertices of a circle's outline.

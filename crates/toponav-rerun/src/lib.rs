@@ -15,15 +15,14 @@ pub mod geom;
 pub mod map_view;
 
 pub use agent_logger::AgentLogger;
-/// The Rerun SDK this crate logs with (for the recording streams).
-pub use rerun;
+pub mod rerun;
 
 /// Why logging failed.
 #[derive(Debug, thiserror::Error)]
 pub enum LogError {
     /// The recording stream refused (closed, I/O).
     #[error("Rerun recording: {0}")]
-    Rerun(#[from] rerun::RecordingStreamError),
+    Rerun(#[from] re_sdk::RecordingStreamError),
     /// The agent's `topomap.json` text did not parse.
     #[error("the agent's topomap.json: {0}")]
     Json(#[from] serde_json::Error),
@@ -33,8 +32,8 @@ pub enum LogError {
 pub type Result<T> = std::result::Result<T, LogError>;
 
 /// Opens a recording written to `path` (`.rrd`).
-pub fn save(application: &'static str, path: &std::path::Path) -> Result<rerun::RecordingStream> {
-    Ok(rerun::RecordingStreamBuilder::new(application).save(path)?)
+pub fn save(application: &'static str, path: &std::path::Path) -> Result<re_sdk::RecordingStream> {
+    Ok(re_sdk::RecordingStreamBuilder::new(application).save(path)?)
 }
 
 /// Opens a recording streamed to the viewer at `addr` (`HOST:PORT`), or
@@ -43,12 +42,12 @@ pub fn save(application: &'static str, path: &std::path::Path) -> Result<rerun::
 pub fn connect(
     application: &'static str,
     addr: std::net::SocketAddr,
-) -> Result<Option<rerun::RecordingStream>> {
+) -> Result<Option<re_sdk::RecordingStream>> {
     let timeout = std::time::Duration::from_secs(1);
     if std::net::TcpStream::connect_timeout(&addr, timeout).is_err() {
         return Ok(None);
     }
-    let rec = rerun::RecordingStreamBuilder::new(application)
+    let rec = re_sdk::RecordingStreamBuilder::new(application)
         .connect_grpc_opts(format!("rerun+http://{addr}/proxy"))?;
     Ok(Some(rec))
 }

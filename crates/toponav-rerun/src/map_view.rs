@@ -6,8 +6,8 @@
 //! grid. Positions are in the agent's odom frame, metres.
 
 use crate::geom::p3;
+use crate::rerun::{self, Color, RecordingStream};
 use crate::Result;
-use rerun::{Color, RecordingStream};
 use toponav_core::{GridView, MetaDecision, SubDecision, Vec2};
 
 /// Colour of a map node: frontier nodes orange whatever their kind.
