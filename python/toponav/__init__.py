@@ -13,7 +13,17 @@ Importing the package registers:
   low level; ``level="high"`` for the other one.
 
 Every id also makes a native vector env:
-``gymnasium.make_vec(id, num_envs=4, vectorization_mode="vector_entry_point")``.
+``gymnasium.make_vec(id, num_envs=4, vectorization_mode="vector_entry_point")``
+(:class:`toponav.TopoNavVectorEnv`). :class:`toponav.TopoNavEnvPool` is the
+asynchronous pool in the style of EnvPool (``send``/``recv``), and
+``toponav.sb3.TopoNavSB3VecEnv`` a Stable-Baselines3 ``VecEnv`` over the
+same threads.
+
+Every class takes ``detector="oracle"``: the simulator's ground-truth
+detections with noise instead of the CNN + CBAM detector, several times
+faster, for prototyping only: it is **not deployable** (a robot has no
+oracle; ``describe()["deployable"]`` is False), and numbers made with it
+are not TopoNav's.
 
 See :mod:`toponav.envs` for observations, actions, rewards and seeding, and
 :func:`toponav.evaluate` to run a policy through the evaluation harness.
@@ -28,6 +38,7 @@ import gymnasium as gym
 from ._native import __version__
 from .envs import HighLevelEnv, LowLevelEnv, TopoNavEnv
 from .harness import evaluate
+from .pool import TopoNavEnvPool
 from .vector import TopoNavVectorEnv
 
 __all__ = [
@@ -35,6 +46,7 @@ __all__ = [
     "LowLevelEnv",
     "HighLevelEnv",
     "TopoNavVectorEnv",
+    "TopoNavEnvPool",
     "evaluate",
     "TURTLEBOT3_WORLD",
     "__version__",

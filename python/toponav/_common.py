@@ -136,3 +136,49 @@ def draw_episode(rng: np.random.Generator, split: str, pairs_per_world: int):
     pair = int(rng.integers(0, pairs_per_world))
     seed = int(rng.integers(0, 2**62))
     return world_seed, pair, seed
+
+
+# The ``category`` info of each reply by the native column's index
+# (-1, the last entry, for none: high-level steps and episode ends).
+CATEGORY_NAMES = np.array(list(CATEGORIES) + [""], dtype=object)
+
+
+class ObservationBuffers:
+    """Observation arrays of ``rows`` rows, allocated once and refilled
+    from the native state rows (the vector env's and the pool's)."""
+
+    def __init__(self, level: str, d: dict, rows: int):
+        self.level = level
+        if level == "low":
+            n_scan, n_sub, n_vel = d["parts"]
+            self._cuts = (n_scan, n_scan + n_sub)
+            self.arrays = {
+                "scan": np.zeros((rows, n_scan), np.float32),
+                "subgoal": np.zeros((rows, n_sub), np.float32),
+                "velocity": np.zeros((rows, n_vel), np.float32),
+            }
+        else:
+            self.arrays = np.zeros((rows, d["state_dim"]), np.float32)
+        self._rows = rows
+        self._last = self.arrays
+
+    def fill(self, state: np.ndarray, k: int):
+        """Clips the first ``k`` state rows into the buffers; returns the
+        observation (views of the buffers, ``k`` rows)."""
+        if self.level == "low":
+            a, b = self._cuts
+            o = self.arrays
+            np.clip(state[:k, :a], 0.0, 1.0, out=o["scan"][:k])
+            np.clip(state[:k, a:b], -1.0, 1.0, out=o["subgoal"][:k])
+            np.clip(state[:k, b:], -2.0, 2.0, out=o["velocity"][:k])
+            self._last = o if k == self._rows else {n: v[:k] for n, v in o.items()}
+        else:
+            np.clip(state[:k], -META_BOUND, META_BOUND, out=self.arrays[:k])
+            self._last = self.arrays if k == self._rows else self.arrays[:k]
+        return self._last
+
+    def copy(self):
+        """A copy of the last observation."""
+        if self.level == "low":
+            return {n: v.copy() for n, v in self._last.items()}
+        return self._last.copy()

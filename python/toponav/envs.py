@@ -80,6 +80,11 @@ class TopoNavEnv(gym.Env):
             (the low level: the active subgoal; the high level: every
             candidate), drawn by the renderer of ``episode.png``.
         render_px: longer side of the pictures, pixels.
+        detector: None (the method's own detector: the CNN with CBAM for
+            ``toponav``) or "oracle": the simulator's ground-truth
+            detections with noise, as the ``dqn`` and classical baselines
+            get them. Fast, for prototyping: NOT deployable (no robot
+            has an oracle), and results with it are not TopoNav's.
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 4}
@@ -98,6 +103,7 @@ class TopoNavEnv(gym.Env):
         size: Optional[float] = None,
         render_mode: Optional[str] = None,
         render_px: int = 400,
+        detector: Optional[str] = None,
     ):
         if render_mode not in (None, "rgb_array"):
             raise ValueError(f"render_mode {render_mode!r}: expected None or 'rgb_array'")
@@ -109,7 +115,7 @@ class TopoNavEnv(gym.Env):
         self.reward_kind = reward
         if render_mode is not None:
             kw["render_px"] = int(render_px)
-        self._native = NativeEnv(self.level, **kw)
+        self._native = NativeEnv(self.level, detector=detector, **kw)
         self._frame: Optional[np.ndarray] = None
         self._d = self._native.describe()
         self._pairs = 1 if start is not None else self._d["pairs_per_world"]

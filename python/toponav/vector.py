@@ -3,6 +3,13 @@ environments, each on its own Rust thread, stepped in parallel (the GIL is
 released while they run). Autoreset: next step (Gymnasium's default): the
 step after an episode ends resets that env and ignores its action.
 
+A step is one native call: the threads write their replies into numpy
+arrays allocated once (``toponav._native.NativeVecEnv.arrays()``), and the
+observation is clipped from them into buffers allocated once. With
+``copy=False`` the step returns those buffers themselves (the next step
+overwrites them); with ``copy=True`` (the default, as in Gymnasium's own
+vector envs) it returns copies.
+
 Seeding: ``reset(seed=s)`` seeds env i's episode stream with s + i (a list
 gives one seed per env), as Gymnasium's own vector envs do.
 """
@@ -14,17 +21,39 @@ from typing import Optional
 import numpy as np
 from gymnasium import spaces
 from gymnasium.vector import AutoresetMode, VectorEnv
-from gymnasium.vector.utils import batch_space, concatenate, create_empty_array
+from gymnasium.vector.utils import batch_space
 
 from . import _common as c
 from ._native import NativeVecEnv
 
 __all__ = ["TopoNavVectorEnv"]
 
+# The info fields of a step (the single env's names), as native columns.
+INFO_KEYS = (
+    "action_mask",
+    "extrinsic_reward",
+    "subgoal_reached",
+    "subgoal",
+    "option_decisions",
+    "candidates",
+    "pose",
+    "time_s",
+    "success",
+    "collisions",
+    "path_length_m",
+    "shortest_path_m",
+    "final_goal_distance_m",
+    "sim_steps",
+)
+
+_EMPTY = np.zeros(0, dtype=np.int64)
+
 
 class TopoNavVectorEnv(VectorEnv):
     """``num_envs`` copies of :class:`toponav.envs.TopoNavEnv` (same
-    arguments), stepped in parallel on Rust threads."""
+    arguments, ``detector`` included), stepped in parallel on Rust threads.
+    ``copy``: return copies of the observation and info arrays (default),
+    or the env's own buffers, rewritten by the next step."""
 
     metadata = {"autoreset_mode": AutoresetMode.NEXT_STEP, "render_modes": []}
 
@@ -41,6 +70,8 @@ class TopoNavVectorEnv(VectorEnv):
         reward: str = "intrinsic",
         config=None,
         size: Optional[float] = None,
+        detector: Optional[str] = None,
+        copy: bool = True,
     ):
         self.level, kw = c.checked_args(
             level, scenario, map_yaml, start, goal, method, split, reward, config, size
@@ -48,7 +79,8 @@ class TopoNavVectorEnv(VectorEnv):
         self.num_envs = int(num_envs)
         self.split = split
         self.reward_kind = reward
-        self._native = NativeVecEnv(self.num_envs, self.level, **kw)
+        self.copy = bool(copy)
+        self._native = NativeVecEnv(self.num_envs, self.level, detector=detector, **kw)
         self._d = self._native.describe()
         self._pairs = 1 if start is not None else self._d["pairs_per_world"]
         self.single_observation_space = c.observation_space(self.level, self._d)
@@ -58,40 +90,46 @@ class TopoNavVectorEnv(VectorEnv):
         self._rngs = [np.random.default_rng() for _ in range(self.num_envs)]
         self._autoreset = np.zeros(self.num_envs, dtype=bool)
         self._started = False
+        self._a = self._native.arrays()
+        self._obs = c.ObservationBuffers(self.level, self._d, self.num_envs)
+        self._all = np.arange(self.num_envs, dtype=np.int64)
+        self._reward = np.zeros(self.num_envs)
+        self._term = np.zeros(self.num_envs, dtype=bool)
+        self._trunc = np.zeros(self.num_envs, dtype=bool)
+        self._present = np.ones(self.num_envs, dtype=bool)
 
     def describe(self) -> dict:
         """Sizes and settings, as :meth:`toponav.envs.TopoNavEnv.describe`."""
         return dict(self._d)
 
-    def _draw(self, i: int):
-        return c.draw_episode(self._rngs[i], self.split, self._pairs)
-
-    def _collect(self, replies, rewards, terms, truncs, infos, obs_list):
-        for i, (state, mask, reward, extrinsic, terminated, truncated, raw) in replies:
-            obs_list[i] = c.observation(self.level, self._d, state)
-            info = c.make_info(mask, extrinsic, raw, self._d["max_candidates"])
-            infos = self._add_info(infos, info, i)
-            r = reward if self.reward_kind == "intrinsic" else extrinsic
-            if rewards is not None:
-                rewards[i] = r
-                terms[i] = terminated
-                truncs[i] = truncated
-        return infos
-
     def _resets(self, idx):
-        return [(i, *self._draw(i)) for i in idx]
+        return [(int(i), *c.draw_episode(self._rngs[i], self.split, self._pairs)) for i in idx]
 
-    def _exchange(self, resets, acts):
-        """Runs the commands; a reset whose episode ends before its first
+    def _run(self, resets, ids, acts):
+        """One native step; a reset whose episode ends before its first
         decision (a start inside the goal radius) is drawn again."""
-        replies = dict(self._native.exchange(resets, acts))
+        self._native.step(resets, ids, acts)
         for _ in range(20):
-            again = [i for i, *_ in resets if replies[i][4] or replies[i][5]]
-            if not again:
-                break
-            resets = self._resets(again)
-            replies.update(dict(self._native.exchange(resets, [])))
-        return sorted(replies.items())
+            if not resets:
+                return
+            ended = self._a["terminated"] | self._a["truncated"]
+            resets = self._resets([i for i, *_ in resets if ended[i]])
+            if resets:
+                self._native.step(resets, _EMPTY, _EMPTY)
+
+    def _info(self) -> dict:
+        a, cp = self._a, self.copy
+        info = {}
+        for k in INFO_KEYS:
+            info[k] = a[k].copy() if cp else a[k]
+            info["_" + k] = self._present
+        info["category"] = c.CATEGORY_NAMES[a["category"]]
+        info["_category"] = self._present
+        return info
+
+    def _observation(self):
+        obs = self._obs.fill(self._a["state"], self.num_envs)
+        return self._obs.copy() if self.copy else obs
 
     def reset(self, *, seed=None, options=None):
         if options:
@@ -101,44 +139,31 @@ class TopoNavVectorEnv(VectorEnv):
             if len(seeds) != self.num_envs:
                 raise ValueError(f"{len(seeds)} seeds for {self.num_envs} envs")
             self._rngs = [np.random.default_rng(s) for s in seeds]
-        obs_list = [None] * self.num_envs
-        infos: dict = {}
-        replies = self._exchange(self._resets(range(self.num_envs)), [])
-        infos = self._collect(replies, None, None, None, infos, obs_list)
+        self._run(self._resets(range(self.num_envs)), _EMPTY, _EMPTY)
         self._autoreset[:] = False
         self._started = True
-        obs = concatenate(
-            self.single_observation_space,
-            obs_list,
-            create_empty_array(self.single_observation_space, self.num_envs),
-        )
-        return obs, infos
+        return self._observation(), self._info()
 
     def step(self, actions):
         if not self._started:
             raise RuntimeError("step() before reset()")
         actions = np.asarray(actions).reshape(self.num_envs)
-        resets = self._resets([i for i in range(self.num_envs) if self._autoreset[i]])
-        acts = [(i, int(actions[i])) for i in range(self.num_envs) if not self._autoreset[i]]
-        for i, a in acts:
-            if not 0 <= a < self.single_action_space.n:
-                raise ValueError(f"action {a} of env {i} outside Discrete({self.single_action_space.n})")
-        replies = self._exchange(resets, acts)
-        obs_list = [None] * self.num_envs
-        rewards = np.zeros(self.num_envs, dtype=np.float64)
-        terms = np.zeros(self.num_envs, dtype=bool)
-        truncs = np.zeros(self.num_envs, dtype=bool)
-        infos: dict = {}
-        infos = self._collect(replies, rewards, terms, truncs, infos, obs_list)
+        if self._autoreset.any():
+            resets = self._resets(np.flatnonzero(self._autoreset))
+            ids = np.flatnonzero(~self._autoreset).astype(np.int64)
+        else:
+            resets, ids = [], self._all
+        self._run(resets, ids, np.ascontiguousarray(actions[ids], dtype=np.int64))
+        a = self._a
+        np.copyto(self._reward, a["reward"] if self.reward_kind == "intrinsic" else a["extrinsic_reward"])
+        np.copyto(self._term, a["terminated"])
+        np.copyto(self._trunc, a["truncated"])
         for i, *_ in resets:
-            rewards[i], terms[i], truncs[i] = 0.0, False, False
-        self._autoreset = terms | truncs
-        obs = concatenate(
-            self.single_observation_space,
-            obs_list,
-            create_empty_array(self.single_observation_space, self.num_envs),
-        )
-        return obs, rewards, terms, truncs, infos
+            self._reward[i], self._term[i], self._trunc[i] = 0.0, False, False
+        self._autoreset = self._term | self._trunc
+        if self.copy:
+            return self._observation(), self._reward.copy(), self._term.copy(), self._trunc.copy(), self._info()
+        return self._observation(), self._reward, self._term, self._trunc, self._info()
 
     def close_extras(self, **kwargs):
         self._native = None

@@ -1,10 +1,11 @@
-//! The Python classes over episode threads: `NativeEnv` (one environment)
-//! and `NativeVecEnv` (several, stepped in parallel). They speak in plain
+//! The Python class over one episode thread, `NativeEnv`, and what it
+//! shares with `NativeVecEnv` (`vec_env.rs`). They speak in plain
 //! arrays and dicts; the Gymnasium classes in `python/toponav/` give them
 //! spaces, seeding and the wrappers' conventions.
 
-use crate::spec::{parse_level, EnvSpec, Source};
-use crate::worker::{Command, Reply, Worker};
+use crate::pool::Pool;
+use crate::spec::{detector_name, parse_level, EnvSpec, Source};
+use crate::worker::{Command, Reply};
 use numpy::{PyArray1, PyArrayMethods};
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
@@ -12,6 +13,7 @@ use pyo3::types::PyDict;
 use std::path::PathBuf;
 use std::sync::Arc;
 use toponav_core::{Pose2, Vec2};
+use toponav_eval::perception::DetectorChoice;
 use toponav_sim::Scenario;
 
 /// One reply as Python values: `(state, mask, reward, extrinsic,
@@ -66,7 +68,7 @@ pub fn to_py<'py>(py: Python<'py>, r: Reply) -> PyResult<PyReply<'py>> {
 
 /// Builds the spec from the constructor's arguments.
 #[allow(clippy::too_many_arguments)]
-fn spec_from(
+pub(crate) fn spec_from(
     level: &str,
     scenario: Option<&str>,
     map_yaml: Option<PathBuf>,
@@ -75,6 +77,7 @@ fn spec_from(
     method: &str,
     config: Option<PathBuf>,
     size: Option<f64>,
+    detector: Option<&str>,
 ) -> PyResult<Arc<EnvSpec>> {
     let level = parse_level(level).map_err(PyValueError::new_err)?;
     let source = match (scenario, map_yaml) {
@@ -108,12 +111,13 @@ fn spec_from(
         }
     };
     EnvSpec::new(level, method, config.as_deref(), size, source)
+        .and_then(|s| s.with_detector(detector))
         .map(EnvSpec::shared)
         .map_err(PyValueError::new_err)
 }
 
 /// Sizes of the spec, for the Python side's spaces.
-fn describe<'py>(py: Python<'py>, spec: &EnvSpec) -> PyResult<Bound<'py, PyDict>> {
+pub(crate) fn describe<'py>(py: Python<'py>, spec: &EnvSpec) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     let (dim, parts) = spec.dims();
     d.set_item("state_dim", dim)?;
@@ -125,6 +129,9 @@ fn describe<'py>(py: Python<'py>, spec: &EnvSpec) -> PyResult<Bound<'py, PyDict>
     d.set_item("method", spec.method.clone())?;
     d.set_item("dt", spec.config.sim.robot.dt)?;
     d.set_item("decision_period_s", spec.config.hdqn.decision_period_s)?;
+    d.set_item("detector", detector_name(spec.detector))?;
+    // The oracle reads the simulator's ground truth: no robot has one.
+    d.set_item("deployable", spec.detector != DetectorChoice::Oracle)?;
     Ok(d)
 }
 
@@ -139,50 +146,45 @@ pub fn describe_level<'py>(
     config: Option<PathBuf>,
     size: Option<f64>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let spec = spec_from(level, Some("open"), None, None, None, method, config, size)?;
+    let spec = spec_from(
+        level,
+        Some("open"),
+        None,
+        None,
+        None,
+        method,
+        config,
+        size,
+        None,
+    )?;
     describe(py, &spec)
 }
 
-fn workers(spec: &Arc<EnvSpec>, n: usize) -> PyResult<Vec<Worker>> {
-    let agent = spec.agent().map_err(PyValueError::new_err)?;
-    Ok((0..n)
-        .map(|_| Worker::start(spec.clone(), agent.clone()))
-        .collect())
+pub(crate) fn pool(spec: &Arc<EnvSpec>, n: usize) -> PyResult<Pool> {
+    Pool::start(spec, n).map_err(PyValueError::new_err)
 }
 
-/// Sends `cmds` (index, command) and waits for each reply, without the GIL.
+/// Runs `cmds` and waits for their replies, without the GIL.
 fn exchange(
     py: Python<'_>,
-    ws: &[Worker],
+    pool: &Pool,
     cmds: Vec<(usize, Command)>,
 ) -> PyResult<Vec<(usize, Reply)>> {
-    py.detach(|| {
-        let mut sent = Vec::with_capacity(cmds.len());
-        for (i, c) in cmds {
-            let w = ws
-                .get(i)
-                .ok_or_else(|| format!("env index {i} out of range"))?;
-            w.send(c)?;
-            sent.push(i);
-        }
-        sent.into_iter()
-            .map(|i| ws[i].recv().map(|r| (i, r)))
-            .collect::<Result<Vec<_>, String>>()
-    })
-    .map_err(PyRuntimeError::new_err)
+    py.detach(|| pool.exchange(cmds))
+        .map_err(PyRuntimeError::new_err)
 }
 
 /// One TopoNav environment (see the Python package's `toponav.envs`).
 #[pyclass(module = "toponav._native")]
 pub struct NativeEnv {
     spec: Arc<EnvSpec>,
-    ws: Vec<Worker>,
+    pool: Pool,
 }
 
 #[pymethods]
 impl NativeEnv {
     #[new]
-    #[pyo3(signature = (level, scenario=None, map_yaml=None, start=None, goal=None, method="toponav", config=None, size=None, render_px=None))]
+    #[pyo3(signature = (level, scenario=None, map_yaml=None, start=None, goal=None, method="toponav", config=None, size=None, render_px=None, detector=None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         level: &str,
@@ -194,8 +196,11 @@ impl NativeEnv {
         config: Option<PathBuf>,
         size: Option<f64>,
         render_px: Option<u32>,
+        detector: Option<&str>,
     ) -> PyResult<Self> {
-        let mut spec = spec_from(level, scenario, map_yaml, start, goal, method, config, size)?;
+        let mut spec = spec_from(
+            level, scenario, map_yaml, start, goal, method, config, size, detector,
+        )?;
         if let Some(px) = render_px {
             if !(16..=4096).contains(&px) {
                 return Err(PyValueError::new_err(format!(
@@ -204,8 +209,8 @@ impl NativeEnv {
             }
             Arc::make_mut(&mut spec).render_px = Some(px);
         }
-        let ws = workers(&spec, 1)?;
-        Ok(NativeEnv { spec, ws })
+        let pool = pool(&spec, 1)?;
+        Ok(NativeEnv { spec, pool })
     }
 
     /// Sizes and settings: `state_dim`, `parts`, `n_actions`, ...
@@ -226,87 +231,20 @@ impl NativeEnv {
             pair,
             seed,
         };
-        let mut r = exchange(py, &self.ws, vec![(0, cmd)])?;
+        let mut r = exchange(py, &self.pool, vec![(0, cmd)])?;
         to_py(py, r.remove(0).1)
+    }
+
+    /// Seconds the environment threads have spent working on commands
+    /// (simulator, agent, detector), summed over threads: the Rust side of
+    /// the steps so far, for profiling.
+    fn work_seconds(&self) -> f64 {
+        self.pool.busy_s()
     }
 
     /// Answers the pending decision with `action`.
     fn step<'py>(&self, py: Python<'py>, action: usize) -> PyResult<PyReply<'py>> {
-        let mut r = exchange(py, &self.ws, vec![(0, Command::Act(action))])?;
+        let mut r = exchange(py, &self.pool, vec![(0, Command::Act(action))])?;
         to_py(py, r.remove(0).1)
-    }
-}
-
-/// `n` TopoNav environments stepped in parallel, one thread each.
-#[pyclass(module = "toponav._native")]
-pub struct NativeVecEnv {
-    spec: Arc<EnvSpec>,
-    ws: Vec<Worker>,
-}
-
-#[pymethods]
-impl NativeVecEnv {
-    #[new]
-    #[pyo3(signature = (n, level, scenario=None, map_yaml=None, start=None, goal=None, method="toponav", config=None, size=None))]
-    #[allow(clippy::too_many_arguments)]
-    fn new(
-        n: usize,
-        level: &str,
-        scenario: Option<&str>,
-        map_yaml: Option<PathBuf>,
-        start: Option<(f64, f64, f64)>,
-        goal: Option<(f64, f64)>,
-        method: &str,
-        config: Option<PathBuf>,
-        size: Option<f64>,
-    ) -> PyResult<Self> {
-        if n == 0 {
-            return Err(PyValueError::new_err("num_envs must be at least 1"));
-        }
-        let spec = spec_from(level, scenario, map_yaml, start, goal, method, config, size)?;
-        let ws = workers(&spec, n)?;
-        Ok(NativeVecEnv { spec, ws })
-    }
-
-    /// Sizes and settings, as `NativeEnv.describe`.
-    fn describe<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        describe(py, &self.spec)
-    }
-
-    /// Runs one command per listed env in parallel: `resets` are
-    /// `(index, world_seed, pair, seed)`, `actions` are `(index, action)`.
-    /// Returns `(index, reply)` pairs, resets first, in the order given.
-    fn exchange<'py>(
-        &self,
-        py: Python<'py>,
-        resets: Vec<(usize, u64, usize, u64)>,
-        actions: Vec<(usize, usize)>,
-    ) -> PyResult<Vec<(usize, PyReply<'py>)>> {
-        let mut cmds: Vec<(usize, Command)> = resets
-            .into_iter()
-            .map(|(i, world_seed, pair, seed)| {
-                (
-                    i,
-                    Command::Reset {
-                        world_seed,
-                        pair,
-                        seed,
-                    },
-                )
-            })
-            .collect();
-        cmds.extend(actions.into_iter().map(|(i, a)| (i, Command::Act(a))));
-        let mut seen = vec![false; self.ws.len()];
-        for (i, _) in &cmds {
-            match seen.get_mut(*i) {
-                Some(s) if !*s => *s = true,
-                Some(_) => return Err(PyValueError::new_err(format!("env {i} listed twice"))),
-                None => return Err(PyValueError::new_err(format!("env index {i} out of range"))),
-            }
-        }
-        exchange(py, &self.ws, cmds)?
-            .into_iter()
-            .map(|(i, r)| Ok((i, to_py(py, r)?)))
-            .collect()
     }
 }

@@ -11,16 +11,21 @@
 //! eval`, no second implementation. [`harness::evaluate`] runs a Python
 //! policy through the evaluation harness.
 //!
-//! - [`worker`]: the episode thread of one environment.
+//! - [`worker`]: the episode thread of one environment; [`pool`]: the
+//!   threads of an environment and their shared reply channel.
 //! - [`spec`], [`worlds`]: what an environment is made of, worlds by seed.
-//! - [`env`]: the `NativeEnv` and `NativeVecEnv` classes; [`frame`]: the
-//!   pictures of `render_mode="rgb_array"`.
+//! - [`env`]: the `NativeEnv` class; [`vec_env`]: `NativeVecEnv` (sync
+//!   steps and async send/recv) writing into [`batch`]'s numpy arrays;
+//!   [`frame`]: the pictures of `render_mode="rgb_array"`.
 //! - [`harness`]: `evaluate(policy, ...)`.
 
+pub mod batch;
 pub mod env;
 pub mod frame;
 pub mod harness;
+pub mod pool;
 pub mod spec;
+pub mod vec_env;
 pub mod worker;
 pub mod worlds;
 
@@ -30,7 +35,7 @@ use pyo3::prelude::*;
 #[pymodule]
 fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<env::NativeEnv>()?;
-    m.add_class::<env::NativeVecEnv>()?;
+    m.add_class::<vec_env::NativeVecEnv>()?;
     m.add_function(wrap_pyfunction!(harness::evaluate, m)?)?;
     m.add_function(wrap_pyfunction!(env::describe_level, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;

@@ -6,6 +6,7 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use toponav_core::{Pose2, Vec2};
 use toponav_eval::learned::{hdqn_config_for, trained_agent};
+use toponav_eval::perception::{detector_for, DetectorChoice};
 use toponav_eval::TopoNavConfig;
 use toponav_learn::hdqn::features::{meta_global_dim, meta_slot_dim, sub_state_dim};
 use toponav_learn::hdqn::{HdqnAgent, Level};
@@ -41,6 +42,20 @@ pub struct EnvSpec {
     /// Longer side of the pictures each decision carries, pixels (`None`:
     /// no pictures).
     pub render_px: Option<u32>,
+    /// The landmark detector plugged into the simulator: the method's own
+    /// (the CNN with CBAM for `toponav`), or the simulator's noisy
+    /// ground-truth oracle when asked for (a prototyping fast path, not
+    /// deployable: a robot has no oracle).
+    pub detector: DetectorChoice,
+}
+
+/// The name of a detector choice, as `describe()` gives it.
+pub fn detector_name(d: DetectorChoice) -> &'static str {
+    match d {
+        DetectorChoice::Oracle => "oracle",
+        DetectorChoice::Cnn => "cnn",
+        DetectorChoice::CnnNoAttention => "cnn-no-attention",
+    }
 }
 
 /// Parses the level name.
@@ -94,7 +109,25 @@ impl EnvSpec {
             config: cfg,
             source,
             render_px: None,
+            detector: detector_for(method),
         })
+    }
+
+    /// Sets the detector from the Python argument: `None` keeps the
+    /// method's own, `"oracle"` plugs the simulator's oracle.
+    pub fn with_detector(mut self, detector: Option<&str>) -> Result<EnvSpec, String> {
+        match detector {
+            None => {}
+            Some("oracle") => self.detector = DetectorChoice::Oracle,
+            Some(d) => {
+                return Err(format!(
+                    "detector `{d}`: expected None (the method's own, `{}`) or \
+                     \"oracle\" (ground truth with noise; fast, not deployable)",
+                    detector_name(detector_for(&self.method))
+                ))
+            }
+        }
+        Ok(self)
     }
 
     /// The agent with the method's trained weights (greedy), named after

@@ -7,13 +7,17 @@
 //!
 //! The handoff is synchronous, so the episode is the same whatever the
 //! caller's timing: same seeds and actions give the same observations.
+//! Replies carry the worker's index and go to a channel the workers of a
+//! [`crate::pool::Pool`] share, so the caller can wait for whichever
+//! environment answers first.
 
 use crate::frame::{Frame, FrameState};
 use crate::spec::EnvSpec;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::mpsc::{channel, Receiver, Sender};
 use std::sync::{Arc, Mutex};
 use std::thread::JoinHandle;
+use std::time::Instant;
 use toponav_core::{Agent, EpisodeStart};
 use toponav_learn::hdqn::{ExternalPolicy, HdqnAgent, Level, MetaQuery, SubQuery};
 use toponav_sim::coverage::FreeMask;
@@ -77,7 +81,9 @@ pub struct Reply {
 struct ChannelPolicy {
     level: Level,
     commands: Receiver<Command>,
-    replies: Sender<Reply>,
+    /// This worker's index in its pool.
+    id: usize,
+    replies: Sender<(usize, Reply)>,
     /// A command that arrived instead of an answer: the episode is
     /// abandoned and the command handled next.
     interrupted: Option<Command>,
@@ -89,18 +95,38 @@ struct ChannelPolicy {
     stats: EpisodeStats,
     /// What pictures are drawn from (rendering envs only).
     frame: Option<FrameState>,
+    /// When the command being worked on arrived.
+    since: Option<Instant>,
+    /// Nanoseconds spent between a command's arrival and its reply.
+    busy_ns: Arc<AtomicU64>,
 }
 
 impl ChannelPolicy {
+    /// Adds the time since the command arrived to the busy counter.
+    fn account(&mut self) {
+        if let Some(t) = self.since.take() {
+            let ns = u64::try_from(t.elapsed().as_nanos()).unwrap_or(u64::MAX);
+            self.busy_ns.fetch_add(ns, Ordering::Relaxed);
+        }
+    }
+
+    /// Sends a reply (the busy time of the command accounted first).
+    fn reply(&mut self, reply: Reply) -> bool {
+        self.account();
+        self.replies.send((self.id, reply)).is_ok()
+    }
+
     fn ask(&mut self, reply: Reply) -> usize {
         if self.interrupted.is_some() || self.closed {
             return 0;
         }
-        if self.replies.send(reply).is_err() {
+        if !self.reply(reply) {
             self.closed = true;
             return 0;
         }
-        match self.commands.recv() {
+        let got = spin_recv(&self.commands);
+        self.since = Some(Instant::now());
+        match got {
             Ok(Command::Act(a)) => a,
             Ok(c) => {
                 self.interrupted = Some(c);
@@ -163,58 +189,72 @@ impl ExternalPolicy for ChannelPolicy {
     }
 }
 
-/// The caller's end of one episode thread.
+/// How long a waiting side polls its channel before it blocks: a blocked
+/// thread takes tens of microseconds to wake, as much as a decision's
+/// work with the oracle detector; polling (yielding the core to any
+/// other runnable thread meanwhile) catches an answer that comes quickly.
+const SPIN: std::time::Duration = std::time::Duration::from_micros(50);
+
+/// Receives from `rx`, polling for up to [`SPIN`] before blocking.
+pub fn spin_recv<T>(rx: &Receiver<T>) -> Result<T, std::sync::mpsc::RecvError> {
+    let t = Instant::now();
+    loop {
+        match rx.try_recv() {
+            Ok(v) => return Ok(v),
+            Err(std::sync::mpsc::TryRecvError::Disconnected) => {
+                return Err(std::sync::mpsc::RecvError)
+            }
+            Err(std::sync::mpsc::TryRecvError::Empty) if t.elapsed() < SPIN => {
+                std::thread::yield_now()
+            }
+            Err(std::sync::mpsc::TryRecvError::Empty) => return rx.recv(),
+        }
+    }
+}
+
+/// The caller's end of one episode thread (its replies go to the pool's
+/// shared channel).
 pub struct Worker {
     commands: Sender<Command>,
-    replies: Mutex<Receiver<Reply>>,
     thread: Option<JoinHandle<()>>,
-    /// A decision is pending (the last reply asked for one).
-    waiting: AtomicBool,
+    busy_ns: Arc<AtomicU64>,
 }
 
 impl Worker {
-    /// Starts the thread for `spec` with `agent` (trained weights loaded).
-    pub fn start(spec: Arc<EnvSpec>, agent: HdqnAgent) -> Worker {
+    /// Starts the thread for `spec` with `agent` (trained weights loaded);
+    /// its replies go to `replies`, tagged with `id`.
+    pub fn start(
+        spec: Arc<EnvSpec>,
+        agent: HdqnAgent,
+        id: usize,
+        replies: Sender<(usize, Reply)>,
+    ) -> Worker {
         let (cmd_tx, cmd_rx) = channel();
-        let (rep_tx, rep_rx) = channel();
+        let busy_ns = Arc::new(AtomicU64::new(0));
+        let busy = busy_ns.clone();
         let thread = std::thread::Builder::new()
-            .name("toponav-env".into())
-            .spawn(move || serve(spec, agent, cmd_rx, rep_tx))
+            .name(format!("toponav-env-{id}"))
+            .spawn(move || serve(spec, agent, (id, busy), cmd_rx, replies))
             .ok();
         Worker {
             commands: cmd_tx,
-            replies: Mutex::new(rep_rx),
             thread,
-            waiting: AtomicBool::new(false),
+            busy_ns,
         }
     }
 
-    /// Sends `cmd` without waiting. An answer with no decision pending
-    /// (before the first reset, after the episode ended) is an error.
+    /// Seconds the thread has spent working on commands (from a command's
+    /// arrival to its reply: the simulator, the agent, the detector; not
+    /// the waits for the caller).
+    pub fn busy_s(&self) -> f64 {
+        self.busy_ns.load(Ordering::Relaxed) as f64 * 1e-9
+    }
+
+    /// Sends `cmd` without waiting.
     pub fn send(&self, cmd: Command) -> Result<(), String> {
-        if matches!(cmd, Command::Act(_)) && !self.waiting.load(Ordering::SeqCst) {
-            return Err(
-                "step() with no episode running: the episode ended (or never \
-                        started); call reset()"
-                    .into(),
-            );
-        }
         self.commands
             .send(cmd)
             .map_err(|_| "the environment thread has stopped".to_string())
-    }
-
-    /// Waits for the next reply.
-    pub fn recv(&self) -> Result<Reply, String> {
-        let r = self
-            .replies
-            .lock()
-            .unwrap_or_else(|e| e.into_inner())
-            .recv()
-            .map_err(|_| "the environment thread has stopped".to_string())?;
-        let running = r.error.is_none() && !(r.terminated || r.truncated);
-        self.waiting.store(running, Ordering::SeqCst);
-        Ok(r)
     }
 }
 
@@ -233,18 +273,22 @@ impl Drop for Worker {
 fn serve(
     spec: Arc<EnvSpec>,
     mut agent: HdqnAgent,
+    (id, busy_ns): (usize, Arc<AtomicU64>),
     commands: Receiver<Command>,
-    replies: Sender<Reply>,
+    replies: Sender<(usize, Reply)>,
 ) {
     let policy = Arc::new(Mutex::new(ChannelPolicy {
         level: spec.level,
         commands,
-        replies: replies.clone(),
+        id,
+        replies,
         interrupted: None,
         closed: false,
         extrinsic: 0.0,
         stats: EpisodeStats::default(),
         frame: None,
+        since: None,
+        busy_ns,
     }));
     agent.set_external(Some(policy.clone()));
     let mut env: Option<Env> = None;
@@ -253,8 +297,10 @@ fn serve(
         let cmd = match next.take() {
             Some(c) => c,
             None => {
-                let p = policy.lock().unwrap_or_else(|e| e.into_inner());
-                match p.commands.recv() {
+                let mut p = policy.lock().unwrap_or_else(|e| e.into_inner());
+                let got = p.commands.recv();
+                p.since = Some(Instant::now());
+                match got {
                     Ok(c) => c,
                     Err(_) => return,
                 }
@@ -270,7 +316,8 @@ fn serve(
             continue;
         };
         let fail = |e: String| {
-            let _ = replies.send(Reply {
+            let mut p = policy.lock().unwrap_or_else(|e| e.into_inner());
+            let _ = p.reply(Reply {
                 error: Some(e),
                 ..Reply::default()
             });
@@ -301,7 +348,7 @@ fn serve(
             }
         }
         let Some(e) = env.as_mut() else { continue };
-        if let Err(e) = run_episode(&spec, e, &mut agent, &policy, pair, seed, &replies) {
+        if let Err(e) = run_episode(&spec, e, &mut agent, &policy, pair, seed) {
             fail(e);
         }
         let mut p = policy.lock().unwrap_or_else(|e| e.into_inner());
@@ -316,7 +363,7 @@ fn make_env(spec: &EnvSpec, world: Arc<World>, mask: Arc<FreeMask>) -> Result<En
     let cfg = &spec.config;
     let mut env = Env::with_free_mask(world, cfg.sim.clone(), mask).map_err(|e| e.to_string())?;
     cfg.perception
-        .plug(&mut env, &spec.method)
+        .plug_choice(&mut env, spec.detector)
         .map_err(|e| e.to_string())?;
     Ok(env)
 }
@@ -330,7 +377,6 @@ fn run_episode(
     policy: &Arc<Mutex<ChannelPolicy>>,
     pair: usize,
     seed: u64,
-    replies: &Sender<Reply>,
 ) -> Result<(), String> {
     let cfg = env.config().clone();
     let obs = env.reset(pair, seed).map_err(|e| e.to_string())?;
@@ -372,22 +418,16 @@ fn run_episode(
             let time_s = obs.time;
             agent.end_episode(Some(obs), Some(out.reached_goal));
             let pend = agent.take_pending_rewards();
-            let (extrinsic, frame) = {
-                let mut p = policy.lock().unwrap_or_else(|e| e.into_inner());
-                (
-                    std::mem::take(&mut p.extrinsic),
-                    p.frame.as_ref().map(|f| f.draw(&[])),
-                )
-            };
             let reward = match spec.level {
                 Level::Sub => pend.sub,
                 Level::Meta => pend.meta,
             };
-            let _ = replies.send(Reply {
+            let mut p = policy.lock().unwrap_or_else(|e| e.into_inner());
+            let reply = Reply {
                 state,
                 mask,
                 reward,
-                extrinsic,
+                extrinsic: std::mem::take(&mut p.extrinsic),
                 terminated: out.terminated,
                 truncated: out.truncated,
                 subgoal_reached: pend.subgoal_reached,
@@ -395,9 +435,10 @@ fn run_episode(
                 pose: [pose.x, pose.y, pose.theta],
                 time_s,
                 stats,
-                frame,
+                frame: p.frame.as_ref().map(|f| f.draw(&[])),
                 ..Reply::default()
-            });
+            };
+            let _ = p.reply(reply);
             return Ok(());
         }
         cmd = agent.act(obs);
