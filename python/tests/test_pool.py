@@ -139,3 +139,19 @@ def test_sb3_vec_env_matches_single_envs():
                 o, _ = e.reset()
             assert np.array_equal(obs[i], o), (t, i)
     assert ends >= 1
+
+
+@pytest.mark.parametrize("make", ["pool", "vector"])
+def test_a_pair_inside_the_goal_radius_is_a_clear_error(make):
+    # A start/goal pair that tests nothing is refused by the world check,
+    # raised from whichever copy hit it, naming the field.
+    kw = dict(scenario=None, map_yaml=toponav.TURTLEBOT3_WORLD, start=(-2.0, -0.5, 0.0), goal=(-2.0, -0.5))
+    if make == "pool":
+        env = toponav.TopoNavEnvPool(num_envs=2, batch_size=1, **kw)
+        env.async_reset(seed=0)
+        call = env.recv
+    else:
+        env = toponav.TopoNavVectorEnv(num_envs=2, **kw)
+        call = lambda: env.reset(seed=0)  # noqa: E731
+    with pytest.raises(RuntimeError, match=r"env \d: .*sim.episode.goal_radius"):
+        call()

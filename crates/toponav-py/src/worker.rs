@@ -362,6 +362,10 @@ fn serve(
 fn make_env(spec: &EnvSpec, world: Arc<World>, mask: Arc<FreeMask>) -> Result<Env, String> {
     let cfg = &spec.config;
     let mut env = Env::with_free_mask(world, cfg.sim.clone(), mask).map_err(|e| e.to_string())?;
+    // Coverage is a ground-truth statistic the Python side never reports
+    // (no observation, reward or info field reads it); its bookkeeping was
+    // about 4 % of a step.
+    env.set_coverage_enabled(false);
     cfg.perception
         .plug_choice(&mut env, spec.detector)
         .map_err(|e| e.to_string())?;
