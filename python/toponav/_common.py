@@ -182,3 +182,59 @@ class ObservationBuffers:
         if self.level == "low":
             return {n: v.copy() for n, v in self._last.items()}
         return self._last.copy()
+
+
+_NO_IDS = np.zeros(0, dtype=np.int64)
+
+
+class NativeCopies:
+    """What the vector env, the pool and the SB3 VecEnv share: ``n``
+    environments of the native vector class with their reply arrays,
+    observation buffers and per-copy episode streams (seeded like
+    Gymnasium's vector envs: copy i with seed + i)."""
+
+    def __init__(self, n, level, scenario, map_yaml, start, goal, method, split, reward, config, size, detector):
+        from ._native import NativeVecEnv
+
+        self.level, kw = checked_args(level, scenario, map_yaml, start, goal, method, split, reward, config, size)
+        self.n = int(n)
+        self.split = split
+        self.reward_kind = reward
+        self.native = NativeVecEnv(self.n, self.level, detector=detector, **kw)
+        self.d = self.native.describe()
+        self.pairs = 1 if start is not None else self.d["pairs_per_world"]
+        self.observation_space = observation_space(self.level, self.d)
+        self.action_space = spaces.Discrete(self.d["n_actions"])
+        self.rngs = [np.random.default_rng() for _ in range(self.n)]
+        self.a = self.native.arrays()
+        self.obs = ObservationBuffers(self.level, self.d, self.n)
+
+    def seed(self, seed) -> None:
+        """Copy i's episode stream from ``seed + i`` (a list: one seed each)."""
+        seeds = list(seed) if isinstance(seed, (list, tuple)) else [seed + i for i in range(self.n)]
+        if len(seeds) != self.n:
+            raise ValueError(f"{len(seeds)} seeds for {self.n} envs")
+        self.rngs = [np.random.default_rng(s) for s in seeds]
+
+    def resets(self, ids) -> list:
+        """Reset commands ``(id, world_seed, pair, seed)`` drawn from each
+        copy's stream."""
+        return [(int(i), *draw_episode(self.rngs[i], self.split, self.pairs)) for i in ids]
+
+    def reward_column(self) -> np.ndarray:
+        """The reward the env was asked for, by row."""
+        return self.a["reward"] if self.reward_kind == "intrinsic" else self.a["extrinsic_reward"]
+
+    def step(self, resets, ids=_NO_IDS, acts=_NO_IDS) -> bool:
+        """One synchronous native step (rows by id); a reset whose episode
+        ends before its first decision (a start inside the goal radius) is
+        drawn again, up to 20 times. False if some still ended at once."""
+        self.native.step(resets, ids, acts)
+        for _ in range(20):
+            if not resets:
+                return True
+            ended = self.a["terminated"] | self.a["truncated"]
+            resets = self.resets([i for i, *_ in resets if ended[i]])
+            if resets:
+                self.native.step(resets, _NO_IDS, _NO_IDS)
+        return not resets

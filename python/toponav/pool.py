@@ -34,15 +34,12 @@ from __future__ import annotations
 from typing import Optional
 
 import numpy as np
-from gymnasium import spaces
 
 from . import _common as c
-from ._native import NativeVecEnv
 from .vector import INFO_KEYS
 
 __all__ = ["TopoNavEnvPool"]
 
-_EMPTY = np.zeros(0, dtype=np.int64)
 _REDRAWS = 20
 
 
@@ -68,24 +65,18 @@ class TopoNavEnvPool:
         detector: Optional[str] = None,
         copy: bool = True,
     ):
-        self.level, kw = c.checked_args(
-            level, scenario, map_yaml, start, goal, method, split, reward, config, size
+        self._c = c.NativeCopies(
+            num_envs, level, scenario, map_yaml, start, goal, method, split, reward, config, size, detector
         )
-        self.num_envs = int(num_envs)
+        self.level, self.num_envs = self._c.level, self._c.n
+        self.split, self.reward_kind = split, reward
         self.batch_size = self.num_envs if batch_size is None else int(batch_size)
         if not 1 <= self.batch_size <= self.num_envs:
             raise ValueError(f"batch_size {batch_size}: expected 1..num_envs ({self.num_envs})")
-        self.split = split
-        self.reward_kind = reward
         self.copy = bool(copy)
-        self._native = NativeVecEnv(self.num_envs, self.level, detector=detector, **kw)
-        self._d = self._native.describe()
-        self._pairs = 1 if start is not None else self._d["pairs_per_world"]
-        self.single_observation_space = c.observation_space(self.level, self._d)
-        self.single_action_space = spaces.Discrete(self._d["n_actions"])
-        self._rngs = [np.random.default_rng() for _ in range(self.num_envs)]
-        self._a = self._native.arrays()
-        self._obs = c.ObservationBuffers(self.level, self._d, self.num_envs)
+        self._native, self._d, self._a, self._obs = self._c.native, self._c.d, self._c.a, self._c.obs
+        self.single_observation_space = self._c.observation_space
+        self.single_action_space = self._c.action_space
         self._ended = np.zeros(self.num_envs, dtype=bool)
         self._resetting = np.zeros(self.num_envs, dtype=bool)
         self._started = False
@@ -97,8 +88,7 @@ class TopoNavEnvPool:
         return dict(self._d)
 
     def _send_resets(self, ids) -> None:
-        resets = [(int(i), *c.draw_episode(self._rngs[i], self.split, self._pairs)) for i in ids]
-        self._native.send_resets(resets)
+        self._native.send_resets(self._c.resets(ids))
         self._resetting[list(ids)] = True
 
     def async_reset(self, seed=None) -> None:
@@ -108,10 +98,7 @@ class TopoNavEnvPool:
         if self._native.in_flight():
             raise RuntimeError("async_reset() with replies in flight: recv() them first")
         if seed is not None:
-            seeds = list(seed) if isinstance(seed, (list, tuple)) else [seed + i for i in range(self.num_envs)]
-            if len(seeds) != self.num_envs:
-                raise ValueError(f"{len(seeds)} seeds for {self.num_envs} envs")
-            self._rngs = [np.random.default_rng(s) for s in seeds]
+            self._c.seed(seed)
         self._send_resets(range(self.num_envs))
         self._ended[:] = False
         self._started = True
@@ -168,7 +155,7 @@ class TopoNavEnvPool:
     def _result(self, k: int):
         a, cp = self._a, self.copy
         obs = self._obs.fill(a["state"], k)
-        src = a["reward"] if self.reward_kind == "intrinsic" else a["extrinsic_reward"]
+        src = self._c.reward_column()
         r, te, tr = self._reward[:k], self._term[:k], self._trunc[:k]
         np.copyto(r, src[:k])
         np.copyto(te, a["terminated"][:k])
@@ -208,4 +195,4 @@ class TopoNavEnvPool:
         return self.recv()
 
     def close(self) -> None:
-        self._native = None
+        self._c = self._native = None

@@ -26,15 +26,11 @@ import time
 from typing import Optional
 
 import numpy as np
-from gymnasium import spaces
 from stable_baselines3.common.vec_env import VecEnv
 
 from . import _common as c
-from ._native import NativeVecEnv
 
 __all__ = ["TopoNavSB3VecEnv"]
-
-_EMPTY = np.zeros(0, dtype=np.int64)
 
 
 class TopoNavSB3VecEnv(VecEnv):
@@ -56,45 +52,29 @@ class TopoNavSB3VecEnv(VecEnv):
         size: Optional[float] = None,
         detector: Optional[str] = None,
     ):
-        self.level, kw = c.checked_args(
-            level, scenario, map_yaml, start, goal, method, split, reward, config, size
+        self._c = c.NativeCopies(
+            num_envs, level, scenario, map_yaml, start, goal, method, split, reward, config, size, detector
         )
-        self.split = split
-        self.reward_kind = reward
-        self._native = NativeVecEnv(int(num_envs), self.level, detector=detector, **kw)
-        self._d = self._native.describe()
-        self._pairs = 1 if start is not None else self._d["pairs_per_world"]
+        self.level, self.split, self.reward_kind = self._c.level, split, reward
+        self._native, self._a, self._obs = self._c.native, self._c.a, self._c.obs
         self.render_mode = None
-        super().__init__(
-            int(num_envs),
-            c.observation_space(self.level, self._d),
-            spaces.Discrete(self._d["n_actions"]),
-        )
-        self._rngs = [np.random.default_rng() for _ in range(self.num_envs)]
-        self._a = self._native.arrays()
-        self._obs = c.ObservationBuffers(self.level, self._d, self.num_envs)
+        super().__init__(self._c.n, self._c.observation_space, self._c.action_space)
         self._all = np.arange(self.num_envs, dtype=np.int64)
         #: Seconds spent waiting for the environments (the rest of a
         #: training run is the learner's).
         self.env_time_s = 0.0
 
     def _redraw(self, ids) -> None:
-        """Resets ``ids`` (rows by id); redraws episodes that end before
+        """Resets ``ids`` (rows by id), redrawing episodes that end before
         their first decision."""
-        for _ in range(21):
-            if len(ids) == 0:
-                return
-            resets = [(int(i), *c.draw_episode(self._rngs[i], self.split, self._pairs)) for i in ids]
-            self._native.step(resets, _EMPTY, _EMPTY)
-            ended = self._a["terminated"] | self._a["truncated"]
-            ids = [i for i in ids if ended[i]]
-        raise RuntimeError("episodes keep ending before their first decision; check the start/goal pairs")
+        if not self._c.step(self._c.resets(ids)):
+            raise RuntimeError("episodes keep ending before their first decision; check the start/goal pairs")
 
     def reset(self):
         t = time.perf_counter()
         for i, s in enumerate(self._seeds):
             if s is not None:
-                self._rngs[i] = np.random.default_rng(s)
+                self._c.rngs[i] = np.random.default_rng(s)
         self._reset_seeds()
         self._redraw(list(range(self.num_envs)))
         self.env_time_s += time.perf_counter() - t
@@ -111,7 +91,7 @@ class TopoNavSB3VecEnv(VecEnv):
         a = self._a
         self._native.recv(self.num_envs, 0, True)
         obs = self._obs.fill(a["state"], self.num_envs)
-        rewards = (a["reward"] if self.reward_kind == "intrinsic" else a["extrinsic_reward"]).astype(np.float32)
+        rewards = self._c.reward_column().astype(np.float32)
         term, trunc = a["terminated"].copy(), a["truncated"].copy()
         dones = term | trunc
         infos = [{} for _ in range(self.num_envs)]
@@ -131,7 +111,7 @@ class TopoNavSB3VecEnv(VecEnv):
         return self._a["action_mask"].copy()
 
     def close(self) -> None:
-        self._native = None
+        self._c = self._native = None
 
     def get_attr(self, attr_name, indices=None):
         return [getattr(self, attr_name) for _ in self._indices(indices)]

@@ -24,7 +24,6 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from . import _common as c
-from ._native import NativeVecEnv
 
 __all__ = ["TopoNavVectorEnv"]
 
@@ -45,8 +44,6 @@ INFO_KEYS = (
     "final_goal_distance_m",
     "sim_steps",
 )
-
-_EMPTY = np.zeros(0, dtype=np.int64)
 
 
 class TopoNavVectorEnv(VectorEnv):
@@ -73,25 +70,20 @@ class TopoNavVectorEnv(VectorEnv):
         detector: Optional[str] = None,
         copy: bool = True,
     ):
-        self.level, kw = c.checked_args(
-            level, scenario, map_yaml, start, goal, method, split, reward, config, size
+        self._c = c.NativeCopies(
+            num_envs, level, scenario, map_yaml, start, goal, method, split, reward, config, size, detector
         )
-        self.num_envs = int(num_envs)
-        self.split = split
-        self.reward_kind = reward
+        self.level, self.num_envs = self._c.level, self._c.n
+        self.split, self.reward_kind = split, reward
         self.copy = bool(copy)
-        self._native = NativeVecEnv(self.num_envs, self.level, detector=detector, **kw)
-        self._d = self._native.describe()
-        self._pairs = 1 if start is not None else self._d["pairs_per_world"]
-        self.single_observation_space = c.observation_space(self.level, self._d)
-        self.single_action_space = spaces.Discrete(self._d["n_actions"])
+        self._d = self._c.d
+        self.single_observation_space = self._c.observation_space
+        self.single_action_space = self._c.action_space
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
         self.action_space = batch_space(self.single_action_space, self.num_envs)
-        self._rngs = [np.random.default_rng() for _ in range(self.num_envs)]
         self._autoreset = np.zeros(self.num_envs, dtype=bool)
         self._started = False
-        self._a = self._native.arrays()
-        self._obs = c.ObservationBuffers(self.level, self._d, self.num_envs)
+        self._a = self._c.a
         self._all = np.arange(self.num_envs, dtype=np.int64)
         self._reward = np.zeros(self.num_envs)
         self._term = np.zeros(self.num_envs, dtype=bool)
@@ -101,21 +93,6 @@ class TopoNavVectorEnv(VectorEnv):
     def describe(self) -> dict:
         """Sizes and settings, as :meth:`toponav.envs.TopoNavEnv.describe`."""
         return dict(self._d)
-
-    def _resets(self, idx):
-        return [(int(i), *c.draw_episode(self._rngs[i], self.split, self._pairs)) for i in idx]
-
-    def _run(self, resets, ids, acts):
-        """One native step; a reset whose episode ends before its first
-        decision (a start inside the goal radius) is drawn again."""
-        self._native.step(resets, ids, acts)
-        for _ in range(20):
-            if not resets:
-                return
-            ended = self._a["terminated"] | self._a["truncated"]
-            resets = self._resets([i for i, *_ in resets if ended[i]])
-            if resets:
-                self._native.step(resets, _EMPTY, _EMPTY)
 
     def _info(self) -> dict:
         a, cp = self._a, self.copy
@@ -128,18 +105,15 @@ class TopoNavVectorEnv(VectorEnv):
         return info
 
     def _observation(self):
-        obs = self._obs.fill(self._a["state"], self.num_envs)
-        return self._obs.copy() if self.copy else obs
+        obs = self._c.obs.fill(self._a["state"], self.num_envs)
+        return self._c.obs.copy() if self.copy else obs
 
     def reset(self, *, seed=None, options=None):
         if options:
             raise ValueError("TopoNavVectorEnv.reset takes no options")
         if seed is not None:
-            seeds = list(seed) if isinstance(seed, (list, tuple)) else [seed + i for i in range(self.num_envs)]
-            if len(seeds) != self.num_envs:
-                raise ValueError(f"{len(seeds)} seeds for {self.num_envs} envs")
-            self._rngs = [np.random.default_rng(s) for s in seeds]
-        self._run(self._resets(range(self.num_envs)), _EMPTY, _EMPTY)
+            self._c.seed(seed)
+        self._c.step(self._c.resets(range(self.num_envs)))
         self._autoreset[:] = False
         self._started = True
         return self._observation(), self._info()
@@ -149,13 +123,13 @@ class TopoNavVectorEnv(VectorEnv):
             raise RuntimeError("step() before reset()")
         actions = np.asarray(actions).reshape(self.num_envs)
         if self._autoreset.any():
-            resets = self._resets(np.flatnonzero(self._autoreset))
+            resets = self._c.resets(np.flatnonzero(self._autoreset))
             ids = np.flatnonzero(~self._autoreset).astype(np.int64)
         else:
             resets, ids = [], self._all
-        self._run(resets, ids, np.ascontiguousarray(actions[ids], dtype=np.int64))
+        self._c.step(resets, ids, np.ascontiguousarray(actions[ids], dtype=np.int64))
         a = self._a
-        np.copyto(self._reward, a["reward"] if self.reward_kind == "intrinsic" else a["extrinsic_reward"])
+        np.copyto(self._reward, self._c.reward_column())
         np.copyto(self._term, a["terminated"])
         np.copyto(self._trunc, a["truncated"])
         for i, *_ in resets:
@@ -166,4 +140,4 @@ class TopoNavVectorEnv(VectorEnv):
         return self._observation(), self._reward, self._term, self._trunc, self._info()
 
     def close_extras(self, **kwargs):
-        self._native = None
+        self._c = None
