@@ -21,6 +21,24 @@ pub fn circle(c: Vec2, r: f64, z: f32) -> Vec<[f32; 3]> {
         .collect()
 }
 
+/// A grid of one byte per cell (`size` = [columns, rows], row-major from
+/// `origin`, the lower-left corner, metres; `resolution` metres a cell) as
+/// a Rerun grid map at height `z`; the caller picks the colormap.
+pub fn gray_grid(
+    data: Vec<u8>,
+    size: [usize; 2],
+    resolution: f64,
+    origin: Vec2,
+    z: f32,
+) -> rerun::GridMap {
+    let format = rerun::components::ImageFormat::from_color_model(
+        [size[0] as u32, size[1] as u32],
+        rerun::ColorModel::L,
+        rerun::ChannelDatatype::U8,
+    );
+    rerun::GridMap::new(data, format, resolution as f32).with_translation(p3(origin, z))
+}
+
 /// A planar pose as a Rerun transform (rotation about z).
 pub fn transform(p: Pose2) -> rerun::Transform3D {
     rerun::Transform3D::from_translation_rotation(

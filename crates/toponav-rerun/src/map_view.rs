@@ -248,15 +248,9 @@ pub fn log_sub(
 /// Logs a baseline's occupancy grid (`<frame>/grid`, ROS map colours).
 pub fn log_grid(rec: &RecordingStream, frame: &str, g: &GridView) -> Result<()> {
     let data: Vec<u8> = g.cells.iter().map(|&c| c as u8).collect();
-    let format = rerun::components::ImageFormat::from_color_model(
-        [g.width as u32, g.height as u32],
-        rerun::ColorModel::L,
-        rerun::ChannelDatatype::U8,
-    );
     rec.log(
         format!("{frame}/grid"),
-        &rerun::GridMap::new(data, format, g.resolution_m as f32)
-            .with_translation([g.origin.x as f32, g.origin.y as f32, -0.005])
+        &crate::geom::gray_grid(data, [g.width, g.height], g.resolution_m, g.origin, -0.005)
             .with_colormap(rerun::components::Colormap::RvizMap)
             .with_opacity(0.5),
     )?;

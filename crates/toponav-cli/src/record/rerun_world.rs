@@ -3,7 +3,7 @@
 //! all in the world frame (`world`, metres, z up).
 
 use toponav_core::Vec2;
-use toponav_rerun::geom::{circle, p3};
+use toponav_rerun::geom::{circle, gray_grid, p3};
 use toponav_rerun::rerun::{self, Color, RecordingStream};
 use toponav_sim::world::World;
 
@@ -78,31 +78,25 @@ pub fn log_world(
             .iter()
             .map(|&h| (((h - min) / span) * 255.0).round() as u8)
             .collect();
-        let format = rerun::components::ImageFormat::from_color_model(
-            [t.nx as u32, t.ny as u32],
-            rerun::ColorModel::L,
-            rerun::ChannelDatatype::U8,
-        );
         rec.log_static(
             "world/hills",
-            &rerun::GridMap::new(data, format, t.resolution as f32)
-                .with_translation([t.origin.x as f32, t.origin.y as f32, -0.01])
+            &gray_grid(data, [t.nx, t.ny], t.resolution, t.origin, -0.01)
                 .with_colormap(rerun::components::Colormap::Grayscale)
                 .with_opacity(0.6),
         )?;
     }
     if let Some(c) = &w.cells {
         let data: Vec<u8> = c.blocked.iter().map(|&b| if b { 100 } else { 0 }).collect();
-        let format = rerun::components::ImageFormat::from_color_model(
-            [c.width as u32, c.height as u32],
-            rerun::ColorModel::L,
-            rerun::ChannelDatatype::U8,
-        );
         rec.log_static(
             "world/cells",
-            &rerun::GridMap::new(data, format, c.resolution as f32)
-                .with_translation([c.origin.x as f32, c.origin.y as f32, -0.02])
-                .with_colormap(rerun::components::Colormap::RvizMap),
+            &gray_grid(
+                data,
+                [c.width, c.height],
+                c.resolution,
+                c.origin.position(),
+                -0.02,
+            )
+            .with_colormap(rerun::components::Colormap::RvizMap),
         )?;
     }
     rec.log_static(
