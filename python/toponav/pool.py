@@ -121,10 +121,11 @@ class TopoNavEnvPool:
             ids, actions = ids[~ended], actions[~ended]
         self._native.send_actions(np.ascontiguousarray(ids), np.ascontiguousarray(actions, dtype=np.int64))
 
-    def _take(self, k: int, by_id: bool) -> None:
+    def _take(self, k: int, by_id: bool) -> np.ndarray:
         """Receives ``k`` replies (``by_id``: all ``num_envs``, row = id);
         a reset whose episode ended before its first decision is drawn
-        again, its row dropped and the next reply received in its place."""
+        again, its row dropped and the next reply received in its place.
+        Returns which rows answer a reset."""
         a = self._a
         self._native.recv(k, 0, by_id)
         ids = a["env_id"][:k].copy()
@@ -150,9 +151,9 @@ class TopoNavEnvPool:
         else:
             raise RuntimeError("episodes keep ending before their first decision; check the start/goal pairs")
         self._resetting[ids] = False
-        self._was_reset = was
+        return was
 
-    def _result(self, k: int):
+    def _result(self, k: int, was_reset: np.ndarray):
         a, cp = self._a, self.copy
         obs = self._obs.fill(a["state"], k)
         src = self._c.reward_column()
@@ -160,9 +161,9 @@ class TopoNavEnvPool:
         np.copyto(r, src[:k])
         np.copyto(te, a["terminated"][:k])
         np.copyto(tr, a["truncated"][:k])
-        r[self._was_reset] = 0.0
-        te[self._was_reset] = False
-        tr[self._was_reset] = False
+        r[was_reset] = 0.0
+        te[was_reset] = False
+        tr[was_reset] = False
         ids = a["env_id"][:k]
         self._ended[ids] = te | tr
         info = {k_: (a[k_][:k].copy() if cp else a[k_][:k]) for k_ in INFO_KEYS}
@@ -178,15 +179,13 @@ class TopoNavEnvPool:
         ``info["env_id"]`` says whose."""
         if not self._started:
             raise RuntimeError("recv() before reset() or async_reset()")
-        self._take(self.batch_size, False)
-        return self._result(self.batch_size)
+        return self._result(self.batch_size, self._take(self.batch_size, False))
 
     def reset(self, seed=None):
         """Resets every environment and waits for all: ``(obs, info)``, row
         i is env i."""
         self.async_reset(seed)
-        self._take(self.num_envs, True)
-        obs, _, _, _, info = self._result(self.num_envs)
+        obs, _, _, _, info = self._result(self.num_envs, self._take(self.num_envs, True))
         return obs, info
 
     def step(self, actions, env_id=None):

@@ -364,7 +364,8 @@ fn make_env(spec: &EnvSpec, world: Arc<World>, mask: Arc<FreeMask>) -> Result<En
     let mut env = Env::with_free_mask(world, cfg.sim.clone(), mask).map_err(|e| e.to_string())?;
     // Coverage is a ground-truth statistic the Python side never reports
     // (no observation, reward or info field reads it); its bookkeeping was
-    // about 4 % of a step.
+    // 4 % of a step's samples with the CNN and 23 % with the oracle
+    // (`perf record` of one env stepping, BENCHMARKS.md).
     env.set_coverage_enabled(false);
     cfg.perception
         .plug_choice(&mut env, spec.detector)
