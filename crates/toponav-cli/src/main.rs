@@ -41,6 +41,8 @@ enum Command {
     TrainDetector(cmd::train_detector::TrainDetectorArgs),
     /// Train the temporal-distance network of `ving` and `ltvn` on teach tours of training worlds.
     TrainDistance(cmd::train_distance::TrainDistanceArgs),
+    /// Train the place-recognition network of `placenav` on camera frames of teach tours of training worlds.
+    TrainPlace(cmd::train_place::TrainPlaceArgs),
     /// Score trained detectors on labelled images: AP@0.5, re-identification; write detector_eval.json, pr.png.
     EvalDetector(cmd::eval_detector::EvalDetectorArgs),
 }
@@ -69,6 +71,7 @@ fn main() {
         Command::Train(a) => cmd::train::run(a),
         Command::TrainDetector(a) => cmd::train_detector::run(a),
         Command::TrainDistance(a) => cmd::train_distance::run(a),
+        Command::TrainPlace(a) => cmd::train_place::run(a),
         Command::EvalDetector(a) => cmd::eval_detector::run(a),
     };
     if let Err(e) = result {

@@ -383,6 +383,64 @@ fn a_closed_stdout_ends_the_program_quietly() {
 }
 
 #[test]
+fn train_place_writes_the_model_its_sidecar_and_log_and_placenav_drives_with_it() {
+    let out = tmp("train-place");
+    std::fs::create_dir_all(&out).unwrap();
+    let cfg = out.join("short.toml");
+    std::fs::write(&cfg, "[teach]\nduration_s = 40.0\n").unwrap();
+    let o = run(&[
+        "train-place",
+        "--out",
+        out.to_str().unwrap(),
+        "--seed",
+        "4400",
+        "--worlds",
+        "1",
+        "--val-worlds",
+        "1",
+        "--epochs",
+        "2",
+        "--triplets",
+        "200",
+        "--config",
+        cfg.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    for f in ["place_descriptor.safetensors", "log.csv", "curve.png"] {
+        assert!(out.join(f).is_file(), "{f}");
+    }
+    let side: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.join("place_descriptor.json")).unwrap()).unwrap();
+    assert_eq!(side["training"]["tours"], 6);
+    assert!(side["training"]["frames"].as_u64().unwrap() > 30);
+    let recall = side["training"]["held_out_recall_at_1"].as_f64().unwrap();
+    assert!((0.0..=1.0).contains(&recall), "{recall}");
+    let log = std::fs::read_to_string(out.join("log.csv")).unwrap();
+    assert_eq!(log.lines().count(), 3, "{log}");
+    // The model it wrote drives placenav.
+    let w = out.join("place_descriptor.safetensors");
+    std::fs::write(
+        &cfg,
+        format!("[experience]\nplace_weights = {:?}\n", w.to_str().unwrap()),
+    )
+    .unwrap();
+    let ep = out.join("ep");
+    let o = run(&[
+        "run",
+        "--scenario",
+        "open",
+        "--method",
+        "placenav",
+        "--config",
+        cfg.to_str().unwrap(),
+        "--out",
+        ep.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let _ = std::fs::remove_dir_all(&out);
+}
+
+#[test]
 fn train_distance_writes_the_model_its_sidecar_and_log() {
     let out = tmp("train-distance");
     std::fs::create_dir_all(&out).unwrap();

@@ -7,10 +7,12 @@
 //! each episode's initial pose, see [`crate::Agent::set_initial_pose`]) and
 //! what its sensors saw there. The keyframes hold raw observations, not
 //! descriptors, so every method builds its own place representation from
-//! the same data.
+//! the same data (`placenav` encodes the camera frames with its learned place
+//! descriptor; `ving` and `ltvn` use the scans and detections).
 
 use crate::detection::Detection;
 use crate::geometry::Pose2;
+use crate::image::Image;
 use crate::msgs::LaserScan;
 
 /// One recorded moment of a teach traversal.
@@ -27,6 +29,11 @@ pub struct Keyframe {
     /// The detector's latest landmark detections (robot frame), with their
     /// `f_ROI` features.
     pub detections: Vec<Detection>,
+    /// The camera frame at that moment, as the recording keeps it (the
+    /// harness's teach tour stores it area-averaged to half resolution,
+    /// `toponav_eval::teach::KEYFRAME_IMAGE_SCALE`, to keep tours small);
+    /// `None` when the robot had no camera.
+    pub image: Option<Image>,
 }
 
 /// A prior traversal of one environment.

@@ -10,15 +10,20 @@
 //! tours are registered to the true pose (the reference arm), so positions
 //! are comparable. Validation seeds only by default.
 //!
+//! The learned place descriptor (`placenav`'s, `assets/place/`) is scored
+//! alone ("code") and as `placenav` uses it, beside the ring key ("ring +
+//! code").
+//!
 //! `cargo run --release -p toponav-eval --example place_recall -- [SEED] [WORLDS]`
 //! (default: validation seed 1000000, 5 worlds per scenario).
 
 use std::sync::Arc;
 use toponav_core::Vec2;
 use toponav_eval::perception::detector_for;
+use toponav_eval::place::shared_place_model;
 use toponav_eval::teach::teach_traversal;
 use toponav_eval::TopoNavConfig;
-use toponav_nav::experience::{places_from, GlobalLocaliser, PlaceDescriptor};
+use toponav_nav::experience::{places_with_keyframes, GlobalLocaliser, PlaceDescriptor};
 use toponav_sim::coverage::FreeMask;
 use toponav_sim::Scenario;
 
@@ -33,19 +38,34 @@ struct Tally {
     combined: usize,
     ring: usize,
     feature: usize,
+    code: usize,
+    ring_code: usize,
     localiser: usize,
 }
 
 impl Tally {
+    fn add(&mut self, o: &Tally) {
+        self.queries += o.queries;
+        self.combined += o.combined;
+        self.ring += o.ring;
+        self.feature += o.feature;
+        self.code += o.code;
+        self.ring_code += o.ring_code;
+        self.localiser += o.localiser;
+    }
+
     fn line(&self, label: &str) -> String {
         let r = |k: usize| 100.0 * k as f64 / self.queries.max(1) as f64;
         format!(
-            "{label:<9} {:>5} queries  recall@1: descriptor {:>5.1} %  ring only {:>5.1} %  \
-             features only {:>5.1} %  global localiser (within {RADIUS_M} m) {:>5.1} %",
+            "{label:<9} {:>5} queries  recall@1: ring + features {:>5.1} %  ring only {:>5.1} %  \
+             features only {:>5.1} %  learned code {:>5.1} %  ring + code {:>5.1} %  \
+             global localiser (within {RADIUS_M} m) {:>5.1} %",
             self.queries,
             r(self.combined),
             r(self.ring),
             r(self.feature),
+            r(self.code),
+            r(self.ring_code),
             r(self.localiser)
         )
     }
@@ -71,6 +91,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     }
     let cfg = TopoNavConfig::default();
     let det = detector_for("placenav");
+    let net = shared_place_model(&cfg.experience.place_weights)?;
+    let code = |im: Option<&toponav_core::Image>| {
+        im.map_or_else(Vec::new, |im| {
+            net.encode_rgb(im.width as usize, im.height as usize, &im.data)
+        })
+    };
     let mut all = Tally::default();
     for sc in [Scenario::Open, Scenario::Features, Scenario::Terrain] {
         let mut t = Tally::default();
@@ -79,10 +105,14 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             let mask = Arc::new(FreeMask::new(&world, cfg.sim.coverage.resolution));
             let a = teach_traversal(&world, &mask, &cfg, seed + w, det)?;
             let b = teach_traversal(&world, &mask, &cfg, (seed + w) ^ 0x5EED_0000, det)?;
-            let db: Vec<(Vec2, PlaceDescriptor)> = places_from(&a, cfg.experience.node_spacing_m)
-                .into_iter()
-                .map(|p| (p.pose.position(), p.descriptor))
-                .collect();
+            let db: Vec<(Vec2, PlaceDescriptor)> =
+                places_with_keyframes(&a, cfg.experience.node_spacing_m)
+                    .into_iter()
+                    .map(|(p, k)| {
+                        let c = code(a.keyframes[k].image.as_ref());
+                        (p.pose.position(), p.descriptor.with_code(c))
+                    })
+                    .collect();
             let loc = GlobalLocaliser::new(&a);
             let mut last: Option<Vec2> = None;
             for k in &b.keyframes {
@@ -95,22 +125,23 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                     continue;
                 }
                 let d = PlaceDescriptor::new(&k.scan, &k.detections);
+                let dc = d.clone().with_code(code(k.image.as_ref()));
                 t.queries += 1;
                 let hit = |p: Vec2| usize::from(p.dist(q) <= RADIUS_M);
                 t.combined += hit(nearest_by(&db, &d, |x, y| x.distance(y)));
                 t.ring += hit(nearest_by(&db, &d, |x, y| x.ring_distance(y)));
                 t.feature += hit(nearest_by(&db, &d, |x, y| x.feature_distance(y)));
+                let by_code =
+                    |x: &PlaceDescriptor, y: &PlaceDescriptor| x.code_distance(y).unwrap_or(1.0);
+                t.code += hit(nearest_by(&db, &dc, by_code));
+                t.ring_code += hit(nearest_by(&db, &dc, |x, y| x.distance(y)));
                 if let Some(p) = loc.locate(&k.scan, &k.detections) {
                     t.localiser += hit(p.position());
                 }
             }
         }
         println!("{}", t.line(sc.name()));
-        all.queries += t.queries;
-        all.combined += t.combined;
-        all.ring += t.ring;
-        all.feature += t.feature;
-        all.localiser += t.localiser;
+        all.add(&t);
     }
     println!("{}", all.line("all"));
     Ok(())

@@ -20,6 +20,7 @@ pub mod methods;
 pub mod metrics;
 pub mod perception;
 pub mod picture;
+pub mod place;
 pub mod plot;
 pub mod probes;
 pub mod renamed;

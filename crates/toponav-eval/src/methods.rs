@@ -11,7 +11,7 @@ use toponav_nav::{
 
 /// Every method name of the project's contract (the names `--methods`,
 /// `results.json` and REPORT.md use), implemented or not.
-pub const CONTRACT_METHODS: [&str; 18] = [
+pub const CONTRACT_METHODS: [&str; 19] = [
     "toponav",
     "toponav-heuristic",
     "toponav-grid",
@@ -21,6 +21,7 @@ pub const CONTRACT_METHODS: [&str; 18] = [
     "toponav-no-hierarchy",
     "toponav-no-attention",
     "placenav",
+    "placenav-features",
     "topomap",
     "ving",
     "ltvn",
@@ -42,9 +43,13 @@ pub const CONTRACT_METHODS: [&str; 18] = [
 /// them with `--methods`; REPORT.md's grid section says how); nor are
 /// `ving-ridge` and `ltvn-ridge`, `ving` and `ltvn` with the ridge head
 /// fitted on each world's tour in place of the learned temporal-distance
-/// network (the component ablation).
-pub const OPT_IN_METHODS: [&str; 6] = [
+/// network (the component ablation); nor is `placenav-features`,
+/// `placenav` recognising places by the LiDAR ring key and the detector's
+/// features instead of its learned place descriptor (that component's
+/// ablation).
+pub const OPT_IN_METHODS: [&str; 7] = [
     "frontier-nearest",
+    "placenav-features",
     "ving-ridge",
     "ltvn-ridge",
     "toponav-alg2",
@@ -64,6 +69,7 @@ pub fn available_methods() -> Vec<&'static str> {
         "toponav-grid-heuristic",
         "toponav-alg2",
         "placenav",
+        "placenav-features",
         "topomap",
         "ving",
         "ltvn",
@@ -117,6 +123,32 @@ fn experience_agent(name: &str, cfg: &TopoNavConfig) -> Result<Box<dyn Agent>, E
     })
 }
 
+/// `placenav` with its learned place descriptor (`[experience]
+/// place_descriptor = "learned"`, the default), or with the LiDAR ring key
+/// and detector features alone (`place_descriptor = "features"`, and always
+/// for `placenav-features`, the component ablation under its own name).
+fn placenav_agent(name: &str, cfg: &TopoNavConfig) -> Result<Box<dyn Agent>, EvalError> {
+    use toponav_nav::experience::{PlaceAppearance, PlaceEncoder};
+    let learned = name == "placenav" && cfg.experience.place_descriptor == PlaceAppearance::Learned;
+    let encoder: Option<std::sync::Arc<dyn PlaceEncoder>> = if learned {
+        Some(crate::place::shared_place_model(
+            &cfg.experience.place_weights,
+        )?)
+    } else {
+        None
+    };
+    let agent = PlaceNavAgent::with_encoder(cfg.experience.clone(), cfg.dwa_for_robot(), encoder)
+        .map_err(|e| EvalError::Invalid(format!("{name}: {e}")))?;
+    Ok(if name == "placenav" {
+        Box::new(agent)
+    } else {
+        Box::new(crate::renamed::Renamed {
+            name: name.to_string(),
+            inner: Box::new(agent),
+        })
+    })
+}
+
 /// Builds the agent for a method name (plug its detector into the env
 /// with [`crate::perception::PerceptionConfig::plug`]).
 pub fn make_agent(name: &str, cfg: &TopoNavConfig) -> Result<Box<dyn Agent>, EvalError> {
@@ -141,10 +173,7 @@ pub fn make_agent(name: &str, cfg: &TopoNavConfig) -> Result<Box<dyn Agent>, Eva
             )
             .map_err(|e| EvalError::Invalid(format!("frontier-nearest: {e}")))?,
         )),
-        "placenav" => Ok(Box::new(
-            PlaceNavAgent::new(cfg.experience.clone(), cfg.dwa_for_robot())
-                .map_err(|e| EvalError::Invalid(format!("placenav: {e}")))?,
-        )),
+        "placenav" | "placenav-features" => placenav_agent(name, cfg),
         "ving" | "ltvn" | "ving-ridge" | "ltvn-ridge" => experience_agent(name, cfg),
         "toponav-heuristic" => Ok(Box::new(crate::learned::heuristic_agent(cfg)?)),
         // Its twin over `toponav-grid`'s candidates (the grid variant).

@@ -64,7 +64,9 @@ pub fn detector_for(method: &str) -> DetectorChoice {
         // detector, so the map and the slots are built from the same input.
         "toponav-heuristic" | "toponav-grid" | "toponav-grid-heuristic" => DetectorChoice::Cnn,
         // The experience-based baselines use TopoNav's detector features.
-        "placenav" | "ving" | "ltvn" | "ving-ridge" | "ltvn-ridge" => DetectorChoice::Cnn,
+        "placenav" | "placenav-features" | "ving" | "ltvn" | "ving-ridge" | "ltvn-ridge" => {
+            DetectorChoice::Cnn
+        }
         "toponav-no-attention" => DetectorChoice::CnnNoAttention,
         _ => DetectorChoice::Oracle,
     }

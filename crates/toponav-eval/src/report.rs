@@ -111,12 +111,13 @@ pub(crate) fn table_head(scenarios: &[String], paper_col: impl Fn(&str) -> bool)
 /// What each baseline is, with "inspired by" where a signature component
 /// of its paper is simplified (the module headers in `toponav-nav` say
 /// what is faithful and what is not).
-const BASELINES: [(&str, &str); 9] = [
+const BASELINES: [(&str, &str); 10] = [
     ("dwa", "the Dynamic Window Approach (Fox et al. 1997), straight at the goal"),
     ("frontier", "frontier exploration after Yamauchi (1997), frontiers weighted toward the goal"),
     ("frontier-nearest", "Yamauchi's nearest-frontier rule (1997)"),
     ("topomap", "after Topomap (Bloechliger et al. 2018), on a 2D LiDAR grid instead of a visual-SLAM voxel map"),
-    ("placenav", "inspired by PlaceNav (Suomela et al. 2024): its graph and filter, a LiDAR-ring and detector-feature descriptor instead of its place-recognition network"),
+    ("placenav", "inspired by PlaceNav (Suomela et al. 2024): its graph, forward-window filter and a place-recognition CNN trained offline on training worlds' camera frames (a small triplet-loss network, not CosPlace's ResNet), beside a LiDAR ring key"),
+    ("placenav-features", "`placenav` recognising places by the LiDAR ring key and detector features instead of its learned descriptor (the component ablation)"),
     ("ving", "inspired by ViNG (Shah et al. 2021): its graph and a temporal-distance network trained offline on training worlds, on LiDAR rings, detector features and relative poses instead of image pairs"),
     ("ltvn", "inspired by LTVN (Wiyatno et al. 2022): its lifelong graph refinement, the same temporal-distance network as `ving`"),
     ("ving-ridge", "`ving` with a ridge head fitted on each world's own tour in place of the network (the component ablation)"),

@@ -47,6 +47,7 @@ fn a_short_training_run_learns_and_its_weights_round_trip() {
     let d = PlaceDescriptor {
         ring,
         feature: vec![0.125; 64],
+        code: Vec::new(),
     };
     let (a, b) = (Pose2::new(0.0, 0.0, 0.0), Pose2::new(2.0, 1.0, 0.5));
     assert_eq!(
@@ -84,6 +85,7 @@ fn the_shipped_weights_fit_the_default_configuration() {
     let d = PlaceDescriptor {
         ring,
         feature: Vec::new(),
+        code: Vec::new(),
     };
     let a = Pose2::new(0.0, 0.0, 0.0);
     let near = net.predict(&a, &d, &Pose2::new(0.5, 0.0, 0.0), &d);

@@ -97,10 +97,61 @@ fn the_teach_traversal_spends_its_budget_and_is_deterministic() {
             "{p:?}"
         );
     }
+    // Keyframes keep the camera frame at half resolution.
+    let cam = &cfg.perception.camera;
+    let (w, h) = (cam.width / 2, cam.height / 2);
+    assert!(a.keyframes.iter().all(|k| k
+        .image
+        .as_ref()
+        .is_some_and(|im| (im.width, im.height) == (w, h)
+            && im.data.len() == (w * h * 3) as usize)));
     // Another seed is another tour.
     let c = teach_traversal(&world, &mask, &cfg, SEED + 1, detector_for("placenav")).unwrap();
     assert_ne!(a.keyframes.len(), 0);
     assert_ne!(a, c);
+}
+
+#[test]
+fn placenav_codes_every_place_with_the_shipped_descriptor_and_near_places_look_alike() {
+    use toponav_eval::place::shared_place_model;
+    use toponav_nav::PlaceNavAgent;
+    let cfg = cfg();
+    let world = Arc::new(Scenario::Features.generate(SEED, &cfg.sim).unwrap());
+    let mask = Arc::new(FreeMask::new(&world, cfg.sim.coverage.resolution));
+    let exp = teach_traversal(&world, &mask, &cfg, SEED, detector_for("placenav")).unwrap();
+    let net = shared_place_model(&cfg.experience.place_weights).unwrap();
+    let g = PlaceNavAgent::build_graph(&exp, &cfg.experience, Some(net.as_ref()));
+    let nodes = g.nodes();
+    assert!(nodes.len() > 30);
+    assert!(nodes.iter().all(|n| n.descriptor.code.len() == net.cfg.dim));
+    let plain = PlaceNavAgent::build_graph(&exp, &cfg.experience, None);
+    assert!(plain.nodes().iter().all(|n| n.descriptor.code.is_empty()));
+    // In a world it was not trained on, places passed twice (within 1 m,
+    // heading within 0.5 rad, 10 s or more apart) look more alike than
+    // places 6 m or more apart.
+    let (mut near, mut far) = (Vec::new(), Vec::new());
+    for (i, a) in nodes.iter().enumerate() {
+        for b in &nodes[i + 1..] {
+            let d = a.pose.position().dist(b.pose.position());
+            let turn = toponav_core::normalize_angle(a.pose.theta - b.pose.theta).abs();
+            let c = a.descriptor.code_distance(&b.descriptor).unwrap();
+            if d <= 1.0 && turn <= 0.5 && (b.time_s - a.time_s).abs() >= 10.0 {
+                near.push(c);
+            } else if d >= 6.0 {
+                far.push(c);
+            }
+        }
+    }
+    let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len().max(1) as f64;
+    assert!(!near.is_empty() && !far.is_empty());
+    assert!(
+        mean(&near) < 0.7 * mean(&far),
+        "near {:.3} ({}) far {:.3} ({})",
+        mean(&near),
+        near.len(),
+        mean(&far),
+        far.len()
+    );
 }
 
 #[test]

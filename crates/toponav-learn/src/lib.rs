@@ -15,6 +15,7 @@ pub mod distance;
 pub mod error;
 pub mod hdqn;
 pub mod nn;
+pub mod place;
 pub mod rl;
 
 pub use error::LearnError;

@@ -13,3 +13,4 @@ pub mod run;
 pub mod train;
 pub mod train_detector;
 pub mod train_distance;
+pub mod train_place;

@@ -23,7 +23,7 @@ mod config;
 mod tour;
 
 pub use config::TeachConfig;
-pub use tour::teach_traversal;
+pub use tour::{keyframe_image, teach_traversal, KEYFRAME_IMAGE_SCALE};
 
 use crate::arm::{Arm, TourUse};
 use crate::config::TopoNavConfig;

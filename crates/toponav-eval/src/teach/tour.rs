@@ -9,7 +9,10 @@ use crate::perception::DetectorChoice;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use std::sync::Arc;
-use toponav_core::{normalize_angle, Agent, EpisodeStart, Experience, Keyframe, Pose2, Vec2};
+use toponav_core::{
+    normalize_angle, Agent, EpisodeStart, Experience, Image, Keyframe, Pose2, Vec2,
+};
+use toponav_learn::place::downsample_rgb;
 use toponav_nav::FrontierAgent;
 use toponav_sim::coverage::FreeMask;
 use toponav_sim::planner::GridPlanner;
@@ -17,6 +20,8 @@ use toponav_sim::scenario::sample_pairs;
 use toponav_sim::world::{StartGoal, World};
 use toponav_sim::Env;
 
+/// Keyframes keep camera frames at 1/this of the camera's width and height.
+pub const KEYFRAME_IMAGE_SCALE: usize = 2;
 /// Seed offset of the tour's waypoints (apart from the evaluation pairs').
 const TEACH_SEED_XOR: u64 = 0x7EAC_4000_0000_0001;
 /// Seed offset of the no-ground-truth tour's waypoints (another stream, so
@@ -205,6 +210,7 @@ fn drive_leg(
                 pose: map_pose,
                 scan: obs.scan.clone(),
                 detections: obs.detections.items.clone(),
+                image: obs.image.as_ref().map(keyframe_image),
             });
             rec.last_kf = Some(map_pose);
         }
@@ -223,6 +229,20 @@ fn drive_leg(
     Ok(env
         .observation()
         .map_or(belief, |o| belief.compose(&o.odom.pose)))
+}
+
+/// A camera frame as a keyframe keeps it: area-averaged to
+/// 1/[`KEYFRAME_IMAGE_SCALE`] of its width and height (a 300 s tour keeps a
+/// few hundred frames; at full size they would be most of its memory).
+pub fn keyframe_image(im: &Image) -> Image {
+    let w = (im.width as usize / KEYFRAME_IMAGE_SCALE).max(1);
+    let h = (im.height as usize / KEYFRAME_IMAGE_SCALE).max(1);
+    Image {
+        header: im.header.clone(),
+        width: w as u32,
+        height: h as u32,
+        data: downsample_rgb(im.width as usize, im.height as usize, &im.data, w, h),
+    }
 }
 
 /// The tour driver's settings: the `frontier` method's, with the goal

@@ -215,6 +215,7 @@ mod tests {
                     descriptor: PlaceDescriptor {
                         ring,
                         feature: Vec::new(),
+                        code: Vec::new(),
                     },
                     time_s: t,
                 }

@@ -105,6 +105,27 @@ pub struct ExperienceConfig {
     /// predicts short times more readily than the ridge head fitted on the
     /// world itself, and at 6 s joined places across terrain's barriers.
     pub learned_edge_max_s: f64,
+    /// `placenav`: what its appearance term compares. `learned` (default):
+    /// PlaceNav's place-recognition network on the camera frame
+    /// (`place_weights`; `toponav train-place`) beside the LiDAR ring key;
+    /// `features`: the ring key and the detector's mean `f_ROI` (the
+    /// descriptor before 2026-12-21, and `ving`'s and `ltvn`'s).
+    pub place_descriptor: PlaceAppearance,
+    /// `placenav`: weights of the learned place descriptor (read by the
+    /// harness; a relative path is looked up in the working folder, then in
+    /// the repository).
+    pub place_weights: String,
+}
+
+/// What `placenav` compares to recognise a place.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum PlaceAppearance {
+    /// The learned global descriptor of the camera frame, with the ring key.
+    #[default]
+    Learned,
+    /// The ring key and the detector's landmark features.
+    Features,
 }
 
 /// Which temporal-distance model `ving` and `ltvn` use.
@@ -145,6 +166,8 @@ impl Default for ExperienceConfig {
             distance_weights: "assets/distance/temporal_distance.safetensors".into(),
             relocalise_margin_s: 4.0,
             learned_edge_max_s: 4.0,
+            place_descriptor: PlaceAppearance::Learned,
+            place_weights: "assets/place/place_descriptor.safetensors".into(),
         }
     }
 }
@@ -207,6 +230,13 @@ impl ExperienceConfig {
                 "must name the learned model's weights file (or set distance_model = \"ridge\")",
             ));
         }
+        if self.place_descriptor == PlaceAppearance::Learned && self.place_weights.trim().is_empty()
+        {
+            return Err(NavError::config(
+                "experience.place_weights",
+                "must name the learned place descriptor's weights file (or set place_descriptor = \"features\")",
+            ));
+        }
         if self.max_samples == 0 {
             return Err(NavError::config(
                 "experience.max_samples",
@@ -252,6 +282,17 @@ mod tests {
             ..d()
         };
         assert_eq!(bad(c), "experience.distance_weights");
+        let c = ExperienceConfig {
+            place_weights: String::new(),
+            ..d()
+        };
+        assert_eq!(bad(c), "experience.place_weights");
+        let c = ExperienceConfig {
+            place_weights: String::new(),
+            place_descriptor: PlaceAppearance::Features,
+            ..d()
+        };
+        c.validate().unwrap();
         assert_serde_round_trip::<ExperienceConfig>(r#"{"nope": 1}"#);
     }
 }

@@ -10,6 +10,12 @@
 //! - the mean of the L2-normalised `f_ROI` features of the landmark
 //!   detections (the detector TopoNav uses), itself normalised: a
 //!   bag-of-landmarks appearance vector, empty when nothing is detected.
+//!
+//! `placenav` adds a third part, a **learned global descriptor** of the
+//! camera frame ([`PlaceDescriptor::code`], from a
+//! [`crate::experience::PlaceEncoder`]; PlaceNav's place-recognition
+//! network): when both places carry one, it replaces the landmark features
+//! in [`PlaceDescriptor::distance`]. `ving` and `ltvn` never set it.
 
 use toponav_core::{Detection, LaserScan};
 
@@ -28,6 +34,9 @@ pub struct PlaceDescriptor {
     /// Unit-norm mean of the detections' `f_ROI` features (empty: no
     /// detections).
     pub feature: Vec<f32>,
+    /// Unit-norm learned descriptor of the camera frame (empty: none; only
+    /// `placenav` with `experience.place_descriptor = "learned"` sets it).
+    pub code: Vec<f32>,
 }
 
 impl PlaceDescriptor {
@@ -65,7 +74,18 @@ impl PlaceDescriptor {
         } else {
             feature.clear();
         }
-        Self { ring, feature }
+        Self {
+            ring,
+            feature,
+            code: Vec::new(),
+        }
+    }
+
+    /// This descriptor with the learned camera descriptor `code` (unit
+    /// norm; empty leaves it without one).
+    pub fn with_code(mut self, code: Vec<f32>) -> Self {
+        self.code = code;
+        self
     }
 
     /// Half the L1 distance between the ring keys, in `[0, 1]`.
@@ -97,10 +117,30 @@ impl PlaceDescriptor {
         ((1.0 - c.clamp(-1.0, 1.0)) * 0.5).clamp(0.0, 1.0)
     }
 
-    /// Appearance distance in `[0, 1]`: the mean of the ring and feature
-    /// distances.
+    /// Cosine distance `(1 - cos) / 2` of the learned camera descriptors, in
+    /// `[0, 1]`; `None` unless both places carry one of the same length.
+    pub fn code_distance(&self, o: &PlaceDescriptor) -> Option<f64> {
+        if self.code.is_empty() || self.code.len() != o.code.len() {
+            return None;
+        }
+        let c: f64 = self
+            .code
+            .iter()
+            .zip(&o.code)
+            .map(|(a, b)| (*a as f64) * (*b as f64))
+            .sum();
+        c.is_finite()
+            .then(|| ((1.0 - c.clamp(-1.0, 1.0)) * 0.5).clamp(0.0, 1.0))
+    }
+
+    /// Appearance distance in `[0, 1]`: the mean of the ring distance and
+    /// the learned code distance when both places carry a code, else of the
+    /// ring and landmark-feature distances.
     pub fn distance(&self, o: &PlaceDescriptor) -> f64 {
-        0.5 * (self.ring_distance(o) + self.feature_distance(o))
+        let look = self
+            .code_distance(o)
+            .unwrap_or_else(|| self.feature_distance(o));
+        0.5 * (self.ring_distance(o) + look)
     }
 }
 
@@ -150,5 +190,24 @@ mod tests {
         assert_eq!(a.feature_distance(&none), 0.5);
         assert!(none.feature.is_empty());
         assert!(a.distance(&c) > a.distance(&b));
+    }
+
+    #[test]
+    fn a_learned_code_replaces_the_landmark_features_when_both_have_one() {
+        let s = scan(vec![1.0; 4]);
+        let a = PlaceDescriptor::new(&s, &[det(vec![1.0, 0.0])]);
+        let b = PlaceDescriptor::new(&s, &[det(vec![-1.0, 0.0])]);
+        assert!((a.distance(&b) - 0.5).abs() < 1e-9);
+        let (ca, cb) = (
+            a.clone().with_code(vec![0.0, 1.0]),
+            b.clone().with_code(vec![0.0, 1.0]),
+        );
+        assert_eq!(ca.code_distance(&cb), Some(0.0));
+        assert_eq!(ca.distance(&cb), 0.0);
+        // Only one side has a code: the features decide, as before.
+        assert_eq!(ca.code_distance(&b), None);
+        assert!((ca.distance(&b) - 0.5).abs() < 1e-9);
+        let opposite = b.with_code(vec![0.0, -1.0]);
+        assert!((ca.code_distance(&opposite).unwrap() - 1.0).abs() < 1e-9);
     }
 }

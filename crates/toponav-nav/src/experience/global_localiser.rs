@@ -285,6 +285,7 @@ mod tests {
                     pose: p,
                     scan: room_scan(p),
                     detections: Vec::new(),
+                    image: None,
                 })
                 .collect(),
             duration_s: poses.len() as f64,

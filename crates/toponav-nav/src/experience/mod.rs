@@ -15,15 +15,17 @@ mod descriptor;
 mod follower;
 mod global_localiser;
 mod graph;
+mod place_encoder;
 mod reach_graph;
 mod reachability;
 mod temporal_distance;
 
-pub use config::{DistanceModel, ExperienceConfig};
+pub use config::{DistanceModel, ExperienceConfig, PlaceAppearance};
 pub use descriptor::{PlaceDescriptor, RINGS, RING_M};
 pub use follower::{RouteEvent, RouteFollower};
 pub use global_localiser::GlobalLocaliser;
 pub use graph::{PlaceGraph, PlaceNode};
+pub use place_encoder::PlaceEncoder;
 pub use reach_graph::{connect_place, edge_time, fit_head, localise};
 pub use reachability::ReachabilityHead;
 pub use temporal_distance::{

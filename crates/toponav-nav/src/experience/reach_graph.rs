@@ -170,6 +170,7 @@ mod tests {
             descriptor: PlaceDescriptor {
                 ring: vec![id],
                 feature: Vec::new(),
+                code: Vec::new(),
             },
             time_s: x,
         }
@@ -189,6 +190,7 @@ mod tests {
         let seen = PlaceDescriptor {
             ring: vec![2.0],
             feature: Vec::new(),
+            code: Vec::new(),
         };
         let pose = Pose2::new(2.0, 0.0, 0.0);
         assert_eq!(localise(&g, &ByRing, &cfg, pose, &seen), Some((2, 0.5)));
@@ -196,6 +198,7 @@ mod tests {
         let unknown = PlaceDescriptor {
             ring: vec![7.0],
             feature: Vec::new(),
+            code: Vec::new(),
         };
         assert_eq!(localise(&g, &ByRing, &cfg, pose, &unknown), Some((1, 1.0)));
         // With a margin the far place must be predicted that much closer.

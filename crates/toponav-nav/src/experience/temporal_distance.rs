@@ -156,7 +156,11 @@ mod tests {
         let mut ring = vec![0.0; RINGS + 1];
         ring[0] = ring0;
         ring[1] = 1.0 - ring0;
-        PlaceDescriptor { ring, feature: f }
+        PlaceDescriptor {
+            ring,
+            feature: f,
+            code: Vec::new(),
+        }
     }
 
     #[test]

@@ -5,9 +5,10 @@ use super::filter::PlaceFilter;
 use crate::dwa::DwaConfig;
 use crate::error::NavError;
 use crate::experience::{
-    graph_summary, places_from, ExperienceConfig, PlaceDescriptor, PlaceGraph, RouteEvent,
-    RouteFollower,
+    graph_summary, places_with_keyframes, ExperienceConfig, PlaceDescriptor, PlaceEncoder,
+    PlaceGraph, RouteEvent, RouteFollower,
 };
+use std::sync::Arc;
 use toponav_core::{
     Agent, AgentSummary, EpisodeStart, Experience, Observation, Pose2, Twist, Vec2,
 };
@@ -30,6 +31,9 @@ pub struct PlaceNavAgent {
     last_position: Vec2,
     relocalisations: u64,
     failed_edges: u64,
+    /// The learned place descriptor (PlaceNav's place-recognition network);
+    /// `None`: the ring key and landmark features alone.
+    encoder: Option<Arc<dyn PlaceEncoder>>,
 }
 
 impl PlaceNavAgent {
@@ -46,8 +50,21 @@ impl PlaceNavAgent {
             last_position: Vec2::new(0.0, 0.0),
             relocalisations: 0,
             failed_edges: 0,
+            encoder: None,
             cfg,
         })
+    }
+
+    /// [`PlaceNavAgent::new`] recognising places with `encoder`'s codes of
+    /// the camera frames as well (`None`: as [`PlaceNavAgent::new`]).
+    pub fn with_encoder(
+        cfg: ExperienceConfig,
+        dwa: DwaConfig,
+        encoder: Option<Arc<dyn PlaceEncoder>>,
+    ) -> Result<Self, NavError> {
+        let mut agent = Self::new(cfg, dwa)?;
+        agent.encoder = encoder;
+        Ok(agent)
     }
 
     /// The route graph (map frame).
@@ -57,10 +74,18 @@ impl PlaceNavAgent {
 
     /// Builds the route graph of a traversal: its places in order joined by
     /// edges (metres), plus revisit edges between places recorded close to
-    /// each other that look alike.
-    pub fn build_graph(exp: &Experience, cfg: &ExperienceConfig) -> PlaceGraph {
+    /// each other that look alike. With an `encoder`, each place also
+    /// carries the code of its keyframe's camera frame.
+    pub fn build_graph(
+        exp: &Experience,
+        cfg: &ExperienceConfig,
+        encoder: Option<&dyn PlaceEncoder>,
+    ) -> PlaceGraph {
         let mut g = PlaceGraph::new();
-        for p in places_from(exp, cfg.node_spacing_m) {
+        for (mut p, k) in places_with_keyframes(exp, cfg.node_spacing_m) {
+            if let (Some(enc), Some(im)) = (encoder, exp.keyframes[k].image.as_ref()) {
+                p.descriptor.code = enc.encode(im);
+            }
             g.add_node(p);
         }
         let nodes = g.nodes().to_vec();
@@ -95,7 +120,10 @@ impl PlaceNavAgent {
         let Some(filter) = self.filter.as_mut() else {
             return;
         };
-        let desc = PlaceDescriptor::new(&obs.scan, &obs.detections.items);
+        let mut desc = PlaceDescriptor::new(&obs.scan, &obs.detections.items);
+        if let (Some(enc), Some(im)) = (self.encoder.as_ref(), obs.image.as_ref()) {
+            desc.code = enc.encode(im);
+        }
         let p = self.follow.map_pose(obs).position();
         let here = if self.started {
             let moved = p - self.last_position;
@@ -129,7 +157,7 @@ impl Agent for PlaceNavAgent {
             return Err("placenav: the prior traversal has no keyframes".into());
         }
         self.follow.set_prior(experience);
-        self.graph = Self::build_graph(experience, &self.cfg);
+        self.graph = Self::build_graph(experience, &self.cfg, self.encoder.as_deref());
         self.removed.clear();
         self.filter = None;
         Ok(())

@@ -239,6 +239,7 @@ mod tests {
         PlaceDescriptor {
             ring,
             feature: Vec::new(),
+            code: Vec::new(),
         }
     }
 

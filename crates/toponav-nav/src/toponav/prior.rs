@@ -89,6 +89,7 @@ mod tests {
                 })
                 .into_iter()
                 .collect(),
+            image: None,
         }
     }
 
