@@ -100,11 +100,12 @@ fn the_teach_traversal_spends_its_budget_and_is_deterministic() {
     // Keyframes keep the camera frame at half resolution.
     let cam = &cfg.perception.camera;
     let (w, h) = (cam.width / 2, cam.height / 2);
-    assert!(a.keyframes.iter().all(|k| k
-        .image
-        .as_ref()
-        .is_some_and(|im| (im.width, im.height) == (w, h)
-            && im.data.len() == (w * h * 3) as usize)));
+    assert!(a
+        .keyframes
+        .iter()
+        .all(|k| k.image.as_ref().is_some_and(
+            |im| (im.width, im.height) == (w, h) && im.data.len() == (w * h * 3) as usize
+        )));
     // Another seed is another tour.
     let c = teach_traversal(&world, &mask, &cfg, SEED + 1, detector_for("placenav")).unwrap();
     assert_ne!(a.keyframes.len(), 0);

@@ -29,11 +29,20 @@
 //! - The next place on the route is the subgoal of the local controller.
 //!
 //! # Adapted or simplified, and why
-//! - **Descriptors.** PlaceNav uses a place-recognition network (CosPlace
-//!   style) on camera images. We have no such network for our renders; the
-//!   descriptor is the LiDAR range ring key plus the mean `f_ROI` features
-//!   of TopoNav's own detector (the rule for learned models of the
-//!   baselines), compared by cosine / L1 distance, with no head trained.
+//! - **Descriptors.** PlaceNav recognises places with a CosPlace-style
+//!   network on camera images. Ours is a place-recognition CNN too, but
+//!   small (`toponav_learn::place::PlaceNet`: three strided 3x3
+//!   convolutions on the frame area-averaged to 64 x 32, mean pool, a
+//!   linear map to 32 values, unit norm; 25 k parameters), trained offline
+//!   with a triplet loss rather than CosPlace's classification loss, on
+//!   camera frames of teach tours of *training* worlds (`toponav
+//!   train-place`, `assets/place/`). Its code replaces the detector's
+//!   landmark features in the appearance distance, beside the LiDAR range
+//!   ring key, which PlaceNav does not have; a forward camera sees a place
+//!   passed the other way differently, the ring key does not.
+//!   `placenav-features` (and `[experience] place_descriptor =
+//!   "features"`) is the same agent with the ring key and detector features
+//!   alone, the descriptor before 2026-12-21.
 //! - **Waypoints from poses.** PlaceNav's controller (GNM) predicts
 //!   waypoints towards the subgoal image. Ours drives to the subgoal place's
 //!   recorded pose, expressed in the episode's odom frame through the
@@ -74,24 +83,26 @@
 //!
 //! # What the descriptor is worth (measured, validation seeds)
 //! - **Recall@1 on held-out places** (`cargo run --release -p toponav-eval
-//!   --example place_recall -- 1000000 4`: a second teach tour of the same
-//!   world gives 1 135 queries against the first tour's places, a match
-//!   within 2 m is correct): 50.7 % for the descriptor (open 34.7, features
-//!   55.2, terrain 62.5 %), 54.4 % for its LiDAR ring key alone, 22.1 % for
-//!   the detector features alone; the global localiser's scan registration
-//!   places 95.1 % of the queries within 2 m. The detector's features,
-//!   trained to find landmarks rather than to tell places apart, lower the
-//!   ring key's recall when mixed in: this is why appearance adds little to
-//!   `placenav`, and why a learned place descriptor (PlaceNav's CosPlace
-//!   network) is the component still missing.
-//! - **Appearance on and off in the `no-ground-truth` arm** (`toponav eval
-//!   --methods placenav --arm no-ground-truth --episodes 30 --seed 1000000`,
-//!   then with `[experience] filter_temperature = 1000`, a flat appearance
-//!   likelihood; motion sigma 0.25 m, before its tuning): success 100 /
-//!   96.7 / 53.3 % with appearance against 100 / 96.7 / 43.3 % without (SPL
-//!   0.88 / 0.76 / 0.41 against 0.88 / 0.77 / 0.33): in terrain, where the
-//!   route is left most often, appearance is worth 3 of 30 episodes, within
-//!   the noise of 30.
+//!   --example place_recall -- 1000100 4`: a second teach tour of the same
+//!   world gives 1 089 queries against the first tour's places, a match
+//!   within 2 m is correct, the queries look any way): 53.9 % for the ring
+//!   key with the learned code (open 45.2, features 54.7, terrain 62.7 %),
+//!   50.0 % for the ring key with the detector's features
+//!   (`placenav-features`), 51.8 % for the ring key alone, 44.0 % for the
+//!   learned code alone, 23.8 % for the detector features alone; the
+//!   global localiser's scan registration places 94.9 % within 2 m
+//!   (`assets/place/README.md` has the table).
+//! - **With and without the learned code** (`toponav eval --methods
+//!   placenav,placenav-features --episodes 50 --seed 1000000`, and with
+//!   `--arm no-ground-truth`): reference arm 100 / 98 / 74 % (SPL 0.83 /
+//!   0.77 / 0.56) against 100 / 98 / 72 % (0.85 / 0.78 / 0.53);
+//!   no-ground-truth arm 100 / 96 / 54 % (0.86 / 0.71 / 0.39) against
+//!   100 / 100 / 56 % (0.89 / 0.77 / 0.42): no difference beyond the noise
+//!   of 50 episodes. The filter is held to the route's window and weighted
+//!   by odometry, so appearance only arbitrates among four places 1 m
+//!   apart, where neither descriptor is sharp; without ground truth the
+//!   start is found by scan registration, not by appearance. The learned
+//!   code stays the default as PlaceNav's mechanism.
 
 mod agent;
 mod filter;
