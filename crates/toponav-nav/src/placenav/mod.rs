@@ -102,7 +102,9 @@
 //!   by odometry, so appearance only arbitrates among four places 1 m
 //!   apart, where neither descriptor is sharp; without ground truth the
 //!   start is found by scan registration, not by appearance. The learned
-//!   code stays the default as PlaceNav's mechanism.
+//!   code stays the default as PlaceNav's mechanism. On evaluation seeds
+//!   (run once, after the choice) it is 5 points behind in terrain
+//!   (74 against 79 %, McNemar 8 / 13 discordant, p = 0.38).
 
 mod agent;
 mod filter;
