@@ -145,7 +145,7 @@ pub fn tour_samples(
                     let im = kf.image.as_ref()?;
                     let (iw, ih) = (im.width as usize, im.height as usize);
                     let image = downsample_rgb(iw, ih, &im.data, net.input_width, net.input_height);
-                    (!image.is_empty() && kf.pose.is_finite()).then(|| PlaceSample {
+                    (!image.is_empty() && kf.pose.is_finite()).then_some(PlaceSample {
                         tour,
                         world,
                         x_m: kf.pose.x,

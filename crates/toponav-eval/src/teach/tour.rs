@@ -238,7 +238,7 @@ pub fn keyframe_image(im: &Image) -> Image {
     let w = (im.width as usize / KEYFRAME_IMAGE_SCALE).max(1);
     let h = (im.height as usize / KEYFRAME_IMAGE_SCALE).max(1);
     Image {
-        header: im.header.clone(),
+        header: im.header,
         width: w as u32,
         height: h as u32,
         data: downsample_rgb(im.width as usize, im.height as usize, &im.data, w, h),
