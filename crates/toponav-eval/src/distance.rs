@@ -9,12 +9,10 @@
 //! error that picks the epoch comes from tours of validation worlds.
 
 use crate::error::EvalError;
-use crate::perception::{resolve, DetectorChoice};
-use crate::teach::teach_traversal;
+use crate::offline::{check_world_seeds, shared_model, teach_tour, ModelCache};
 use crate::TopoNavConfig;
 use rayon::prelude::*;
 use std::collections::BTreeMap;
-use std::path::PathBuf;
 use std::sync::{Arc, Mutex};
 use toponav_core::detector::range_at_bearing;
 use toponav_core::LaserScan;
@@ -24,7 +22,6 @@ use toponav_learn::distance::{
     PairSet,
 };
 use toponav_nav::experience::{places_with_keyframes, PlaceNode};
-use toponav_sim::coverage::FreeMask;
 use toponav_sim::Scenario;
 
 /// What one training run of the model uses.
@@ -63,32 +60,11 @@ impl Default for DistanceRun {
 impl DistanceRun {
     /// Checks ranges; messages name the option.
     pub fn validate(&self) -> Result<(), EvalError> {
-        let bad = |m: String| Err(EvalError::Invalid(m));
-        let in_range = |s: u64, n: u64, r: SeedRange| {
-            SeedRange::of(s) == Some(r) && s.checked_add(n).is_some_and(|e| e <= r.end())
-        };
-        if !(1..=1000).contains(&self.worlds) || !(1..=1000).contains(&self.val_worlds) {
-            return bad("--worlds and --val-worlds: must be in 1..=1000 per scenario".into());
-        }
-        if !in_range(self.seed, self.worlds, SeedRange::Training) {
-            return bad(format!(
-                "--seed: {} + {} worlds must stay in the training seeds 0..{}",
-                self.seed,
-                self.worlds,
-                SeedRange::Training.end()
-            ));
-        }
-        if !in_range(self.val_seed, self.val_worlds, SeedRange::Validation) {
-            return bad(format!(
-                "--val-seed: {} + {} worlds must stay in the validation seeds {}..{}",
-                self.val_seed,
-                self.val_worlds,
-                SeedRange::Validation.start(),
-                SeedRange::Validation.end()
-            ));
-        }
+        check_world_seeds((self.seed, self.worlds), (self.val_seed, self.val_worlds))?;
         if !(100..=1_000_000).contains(&self.max_pairs_per_tour) {
-            return bad("max_pairs_per_tour: must be in 100..=1000000".into());
+            return Err(EvalError::Invalid(
+                "max_pairs_per_tour: must be in 100..=1000000".into(),
+            ));
         }
         self.train
             .validate()
@@ -148,9 +124,7 @@ fn tours(
         .collect();
     jobs.par_iter()
         .map(|&(sc, s)| {
-            let world = Arc::new(sc.generate(s, &cfg.sim)?);
-            let mask = Arc::new(FreeMask::new(&world, cfg.sim.coverage.resolution));
-            let e = teach_traversal(&world, &mask, cfg, s, DetectorChoice::Cnn)?;
+            let e = teach_tour(cfg, sc, s, s)?;
             on_tour();
             let (places, scans) = places_with_keyframes(&e, cfg.experience.node_spacing_m)
                 .into_iter()
@@ -215,23 +189,15 @@ pub fn train_model(
     })
 }
 
-static MODELS: Mutex<BTreeMap<PathBuf, Arc<DistanceNet>>> = Mutex::new(BTreeMap::new());
+static MODELS: ModelCache<DistanceNet> = Mutex::new(BTreeMap::new());
 
 /// Loads (once per process) the network stored at `path` (a relative path
 /// is looked up in the working folder, then in the repository).
 pub fn shared_distance_model(path: &str) -> Result<Arc<DistanceNet>, EvalError> {
-    let p = resolve(path);
-    let mut cache = MODELS.lock().unwrap_or_else(|e| e.into_inner());
-    if let Some(m) = cache.get(&p) {
-        return Ok(m.clone());
-    }
-    let net = Arc::new(DistanceNet::load(&p).map_err(|e| EvalError::Input {
-        path: p.clone(),
-        message: format!(
+    shared_model(&MODELS, path, DistanceNet::load, |e| {
+        format!(
             "experience.distance_weights: {e} (train them with `toponav train-distance`, \
              or set [experience] distance_model = \"ridge\")"
-        ),
-    })?);
-    cache.insert(p, net.clone());
-    Ok(net)
+        )
+    })
 }

@@ -18,6 +18,7 @@ pub mod learned;
 pub mod learners;
 pub mod methods;
 pub mod metrics;
+pub mod offline;
 pub mod perception;
 pub mod picture;
 pub mod place;

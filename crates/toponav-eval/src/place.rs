@@ -11,19 +11,16 @@
 //! recall@1 that picks the epoch comes from tours of validation worlds.
 
 use crate::error::EvalError;
-use crate::perception::{resolve, DetectorChoice};
-use crate::teach::teach_traversal;
+use crate::offline::{check_world_seeds, shared_model, teach_tour, ModelCache};
 use crate::TopoNavConfig;
 use rayon::prelude::*;
 use std::collections::BTreeMap;
-use std::path::PathBuf;
 use std::sync::{Arc, Mutex};
 use toponav_core::SeedRange;
 use toponav_learn::place::{
     downsample_rgb, train_place, PlaceEpochLog, PlaceNet, PlaceNetConfig, PlaceSample,
     PlaceTrainConfig,
 };
-use toponav_sim::coverage::FreeMask;
 use toponav_sim::Scenario;
 
 /// Seed offset of a world's second (third, ...) tour: other waypoints.
@@ -65,31 +62,10 @@ impl Default for PlaceRun {
 impl PlaceRun {
     /// Checks ranges; messages name the option.
     pub fn validate(&self) -> Result<(), EvalError> {
-        let bad = |m: String| Err(EvalError::Invalid(m));
-        let in_range = |s: u64, n: u64, r: SeedRange| {
-            SeedRange::of(s) == Some(r) && s.checked_add(n).is_some_and(|e| e <= r.end())
-        };
-        if !(1..=1000).contains(&self.worlds) || !(1..=1000).contains(&self.val_worlds) {
-            return bad("--worlds and --val-worlds: must be in 1..=1000 per scenario".into());
-        }
+        check_world_seeds((self.seed, self.worlds), (self.val_seed, self.val_worlds))?;
         if !(2..=8).contains(&self.tours_per_world) {
-            return bad("--tours-per-world: must be in 2..=8".into());
-        }
-        if !in_range(self.seed, self.worlds, SeedRange::Training) {
-            return bad(format!(
-                "--seed: {} + {} worlds must stay in the training seeds 0..{}",
-                self.seed,
-                self.worlds,
-                SeedRange::Training.end()
-            ));
-        }
-        if !in_range(self.val_seed, self.val_worlds, SeedRange::Validation) {
-            return bad(format!(
-                "--val-seed: {} + {} worlds must stay in the validation seeds {}..{}",
-                self.val_seed,
-                self.val_worlds,
-                SeedRange::Validation.start(),
-                SeedRange::Validation.end()
+            return Err(EvalError::Invalid(
+                "--tours-per-world: must be in 2..=8".into(),
             ));
         }
         let err = |e: toponav_learn::LearnError| EvalError::Invalid(e.to_string());
@@ -134,10 +110,8 @@ pub fn tour_samples(
         .par_iter()
         .enumerate()
         .map(|(tour, &(world, sc, s, k))| {
-            let w = Arc::new(sc.generate(s, &cfg.sim)?);
-            let mask = Arc::new(FreeMask::new(&w, cfg.sim.coverage.resolution));
             let tour_seed = if k == 0 { s } else { s ^ (TOUR_SEED_XOR * k) };
-            let e = teach_traversal(&w, &mask, cfg, tour_seed, DetectorChoice::Cnn)?;
+            let e = teach_tour(cfg, sc, s, tour_seed)?;
             on_tour();
             Ok(e.keyframes
                 .iter()
@@ -200,24 +174,16 @@ pub fn train_place_model(
     })
 }
 
-static MODELS: Mutex<BTreeMap<PathBuf, Arc<PlaceNet>>> = Mutex::new(BTreeMap::new());
+static MODELS: ModelCache<PlaceNet> = Mutex::new(BTreeMap::new());
 
 /// Loads (once per process) the place descriptor stored at `path` (a
 /// relative path is looked up in the working folder, then in the
 /// repository).
 pub fn shared_place_model(path: &str) -> Result<Arc<PlaceNet>, EvalError> {
-    let p = resolve(path);
-    let mut cache = MODELS.lock().unwrap_or_else(|e| e.into_inner());
-    if let Some(m) = cache.get(&p) {
-        return Ok(m.clone());
-    }
-    let net = Arc::new(PlaceNet::load(&p).map_err(|e| EvalError::Input {
-        path: p.clone(),
-        message: format!(
+    shared_model(&MODELS, path, PlaceNet::load, |e| {
+        format!(
             "experience.place_weights: {e} (train them with `toponav train-place`, \
              or set [experience] place_descriptor = \"features\")"
-        ),
-    })?);
-    cache.insert(p, net.clone());
-    Ok(net)
+        )
+    })
 }

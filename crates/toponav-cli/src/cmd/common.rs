@@ -219,3 +219,18 @@ pub fn check_benchmark(name: &str) -> Result<()> {
         )))
     }
 }
+
+/// A progress bar of `len` steps (tours, then epochs) for the commands
+/// that train an offline model (`train-distance`, `train-place`), starting
+/// with the message "teach tours".
+pub fn tours_then_epochs_bar(len: u64) -> indicatif::ProgressBar {
+    let bar = indicatif::ProgressBar::new(len);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template(
+            "{spinner} [{elapsed_precise}] {bar:40} {pos}/{len} {msg}",
+        )
+        .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+    );
+    bar.set_message("teach tours");
+    bar
+}

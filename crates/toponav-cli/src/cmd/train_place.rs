@@ -6,11 +6,10 @@
 //! `place_descriptor.json` (how it was made), `log.csv` and `curve.png`
 //! into `--out`.
 
-use super::common::{commit, load_config};
+use super::common::{commit, load_config, tours_then_epochs_bar};
 use crate::exit::bad;
 use anyhow::{Context, Result};
 use clap::Args;
-use indicatif::{ProgressBar, ProgressStyle};
 use serde_json::json;
 use std::collections::BTreeMap;
 use std::path::PathBuf;
@@ -103,12 +102,7 @@ pub fn run(a: TrainPlaceArgs) -> Result<()> {
     run.validate().map_err(|e| bad(e.to_string()))?;
     std::fs::create_dir_all(&a.out).with_context(|| format!("creating {}", a.out.display()))?;
     let tours = 3 * (a.worlds * a.tours_per_world + 2 * a.val_worlds);
-    let bar = ProgressBar::new(tours + a.epochs as u64);
-    bar.set_style(
-        ProgressStyle::with_template("{spinner} [{elapsed_precise}] {bar:40} {pos}/{len} {msg}")
-            .unwrap_or_else(|_| ProgressStyle::default_bar()),
-    );
-    bar.set_message("teach tours");
+    let bar = tours_then_epochs_bar(tours + a.epochs as u64);
     let t0 = Instant::now();
     let tick = || bar.inc(1);
     let outcome = train_place_model(&cfg, &run, &tick, |e| {

@@ -137,49 +137,21 @@ impl DistanceNet {
             .collect()
     }
 
-    /// Writes the weights with their configuration, atomically.
-    pub fn save(&self, path: &Path, extra: &BTreeMap<String, String>) -> Result<(), LearnError> {
-        let mut meta = extra.clone();
-        meta.insert("format".into(), DISTANCE_FORMAT.into());
-        meta.insert(
-            "config".into(),
-            serde_json::to_string(&self.cfg).map_err(|e| LearnError::Io {
-                path: path.display().to_string(),
-                message: e.to_string(),
-            })?,
-        );
-        weights::save(path, &self.store, &[], &meta)
+    /// Writes the weights with their configuration and `meta` (which may
+    /// not override `format` or `config`), atomically.
+    pub fn save(&self, path: &Path, meta: &BTreeMap<String, String>) -> Result<(), LearnError> {
+        weights::save_model(path, &self.store, DISTANCE_FORMAT, &self.cfg, meta)
     }
 
-    /// Loads a file written by [`DistanceNet::save`]; refuses another
-    /// format, a bad configuration or tensors of another shape.
+    /// Loads a file written by [`DistanceNet::save`]; refuses another format,
+    /// a bad configuration, a truncated file or tensors of another shape.
     pub fn load(path: &Path) -> Result<Self, LearnError> {
         let file = weights::load(path)?;
-        let p = path.display().to_string();
-        let bad = |field: &str, message: String| LearnError::BadFile {
-            path: p.clone(),
-            field: field.into(),
-            message,
-        };
-        match file.metadata.get("format") {
-            Some(f) if f == DISTANCE_FORMAT => {}
-            other => {
-                return Err(bad(
-                    "__metadata__.format",
-                    format!(
-                        "{other:?}, expected {DISTANCE_FORMAT:?} (not a temporal-distance model)"
-                    ),
-                ))
-            }
-        }
-        let text = file
-            .metadata
-            .get("config")
-            .ok_or_else(|| bad("__metadata__.config", "missing".into()))?;
-        let cfg: DistanceNetConfig =
-            serde_json::from_str(text).map_err(|e| bad("__metadata__.config", e.to_string()))?;
-        cfg.validate()
-            .map_err(|e| bad("__metadata__.config", e.to_string()))?;
+        let cfg: DistanceNetConfig = file.model_config(
+            DISTANCE_FORMAT,
+            "temporal-distance model",
+            DistanceNetConfig::validate,
+        )?;
         let mut net = Self::new(cfg, 0)?;
         file.fill(&mut net.store, &[])?;
         Ok(net)

@@ -236,7 +236,61 @@ pub fn parse(path: &str, bytes: &[u8]) -> Result<WeightsFile, LearnError> {
     })
 }
 
+/// Writes `store` with `format` and `config` (as JSON) in its metadata,
+/// beside `meta` (which may not override those two keys), atomically: the
+/// layout of a small model that carries its own configuration.
+pub fn save_model<C: serde::Serialize>(
+    path: &Path,
+    store: &ParamStore,
+    format: &str,
+    config: &C,
+    meta: &BTreeMap<String, String>,
+) -> Result<(), LearnError> {
+    let mut meta = meta.clone();
+    meta.insert("format".into(), format.into());
+    let cfg = serde_json::to_string(config).map_err(|e| LearnError::Io {
+        path: path.display().to_string(),
+        message: e.to_string(),
+    })?;
+    meta.insert("config".into(), cfg);
+    save(path, store, &[], &meta)
+}
+
 impl WeightsFile {
+    /// The configuration of a file written by [`save_model`] with
+    /// `format`, checked by `validate`; refuses another format (`what`
+    /// names the kind of model in the message) or a missing or bad
+    /// configuration, naming the metadata key.
+    pub fn model_config<C: serde::de::DeserializeOwned>(
+        &self,
+        format: &str,
+        what: &str,
+        validate: impl FnOnce(&C) -> Result<(), LearnError>,
+    ) -> Result<C, LearnError> {
+        let bad = |field: &str, message: String| LearnError::BadFile {
+            path: self.path.clone(),
+            field: field.into(),
+            message,
+        };
+        match self.metadata.get("format") {
+            Some(f) if f == format => {}
+            other => {
+                return Err(bad(
+                    "__metadata__.format",
+                    format!("{other:?}, expected {format:?} (not a {what})"),
+                ))
+            }
+        }
+        let text = self
+            .metadata
+            .get("config")
+            .ok_or_else(|| bad("__metadata__.config", "missing".into()))?;
+        let cfg: C =
+            serde_json::from_str(text).map_err(|e| bad("__metadata__.config", e.to_string()))?;
+        validate(&cfg).map_err(|e| bad("__metadata__.config", e.to_string()))?;
+        Ok(cfg)
+    }
+
     /// Copies the file's tensors into `store`: every tensor of the store
     /// must be present with the same shape; tensors of the file not in the
     /// store are errors unless their name starts with one of `allowed_extra`.
