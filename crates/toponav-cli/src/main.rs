@@ -45,6 +45,8 @@ enum Command {
     TrainPlace(cmd::train_place::TrainPlaceArgs),
     /// Score trained detectors on labelled images: AP@0.5, re-identification; write detector_eval.json, pr.png.
     EvalDetector(cmd::eval_detector::EvalDetectorArgs),
+    /// Check output folders against the output contract (ARCHITECTURE.md, Contracts): keys, types, ranges, names.
+    Check(cmd::check::CheckArgs),
 }
 
 /// Restores the default action of SIGPIPE, which Rust's runtime ignores:
@@ -73,6 +75,7 @@ fn main() {
         Command::TrainDistance(a) => cmd::train_distance::run(a),
         Command::TrainPlace(a) => cmd::train_place::run(a),
         Command::EvalDetector(a) => cmd::eval_detector::run(a),
+        Command::Check(a) => cmd::check::run(a),
     };
     if let Err(e) = result {
         let code = exit::code_for(&e);

@@ -29,8 +29,8 @@
 
 use crate::config::TopoNavConfig;
 use crate::error::EvalError;
-use crate::evaluate::EvalPlan;
 use crate::metrics::EpisodeRecord;
+use crate::plan::EvalPlan;
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
 use std::collections::BTreeMap;

@@ -54,7 +54,7 @@ pub struct LearnedConfig {
     /// `toponav eval` also evaluates the extra training seeds shipped in
     /// `<dir>/seeds/<method>/seed<N>/` on the same episodes and reports
     /// the spread across seeds (REPORT.md, `seeds.json`; see
-    /// [`crate::report_seeds`]). Default: true.
+    /// [`crate::report::seeds`]). Default: true.
     pub seed_spread: bool,
     /// Only these methods get the spread across seeds (`None`: every
     /// evaluated learned method with extra seeds). `toponav eval` without

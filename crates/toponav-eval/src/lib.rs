@@ -3,15 +3,15 @@
 //! `episodes.csv`, `REPORT.md` and pictures.
 #![warn(missing_docs)]
 
-pub mod animate;
 pub mod arm;
 pub mod barn;
 pub mod config;
-pub mod detection_picture;
+pub mod contract;
 pub mod distance;
 pub mod error;
 pub mod evaluate;
 pub mod exit;
+pub mod experiments;
 pub mod io;
 pub mod journal;
 pub mod learned;
@@ -20,23 +20,11 @@ pub mod methods;
 pub mod metrics;
 pub mod offline;
 pub mod perception;
-pub mod picture;
 pub mod place;
-pub mod plot;
+pub mod plan;
 pub mod probes;
 pub mod renamed;
-pub mod render;
 pub mod report;
-pub mod report_agreement;
-pub mod report_arms;
-pub mod report_barn;
-pub mod report_claims;
-pub mod report_faults;
-pub mod report_learning;
-pub mod report_lifelong;
-pub mod report_perception;
-pub mod report_seeds;
-pub mod report_teach;
 pub mod results;
 pub mod runner;
 pub mod significance;
@@ -44,6 +32,7 @@ pub mod stats;
 pub mod teach;
 pub mod train;
 pub mod user_run;
+pub mod viz;
 
 pub use config::TopoNavConfig;
 pub use error::EvalError;

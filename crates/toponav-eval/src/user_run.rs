@@ -5,9 +5,9 @@
 //! tests against a reference method ([`write_run_files`]), without
 //! `toponav eval`'s pictures, seed spread and teach sections.
 
-use crate::evaluate::EvalPlan;
 use crate::io::{write_atomic, write_json};
 use crate::journal::fingerprint;
+use crate::plan::EvalPlan;
 use crate::report::render_report;
 use crate::significance::{compare_all, significance_section};
 use crate::{aggregate_all, EpisodeRecord, EvalError, ResultRow, ResultsFile, TopoNavConfig};

@@ -1,9 +1,9 @@
 //! The animated episode GIF (`toponav run --animate`).
 
 use std::sync::Arc;
-use toponav_eval::animate::{AnimationOptions, EpisodeAnimator, GifInfo};
 use toponav_eval::methods::make_agent;
 use toponav_eval::runner::{episode_seed, run_episode, run_episode_observed, EpisodeId};
+use toponav_eval::viz::animate::{AnimationOptions, EpisodeAnimator, GifInfo};
 use toponav_eval::TopoNavConfig;
 use toponav_sim::{Env, Scenario};
 

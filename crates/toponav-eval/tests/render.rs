@@ -2,7 +2,7 @@
 
 use tiny_skia::Pixmap;
 use toponav_core::{Pose2, Vec2};
-use toponav_eval::render::{
+use toponav_eval::viz::render::{
     obstacle_rgb, render, save_png, EpisodePicture, NodeStyle, Overlay, View, GROUND_RGB, WALL_RGB,
 };
 use toponav_sim::coverage::FreeMask;
@@ -233,7 +233,7 @@ fn degenerate_tiny_and_huge_arenas_stay_bounded() {
         (w.min, w.max) = (min, max);
         for (traj, px) in [(&t[..], 0u32), (&t[..], 1), (&[][..], 64), (&t[..], 300)] {
             let pm = render(&picture(&w, traj), px);
-            let long = px.clamp(1, toponav_eval::render::MAX_SIDE);
+            let long = px.clamp(1, toponav_eval::viz::render::MAX_SIDE);
             assert!(pm.width().max(pm.height()) <= long, "{min:?} {max:?} {px}");
         }
     }
@@ -241,7 +241,7 @@ fn degenerate_tiny_and_huge_arenas_stay_bounded() {
     let mut w = World::with_shapes(Vec2::new(0.0, 0.0), Vec2::new(1.0, 1.0), vec![], vec![]);
     w.max = Vec2::new(1000.0, 1.0);
     let pm = render(&picture(&w, &t), 100_000);
-    assert_eq!(pm.width(), toponav_eval::render::MAX_SIDE);
+    assert_eq!(pm.width(), toponav_eval::viz::render::MAX_SIDE);
     assert!(pm.height() < 64, "{}", pm.height());
 }
 

@@ -3,9 +3,8 @@
 //! seeds run on exactly the main evaluation's episodes.
 
 use std::path::PathBuf;
-use toponav_eval::report_seeds::{
-    extra_seed_dirs, render_section, seed_methods, seed_spread_section, summarize, SeedRecords,
-};
+use toponav_eval::experiments::seeds::{extra_seed_dirs, seed_methods, SeedRecords};
+use toponav_eval::report::seeds::{render_section, seed_spread_section, summarize};
 use toponav_eval::results::aggregate;
 use toponav_eval::stats::wilson_ci95;
 use toponav_eval::{

@@ -1,13 +1,13 @@
 //! Pictures for `render_mode="rgb_array"`: the world from above with the
 //! robot's path so far, start, goal and the subgoals of the pending
 //! decision, drawn by the same renderer as `episode.png`
-//! (`toponav_eval::render`). The episode thread keeps what a picture needs
+//! (`toponav_eval::viz::render`). The episode thread keeps what a picture needs
 //! (the path grows by one pose per control step), so a picture can be drawn
 //! at a decision without the simulator.
 
 use std::sync::Arc;
 use toponav_core::{Pose2, Vec2};
-use toponav_eval::render::{render, EpisodePicture, Overlay};
+use toponav_eval::viz::render::{render, EpisodePicture, Overlay};
 use toponav_sim::world::World;
 use toponav_sim::Env;
 

@@ -19,9 +19,9 @@ use toponav_eval::evaluate::{run_plan_with, EvalPlan, RunOptions, ScenarioSource
 use toponav_eval::io::{write_atomic, write_json};
 use toponav_eval::journal::{fingerprint, Journal, JOURNAL_FILE};
 use toponav_eval::methods::{default_methods, make_agent};
-use toponav_eval::picture::save_episode_png;
 use toponav_eval::report::render_report_with;
 use toponav_eval::runner::{episode_seed, run_episode, EpisodeId};
+use toponav_eval::viz::picture::save_episode_png;
 use toponav_eval::{EvalError, TopoNavConfig};
 use toponav_sim::faults::FaultConfig;
 use toponav_sim::Env;
@@ -331,7 +331,7 @@ pub fn run(a: EvalArgs) -> Result<()> {
     let rows = toponav_eval::user_run::write_results(&dir, &plan, &cfg, &records)?;
     write_config(&dir, &cfg)?;
     let images = example_pictures(&plan, &cfg, &dir)?;
-    let arm_note = toponav_eval::report_arms::arm_paragraph(cfg.teach.arm);
+    let arm_note = toponav_eval::report::arms::arm_paragraph(cfg.teach.arm);
     let mut report = render_report_with(
         &rows,
         &labels,
@@ -351,14 +351,14 @@ pub fn run(a: EvalArgs) -> Result<()> {
     report.push_str(&toponav_eval::significance::significance_section(
         &comparisons,
     ));
-    report.push_str(&toponav_eval::report_claims::claims_section(
+    report.push_str(&toponav_eval::report::claims::claims_section(
         &records, &labels,
     ));
     write_json(
         &dir.join("significance.json"),
         &json!({"schema": 1, "reference": "toponav", "comparisons": comparisons}),
     )?;
-    report.push_str(&toponav_eval::report_perception::perception_section(
+    report.push_str(&toponav_eval::report::perception::perception_section(
         &toponav_eval::perception::resolve("assets/detector/detector_eval.json"),
         &plan.methods,
         &rows,
@@ -372,7 +372,7 @@ pub fn run(a: EvalArgs) -> Result<()> {
         }
         progress(done, total);
     };
-    report.push_str(&toponav_eval::report_seeds::seed_spread_section(
+    report.push_str(&toponav_eval::report::seeds::seed_spread_section(
         &plan,
         &cfg,
         jobs,
@@ -382,7 +382,7 @@ pub fn run(a: EvalArgs) -> Result<()> {
     )?);
     bar.finish_and_clear();
     if a.compare_arms {
-        report.push_str(&toponav_eval::report_arms::arms_section(
+        report.push_str(&toponav_eval::report::arms::arms_section(
             &plan,
             &cfg,
             jobs,
@@ -392,24 +392,24 @@ pub fn run(a: EvalArgs) -> Result<()> {
         )?);
         bar.finish_and_clear();
     }
-    report.push_str(&toponav_eval::report_teach::teach_section(
+    report.push_str(&toponav_eval::report::teach::teach_section(
         &plan.methods,
         &cfg,
         &toponav_eval::teach::taught_worlds(),
     ));
-    report.push_str(&toponav_eval::report_lifelong::lifelong_section(
+    report.push_str(&toponav_eval::report::lifelong::lifelong_section(
         &records,
         &labels,
         &plan.methods,
         &cfg,
     ));
-    report.push_str(&toponav_eval::report_learning::learning_section(
+    report.push_str(&toponav_eval::report::learning::learning_section(
         &plan.methods,
         &cfg,
         &dir,
     ));
     if !fault_list.is_empty() {
-        let cases = toponav_eval::report_faults::cases(&fault_list)?;
+        let cases = toponav_eval::experiments::faults::cases(&fault_list)?;
         let n = cases.len();
         let fault_progress = |case: usize, done: usize, total: usize| {
             if done == 0 {
@@ -419,10 +419,15 @@ pub fn run(a: EvalArgs) -> Result<()> {
             bar.set_length(total as u64);
             bar.set_position(done as u64);
         };
-        let runs =
-            toponav_eval::report_faults::run_cases(&plan, &cfg, jobs, &cases, &fault_progress)?;
+        let runs = toponav_eval::experiments::faults::run_cases(
+            &plan,
+            &cfg,
+            jobs,
+            &cases,
+            &fault_progress,
+        )?;
         bar.finish_and_clear();
-        report.push_str(&toponav_eval::report_faults::robustness_section(
+        report.push_str(&toponav_eval::report::faults::robustness_section(
             &rows,
             &records,
             &runs,
@@ -431,7 +436,7 @@ pub fn run(a: EvalArgs) -> Result<()> {
         ));
         write_json(
             &dir.join("robustness.json"),
-            &toponav_eval::report_faults::robustness_json(&runs),
+            &toponav_eval::report::faults::robustness_json(&runs),
         )?;
     }
     write_atomic(&dir.join("REPORT.md"), report.as_bytes())?;

@@ -18,7 +18,7 @@ use toponav_eval::io::{write_atomic, write_json};
 use toponav_eval::journal::fingerprint;
 use toponav_eval::methods::{default_methods, MethodRegistry};
 use toponav_eval::renamed::{register_with_limits, register_with_weights};
-use toponav_eval::report_barn::{
+use toponav_eval::report::barn::{
     barn_section, summaries, BarnReportInput, DWA_AT_MOVE_BASE_LIMITS, FINE_TUNED_SUFFIX,
     MOVE_BASE_V_MAX, MOVE_BASE_W_MAX,
 };

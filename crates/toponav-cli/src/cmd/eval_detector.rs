@@ -12,7 +12,7 @@ use clap::Args;
 use serde_json::json;
 use std::path::PathBuf;
 use std::time::Instant;
-use toponav_eval::plot::{LineChart, Series};
+use toponav_eval::viz::plot::{LineChart, Series};
 use toponav_learn::detector::{assess, load_detector, load_sim_dataset, MinBox};
 
 /// Arguments of `toponav eval-detector`.
@@ -48,7 +48,7 @@ pub fn run(a: EvalDetectorArgs) -> Result<()> {
         let model = load_detector(&path)?.model;
         if rows.is_empty() {
             // Example detections of the first detector on the first images.
-            use toponav_eval::detection_picture::{contact_sheet, Sheet};
+            use toponav_eval::viz::detection_picture::{contact_sheet, Sheet};
             let sheets: Vec<Sheet> = images
                 .iter()
                 .take(12)
@@ -75,7 +75,7 @@ pub fn run(a: EvalDetectorArgs) -> Result<()> {
                 std::fs::create_dir_all(&a.out)
                     .map_err(|e| bad(format!("{}: {e}", a.out.display())))?;
                 let p = a.out.join("examples.png");
-                toponav_eval::render::save_png(&pm, &p)
+                toponav_eval::viz::render::save_png(&pm, &p)
                     .map_err(|e| bad(format!("{}: {e}", p.display())))?;
             }
         }

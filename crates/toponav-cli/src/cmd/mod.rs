@@ -2,6 +2,7 @@
 
 pub mod bench;
 pub mod bench_decision;
+pub mod check;
 pub mod common;
 pub mod dataset;
 pub mod eval;

@@ -11,12 +11,12 @@ use clap::Args;
 use serde_json::json;
 use std::path::PathBuf;
 use std::sync::Arc;
-use toponav_eval::animate::{AnimationOptions, EpisodeAnimator};
 use toponav_eval::evaluate::ScenarioSource;
 use toponav_eval::io::{write_atomic, write_json};
 use toponav_eval::methods::make_agent;
-use toponav_eval::picture::save_episode_png;
 use toponav_eval::runner::{episode_seed, run_episode_logged, EpisodeId};
+use toponav_eval::viz::animate::{AnimationOptions, EpisodeAnimator};
+use toponav_eval::viz::picture::save_episode_png;
 use toponav_sim::faults::FaultConfig;
 use toponav_sim::Env;
 

@@ -16,8 +16,8 @@ use std::collections::VecDeque;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 use toponav_eval::learners::{learnable_methods, make_learner};
-use toponav_eval::plot::{LineChart, Series};
 use toponav_eval::train::{find_checkpoint, train, TrainEvent, TrainPlan, TrainState};
+use toponav_eval::viz::plot::{LineChart, Series};
 use toponav_sim::Scenario;
 
 /// Arguments of `toponav train`.

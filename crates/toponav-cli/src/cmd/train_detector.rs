@@ -148,7 +148,7 @@ fn write_log(path: &Path, h: &[EpochRecord]) -> Result<()> {
 }
 
 fn write_curve(path: &Path, h: &[EpochRecord]) -> Result<()> {
-    use toponav_eval::plot::{LineChart, Series};
+    use toponav_eval::viz::plot::{LineChart, Series};
     let s = |name: &str, f: &dyn Fn(&EpochRecord) -> f64| Series {
         name: name.into(),
         points: h.iter().map(|r| (r.epoch as f64, f(r))).collect(),

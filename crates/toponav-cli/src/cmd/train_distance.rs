@@ -14,7 +14,7 @@ use std::path::PathBuf;
 use std::time::Instant;
 use toponav_eval::distance::{train_model, DistanceRun};
 use toponav_eval::io::{write_atomic, write_json};
-use toponav_eval::plot::{LineChart, Series};
+use toponav_eval::viz::plot::{LineChart, Series};
 
 /// Arguments of `toponav train-distance`.
 #[derive(Args, Debug)]

@@ -16,7 +16,7 @@ use std::path::PathBuf;
 use std::time::Instant;
 use toponav_eval::io::{write_atomic, write_json};
 use toponav_eval::place::{train_place_model, PlaceRun};
-use toponav_eval::plot::{LineChart, Series};
+use toponav_eval::viz::plot::{LineChart, Series};
 use toponav_learn::place::PlaceEpochLog;
 
 /// Arguments of `toponav train-place`.

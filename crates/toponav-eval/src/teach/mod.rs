@@ -38,13 +38,28 @@ use toponav_sim::world::World;
 type Cached = (String, u64, Arc<Experience>);
 static CACHE: Mutex<BTreeMap<String, Cached>> = Mutex::new(BTreeMap::new());
 
+/// What one recorded traversal amounted to.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TaughtWorld {
+    /// Name of the world (`"<scenario> seed <n>"` for the built-in ones).
+    pub world: String,
+    /// Seed it was taught with.
+    pub seed: u64,
+    /// Duration, seconds.
+    pub duration_s: f64,
+    /// Distance driven, metres.
+    pub length_m: f64,
+    /// Keyframes recorded.
+    pub keyframes: usize,
+}
+
 /// The traversals recorded in this process so far, in key order.
-pub fn taught_worlds() -> Vec<crate::report_teach::TaughtWorld> {
+pub fn taught_worlds() -> Vec<TaughtWorld> {
     let Ok(c) = CACHE.lock() else {
         return Vec::new();
     };
     c.values()
-        .map(|(world, seed, e)| crate::report_teach::TaughtWorld {
+        .map(|(world, seed, e)| TaughtWorld {
             world: world.clone(),
             seed: *seed,
             duration_s: e.duration_s,

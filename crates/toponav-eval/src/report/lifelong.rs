@@ -15,8 +15,8 @@
 
 use crate::config::TopoNavConfig;
 use crate::metrics::EpisodeRecord;
-use crate::report_claims::{spl, success};
-use crate::report_teach::experience_flags;
+use crate::report::claims::{spl, success};
+use crate::report::teach::experience_flags;
 use crate::stats::{bootstrap_mean_ci95, stable_hash};
 use std::collections::BTreeMap;
 use std::fmt::Write as _;

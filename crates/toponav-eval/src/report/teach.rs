@@ -4,23 +4,9 @@
 
 use crate::config::TopoNavConfig;
 use crate::methods::make_agent;
+use crate::teach::TaughtWorld;
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
-
-/// What one recorded traversal amounted to.
-#[derive(Debug, Clone, PartialEq)]
-pub struct TaughtWorld {
-    /// Name of the world (`"<scenario> seed <n>"` for the built-in ones).
-    pub world: String,
-    /// Seed it was taught with.
-    pub seed: u64,
-    /// Duration, seconds.
-    pub duration_s: f64,
-    /// Distance driven, metres.
-    pub length_m: f64,
-    /// Keyframes recorded.
-    pub keyframes: usize,
-}
 
 /// The scenario part of a world name (`"open seed 5"` -> `"open"`).
 fn scenario_of(world: &str) -> &str {

@@ -1,12 +1,24 @@
 //! `REPORT.md`: our numbers laid out like the paper's Table I, with the
-//! paper's figures beside them, marked as the paper's.
+//! paper's figures beside them, marked as the paper's; the other
+//! sections of REPORT.md are its submodules.
+
+pub mod agreement;
+pub mod arms;
+pub mod barn;
+pub mod claims;
+pub mod faults;
+pub mod learning;
+pub mod lifelong;
+pub mod perception;
+pub mod seeds;
+pub mod teach;
 
 use crate::results::ResultRow;
 use serde_json::Value;
 use std::fmt::Write;
 
 /// The paper's Table I and II figures, shipped in the repository.
-pub const PAPER_TABLES: &str = include_str!("../../../assets/paper/tables.json");
+pub const PAPER_TABLES: &str = include_str!("../../../../assets/paper/tables.json");
 
 fn paper_value(paper: &Value, metric: &str, method: &str, scenario: &str) -> Option<f64> {
     let idx = match scenario {
@@ -228,10 +240,10 @@ pub fn render_report_with(
         }
         let _ = writeln!(s);
     }
-    s.push_str(&crate::report_agreement::table2_section(
+    s.push_str(&crate::report::agreement::table2_section(
         rows, scenarios, &paper,
     ));
-    s.push_str(&crate::report_agreement::agreement_section(
+    s.push_str(&crate::report::agreement::agreement_section(
         rows, scenarios, &paper,
     ));
     if !images.is_empty() {

@@ -10,9 +10,10 @@
 use crate::arm::Arm;
 use crate::config::TopoNavConfig;
 use crate::error::EvalError;
-use crate::evaluate::{run_plan, EvalPlan};
+use crate::evaluate::run_plan;
 use crate::io::write_json;
 use crate::metrics::EpisodeRecord;
+use crate::plan::EvalPlan;
 use serde::Serialize;
 use std::fmt::Write as _;
 use std::path::Path;

@@ -6,7 +6,7 @@
 
 use crate::config::TopoNavConfig;
 use crate::learned::is_learned;
-use crate::plot::{LineChart, Series};
+use crate::viz::plot::{LineChart, Series};
 use serde_json::Value;
 use std::fmt::Write;
 use std::path::Path;

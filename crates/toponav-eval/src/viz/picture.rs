@@ -1,6 +1,6 @@
 //! Turning an episode (env + agent summary) into a picture.
 
-use crate::render::{render, save_png, EpisodePicture, NodeStyle, Overlay};
+use crate::viz::render::{render, save_png, EpisodePicture, NodeStyle, Overlay};
 use std::path::Path;
 use toponav_core::{AgentSummary, Pose2, Vec2};
 use toponav_sim::planner::GridPlanner;

@@ -13,15 +13,15 @@
 //! frames, the last step always included.
 //!
 //! [`EpisodeAnimator::save`] draws each frame like `episode.png` (see
-//! [`crate::render`]) with a thin elapsed-time bar on top, quantises all
+//! [`crate::viz::render`]) with a thin elapsed-time bar on top, quantises all
 //! frames to one global 255-colour palette (NeuQuant over the first and last
 //! frames), and writes only the rectangle that changed since the previous
 //! frame, unchanged pixels transparent. Nothing depends on the clock or on
 //! hashing order, so the same seed gives the same bytes.
 
 use crate::error::EvalError;
-use crate::picture::WorldOverlay;
-use crate::render::{render, EpisodePicture, Overlay, View, TRAJECTORY_RGB};
+use crate::viz::picture::WorldOverlay;
+use crate::viz::render::{render, EpisodePicture, Overlay, View, TRAJECTORY_RGB};
 use std::borrow::Cow;
 use std::collections::HashMap;
 use std::path::Path;

@@ -7,7 +7,7 @@
 use crate::barn::{per_world, published_dwa, run_of, summarize, BarnRun, BarnSummary};
 use crate::error::EvalError;
 use crate::metrics::EpisodeRecord;
-use crate::plot::{LineChart, Series};
+use crate::viz::plot::{LineChart, Series};
 use std::fmt::Write as _;
 use std::path::Path;
 use toponav_sim::config::SimConfig;

@@ -23,7 +23,7 @@ use crate::error::EvalError;
 
 /// The embedded font (DejaVu Sans, subset to Latin-1, Greek, punctuation and
 /// a few math signs; Bitstream Vera licence, see the file next to it).
-static FONT_BYTES: &[u8] = include_bytes!("../assets/fonts/DejaVuSans-subset.ttf");
+static FONT_BYTES: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans-subset.ttf");
 
 /// The font family every text element of a chart uses.
 const FAMILY: &str = "sans-serif";
