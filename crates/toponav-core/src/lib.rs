@@ -22,9 +22,9 @@ pub mod fsutil;
 pub mod geometry;
 pub mod image;
 pub mod msgs;
+pub mod parse;
 pub mod seeds;
 pub mod stale;
-pub mod textpos;
 pub mod trace;
 
 pub use agent::{Agent, AgentSummary, EpisodeStart};

@@ -75,10 +75,11 @@ impl TopoNavConfig {
                 path: path.to_path_buf(),
                 message: format!("cannot read: {e}"),
             })?;
-        let cfg: TopoNavConfig = toml::from_str(&text).map_err(|e| EvalError::Input {
-            path: path.to_path_buf(),
-            message: toponav_core::textpos::toml_error_line(&text, e.span(), e.message()),
-        })?;
+        let cfg: TopoNavConfig =
+            toponav_core::parse::from_toml(&text).map_err(|message| EvalError::Input {
+                path: path.to_path_buf(),
+                message,
+            })?;
         cfg.validate().map_err(|e| EvalError::Input {
             path: path.to_path_buf(),
             message: e.to_string(),

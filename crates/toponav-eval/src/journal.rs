@@ -165,7 +165,7 @@ fn io(path: &Path, source: std::io::Error) -> EvalError {
 }
 
 fn parse_header(path: &Path, line: &[u8]) -> Result<JournalHeader, EvalError> {
-    let h: JournalHeader = serde_json::from_slice(line)
+    let h: JournalHeader = toponav_core::parse::from_json_slice(line)
         .map_err(|e| input(path, format!("line 1: not an eval journal header: {e}")))?;
     if h.journal == KIND && h.schema == 1 {
         return Err(input(
@@ -354,16 +354,7 @@ impl Journal {
                 .map_or(bytes.len(), |i| start + i);
             let line = &bytes[start..end];
             if !line.iter().all(u8::is_ascii_whitespace) {
-                match serde_json::from_slice::<Entry>(line)
-                    .map_err(|e| {
-                        let text = String::from_utf8_lossy(line);
-                        toponav_core::textpos::json_error_line(
-                            &text,
-                            e.line(),
-                            e.column(),
-                            &e.to_string(),
-                        )
-                    })
+                match toponav_core::parse::from_json_slice::<Entry>(line)
                     .and_then(|e| check_record(&e.record).map(|()| e))
                 {
                     Ok(e) => {

@@ -379,15 +379,11 @@ pub fn find_checkpoint(out: &Path) -> Result<(std::path::PathBuf, TrainState), E
                     source,
                 }
             })?;
-            let st: TrainState = serde_json::from_str(&text).map_err(|e| EvalError::Input {
-                path: f.clone(),
-                message: toponav_core::textpos::json_error_line(
-                    &text,
-                    e.line(),
-                    e.column(),
-                    &e.to_string(),
-                ),
-            })?;
+            let st: TrainState =
+                toponav_core::parse::from_json(&text).map_err(|message| EvalError::Input {
+                    path: f.clone(),
+                    message,
+                })?;
             st.check().map_err(|message| EvalError::Input {
                 path: f.clone(),
                 message,

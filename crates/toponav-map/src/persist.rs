@@ -145,15 +145,9 @@ impl TopoMap {
     /// Parses and validates `topomap.json` text; `origin` names the source
     /// in error messages (a file name, or `<memory>`).
     pub fn from_json(text: &str, origin: &str) -> Result<TopoMap, TopoMapError> {
-        // serde_json says where it stopped, not which field: name it.
-        let parse_err = |e: serde_json::Error| TopoMapError::Parse {
+        let parse_err = |message: String| TopoMapError::Parse {
             file: origin.to_string(),
-            message: toponav_core::textpos::json_error_line(
-                text,
-                e.line(),
-                e.column(),
-                &e.to_string(),
-            ),
+            message,
         };
         if !text.trim_start().starts_with('{') {
             return Err(TopoMapError::Parse {
@@ -161,7 +155,13 @@ impl TopoMap {
                 message: "expected a JSON object at the top level".into(),
             });
         }
-        let probe: Probe = serde_json::from_str(text).map_err(parse_err)?;
+        // The probe skips everything but `schema`, so a syntax error deep in
+        // `nodes` would name only `nodes`: read the text as a value then,
+        // which follows the path to the bad element.
+        let probe: Probe = serde_json::from_str(text).map_err(|_| {
+            let deep = toponav_core::parse::from_json::<serde_json::Value>(text);
+            parse_err(deep.err().unwrap_or_else(|| "not a topomap".into()))
+        })?;
         match probe.schema {
             None => return Err(TopoMapError::invalid(origin, "schema", "missing")),
             Some(v) if v.as_u64() != Some(u64::from(SCHEMA_VERSION)) => {
@@ -173,7 +173,8 @@ impl TopoMap {
             }
             Some(_) => {}
         }
-        let file: MapFile<NodeRecord<Vec<f32>>> = serde_json::from_str(text).map_err(parse_err)?;
+        let file: MapFile<NodeRecord<Vec<f32>>> =
+            toponav_core::parse::from_json(text).map_err(parse_err)?;
         build(file, origin)
     }
 }

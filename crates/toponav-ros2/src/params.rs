@@ -225,10 +225,10 @@ impl Default for SimParams {
 impl RosParams {
     /// Reads a TOML parameter file (unknown keys rejected).
     pub fn load(path: &Path) -> Result<Self> {
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| bad(format!("{}: cannot read: {e}", path.display())))?;
-        toml::from_str(&text)
-            .map_err(|e| bad(format!("{}: {}", path.display(), e.to_string().trim_end())))
+        let text =
+            toponav_core::fsutil::read_regular_string(path, toponav_core::fsutil::MAX_TEXT_BYTES)
+                .map_err(|e| bad(format!("{}: cannot read: {e}", path.display())))?;
+        toponav_core::parse::from_toml(&text).map_err(|e| bad(format!("{}: {e}", path.display())))
     }
 
     /// The file at `path`, or the defaults.

@@ -62,7 +62,8 @@ fn load_camera(path: Option<&Path>) -> Result<CameraConfig> {
             let text =
                 toponav_core::fsutil::read_regular_string(p, toponav_core::fsutil::MAX_TEXT_BYTES)
                     .map_err(|e| bad(format!("{}: {e}", p.display())))?;
-            toml::from_str(&text).map_err(|e| bad(format!("{}: {e}", p.display())))?
+            toponav_core::parse::from_toml(&text)
+                .map_err(|e| bad(format!("{}: {e}", p.display())))?
         }
     };
     cfg.validate()?;

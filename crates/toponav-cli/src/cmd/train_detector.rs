@@ -232,7 +232,7 @@ pub fn run(a: TrainDetectorArgs) -> Result<()> {
     let mut trainer = if a.resume {
         let l = load_detector(&ck_path)?;
         let meta = |k: &str| l.metadata.get(k).cloned().unwrap_or_default();
-        tcfg = serde_json::from_str(&meta("train_config")).map_err(|e| {
+        tcfg = toponav_core::parse::from_json(&meta("train_config")).map_err(|e| {
             bad(format!(
                 "{}: __metadata__.train_config: {e}",
                 ck_path.display()
@@ -273,7 +273,8 @@ pub fn run(a: TrainDetectorArgs) -> Result<()> {
                             toponav_core::fsutil::MAX_TEXT_BYTES,
                         )
                         .map_err(|e| bad(format!("{}: {e}", p.display())))?;
-                        toml::from_str(&text).map_err(|e| bad(format!("{}: {e}", p.display())))?
+                        toponav_core::parse::from_toml(&text)
+                            .map_err(|e| bad(format!("{}: {e}", p.display())))?
                     }
                 };
                 if let Some(c) = &a.cbam {

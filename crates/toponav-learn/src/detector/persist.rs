@@ -106,7 +106,7 @@ pub fn from_file(file: WeightsFile) -> Result<LoadedDetector, LearnError> {
         .get("config")
         .ok_or_else(|| bad("__metadata__.config", "missing".into()))?;
     let cfg: DetectorConfig =
-        serde_json::from_str(cfg_text).map_err(|e| bad("__metadata__.config", e.to_string()))?;
+        toponav_core::parse::from_json(cfg_text).map_err(|e| bad("__metadata__.config", e))?;
     cfg.validate()
         .map_err(|e| bad("__metadata__.config", e.to_string()))?;
     // Refuse a config whose model cannot fit the file's tensors before

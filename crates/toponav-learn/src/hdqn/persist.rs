@@ -231,12 +231,8 @@ impl HdqnAgent {
             field: f.into(),
             message: m,
         };
-        // serde_json says where it stopped; name the field there.
-        let field_err = |e: serde_json::Error| {
-            toponav_core::textpos::json_error_line(&text, e.line(), e.column(), &e.to_string())
-        };
         let v: serde_json::Value =
-            serde_json::from_str(&text).map_err(|e| bad("state.json", field_err(e)))?;
+            toponav_core::parse::from_json(&text).map_err(|e| bad("state.json", e))?;
         match v.get("format").and_then(|f| f.as_str()) {
             Some(STATE_FORMAT) => {}
             other => {
@@ -248,7 +244,7 @@ impl HdqnAgent {
         }
         // From the text, not the value, so that the error has a position.
         let s: StateFile =
-            serde_json::from_str(&text).map_err(|e| bad("state.json", field_err(e)))?;
+            toponav_core::parse::from_json(&text).map_err(|e| bad("state.json", e))?;
         if s.version != 1 {
             return Err(bad("version", format!("{}, expected 1", s.version)));
         }

@@ -286,7 +286,7 @@ impl WeightsFile {
             .get("config")
             .ok_or_else(|| bad("__metadata__.config", "missing".into()))?;
         let cfg: C =
-            serde_json::from_str(text).map_err(|e| bad("__metadata__.config", e.to_string()))?;
+            toponav_core::parse::from_json(text).map_err(|e| bad("__metadata__.config", e))?;
         validate(&cfg).map_err(|e| bad("__metadata__.config", e.to_string()))?;
         Ok(cfg)
     }

@@ -226,7 +226,7 @@ impl DqnLearner {
             .get("config")
             .ok_or_else(|| bad("__metadata__.config", "missing".into()))?;
         let cfg: DqnConfig =
-            serde_json::from_str(text).map_err(|e| bad("__metadata__.config", e.to_string()))?;
+            toponav_core::parse::from_json(text).map_err(|e| bad("__metadata__.config", e))?;
         let dim = |k: &str| meta_u64(&file, k).map(|v| v as usize);
         let mut l = Self::new(
             cfg,

@@ -123,13 +123,7 @@ fn read_sidecar<R: Rng>(path: &Path, rng: &mut R) -> Result<Vec<Landmark>, SimEr
     let text =
         toponav_core::fsutil::read_regular_string(path, toponav_core::fsutil::MAX_TEXT_BYTES)
             .map_err(|e| err(format!("cannot read: {e}")))?;
-    let s: Sidecar = toml::from_str(&text).map_err(|e| {
-        err(toponav_core::textpos::toml_error_line(
-            &text,
-            e.span(),
-            e.message(),
-        ))
-    })?;
+    let s: Sidecar = toponav_core::parse::from_toml(&text).map_err(err)?;
     s.landmark
         .iter()
         .enumerate()

@@ -155,13 +155,7 @@ pub fn load_world_file(path: &Path, cfg: &SimConfig, seed: u64) -> Result<World,
     let text =
         toponav_core::fsutil::read_regular_string(path, toponav_core::fsutil::MAX_TEXT_BYTES)
             .map_err(|e| err(format!("cannot read: {e}")))?;
-    let f: WorldFile = toml::from_str(&text).map_err(|e| {
-        err(toponav_core::textpos::toml_error_line(
-            &text,
-            e.span(),
-            e.message(),
-        ))
-    })?;
+    let f: WorldFile = toponav_core::parse::from_toml(&text).map_err(err)?;
     let finite = |xs: &[f64], field: &str| -> Result<(), SimError> {
         if xs.iter().all(|x| x.is_finite()) {
             Ok(())
