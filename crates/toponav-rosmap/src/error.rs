@@ -43,8 +43,8 @@ pub enum MapError {
         source: std::io::Error,
     },
 
-    /// A line of the YAML file is not a flat `key: value` line.
-    #[error("{}:{line}: bad YAML line: {reason}", path.display())]
+    /// The YAML file is not YAML, or not a mapping of `key: value` entries.
+    #[error("{}:{line}: bad YAML: {reason}", path.display())]
     Syntax {
         /// The YAML file.
         path: PathBuf,

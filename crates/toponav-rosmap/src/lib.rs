@@ -1,7 +1,8 @@
 //! Loader for ROS map_server maps: a YAML metadata file plus a PGM image,
 //! classified into an occupancy grid exactly as ROS map_server does.
 //!
-//! - [`MapYaml`]: the YAML keys (`image`, `resolution`, `origin`, `negate`,
+//! - [`MapYaml`]: the YAML keys (read with a YAML parser, `serde_norway`:
+//!   `image`, `resolution`, `origin`, `negate`,
 //!   `occupied_thresh`, `free_thresh`, `mode`), validated.
 //! - [`PgmImage`]: a `P5` (binary) or `P2` (ASCII) greyscale image, 8 or 16 bit.
 //! - [`OccupancyGrid`]: the cells in the nav_msgs/OccupancyGrid convention
@@ -41,10 +42,10 @@
 
 mod classify;
 mod error;
-mod flat_yaml;
 mod grid;
 mod pgm;
 mod yaml;
+mod yaml_doc;
 
 pub use classify::{FREE, OCCUPIED, UNKNOWN};
 pub use error::MapError;

@@ -15,7 +15,7 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 
 use crate::error::MapError;
-use crate::flat_yaml::{parse_entries, parse_f64, Entry, Value};
+use crate::yaml_doc::{parse_entries, parse_f64, Entry, Value};
 
 /// How pixel values become cell values (the YAML's `mode` key).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -343,6 +343,14 @@ mod tests {
             parse(&format!("{GOOD}mode: Trinary\n")),
             Err(MapError::UnknownMode { .. })
         ));
+    }
+
+    #[test]
+    fn a_flow_style_document_is_the_same_map() {
+        // Valid YAML, and what map_server (yaml-cpp) reads: one flow mapping.
+        let flow = "{image: map.pgm, resolution: 0.05, origin: [-10, -10, 0], \
+                    occupied_thresh: 0.65, free_thresh: 0.196}";
+        assert_eq!(parse(flow).unwrap(), parse(GOOD).unwrap());
     }
 
     #[test]
