@@ -4,7 +4,7 @@
 //! quality: keys, types, ranges and names, never whether a method did well.
 //! `toponav check DIR...` and `.ci/run` use it.
 
-use crate::methods::CONTRACT_METHODS;
+use crate::methods::is_contract_method;
 use serde_json::{Map, Value};
 use std::path::{Path, PathBuf};
 
@@ -162,7 +162,7 @@ fn row_fields(i: usize, r: &Map<String, Value>, v: &mut FileVerdict) {
             .push(format!("rows[{i}] lacks {}", missing.join(", ")));
     }
     match r.get("method").and_then(Value::as_str) {
-        Some(m) if CONTRACT_METHODS.contains(&m) => {}
+        Some(m) if is_contract_method(m) => {}
         Some(m) => v.notes.push(format!(
             "rows[{i}].method `{m}` is not a contract name (a registered method?)"
         )),

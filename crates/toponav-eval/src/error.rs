@@ -19,6 +19,10 @@ pub enum EvalError {
     /// The simulator refused (bad world, no path).
     #[error(transparent)]
     Sim(#[from] toponav_sim::SimError),
+    /// A learner's files could not be written or read (`Learner::save`,
+    /// `load`, `init_weights`).
+    #[error(transparent)]
+    Learn(#[from] toponav_learn::LearnError),
     /// Writing results failed.
     #[error("{}: {source}", path.display())]
     Io {
@@ -32,6 +36,10 @@ pub enum EvalError {
 impl EvalError {
     /// Whether the error is the user's input (exit status 2) rather than internal (1).
     pub fn is_bad_input(&self) -> bool {
-        !matches!(self, EvalError::Io { .. })
+        match self {
+            EvalError::Io { .. } => false,
+            EvalError::Learn(e) => e.is_bad_input(),
+            _ => true,
+        }
     }
 }

@@ -21,22 +21,22 @@ use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 use std::sync::{Arc, Mutex};
-use toponav_learn::hdqn::{Driver, HdqnAgent, HdqnConfig, MetaRule};
+use toponav_learn::hdqn::{HdqnAgent, HdqnConfig};
 use toponav_nav::{DwaConfig, TopoNavAgentConfig};
 
-/// The learned methods, in report order.
-pub const LEARNED_METHODS: [&str; 6] = [
-    "toponav",
-    "toponav-grid",
-    "toponav-no-attention",
-    "toponav-no-map",
-    "toponav-no-hierarchy",
-    "dqn",
-];
+/// The learned methods ([`crate::methods::MethodSpec::learned`]), in
+/// report order.
+pub fn learned_methods() -> Vec<&'static str> {
+    crate::methods::METHODS
+        .iter()
+        .filter(|m| m.learned)
+        .map(|m| m.name)
+        .collect()
+}
 
-/// Whether `method` is one of [`LEARNED_METHODS`].
+/// Whether `method` is one of [`learned_methods`].
 pub fn is_learned(method: &str) -> bool {
-    LEARNED_METHODS.contains(&method)
+    crate::methods::spec(method).is_some_and(|m| m.learned)
 }
 
 /// The `[learned]` section: where the trained weights are.
@@ -91,7 +91,7 @@ impl LearnedConfig {
         if let Some(m) = self.weights.keys().find(|m| !is_learned(m)) {
             return Err(EvalError::Invalid(format!(
                 "learned.weights.{m}: not a learned method; learned methods: {}",
-                LEARNED_METHODS.join(", ")
+                learned_methods().join(", ")
             )));
         }
         Ok(())
@@ -99,48 +99,17 @@ impl LearnedConfig {
 }
 
 /// The h-DQN settings of `method`: `cfg.hdqn` with the variant flags the
-/// method fixes. Errors for a method that is not learned.
+/// method fixes ([`crate::methods::MethodSpec::hdqn`]). Errors for a
+/// method not built on the h-DQN agent.
 pub fn hdqn_config_for(method: &str, cfg: &TopoNavConfig) -> Result<HdqnConfig, EvalError> {
+    let Some(variant) = crate::methods::spec(method).and_then(|m| m.hdqn) else {
+        return Err(EvalError::Invalid(format!(
+            "`{method}` is not a learned method; learned methods: {}",
+            learned_methods().join(", ")
+        )));
+    };
     let mut h = cfg.hdqn.clone();
-    match method {
-        "toponav" | "toponav-no-attention" => {}
-        // A deviation from the paper: the agent also keeps a metric
-        // occupancy grid (see `toponav_learn::hdqn::grid_memory`).
-        "toponav-grid" => h.grid = true,
-        "toponav-no-map" => h.use_map = false,
-        "toponav-no-hierarchy" => {
-            // The flat ablation optimises the meta-controller's task
-            // reward decision by decision, with its own discount
-            // (`hdqn.sub.gamma`, 0.99 per 0.3 s decision; the task
-            // reward's goal progress is potential-based for it). With the
-            // meta-controller's 0.998 it collapsed in every 1 M-step run
-            // (validation success 0.85 at 300 000-400 000 steps, 0.2-0.5
-            // from 600 000 on, in three runs and both exploration rules);
-            // with 0.99 it did not (assets/hdqn/README.md).
-            h.hierarchy = false;
-        }
-        "dqn" => {
-            h.hierarchy = false;
-            h.extrinsic_only = true;
-        }
-        // Not learned: Algorithm 1 and the DWA over the learned agent's
-        // candidates (see `heuristic_agent`).
-        "toponav-heuristic" => {
-            h.meta_rule = MetaRule::Algorithm1;
-            h.driver = Driver::Dwa;
-        }
-        // The same over `toponav-grid`'s candidates.
-        "toponav-grid-heuristic" => {
-            h = hdqn_config_for("toponav-heuristic", cfg)?;
-            h.grid = true;
-        }
-        m => {
-            return Err(EvalError::Invalid(format!(
-                "`{m}` is not a learned method; learned methods: {}",
-                LEARNED_METHODS.join(", ")
-            )))
-        }
-    }
+    variant(&mut h);
     Ok(h)
 }
 

@@ -56,20 +56,11 @@ pub enum DetectorChoice {
     CnnNoAttention,
 }
 
-/// Which detector each method uses.
+/// Which detector each built-in method uses
+/// ([`crate::methods::MethodSpec::detector`]); the oracle for any other
+/// name.
 pub fn detector_for(method: &str) -> DetectorChoice {
-    match method {
-        "toponav" | "toponav-no-map" | "toponav-no-hierarchy" => DetectorChoice::Cnn,
-        // Algorithm 1 over the learned agent's candidates: the same
-        // detector, so the map and the slots are built from the same input.
-        "toponav-heuristic" | "toponav-grid" | "toponav-grid-heuristic" => DetectorChoice::Cnn,
-        // The experience-based baselines use TopoNav's detector features.
-        "placenav" | "placenav-features" | "ving" | "ltvn" | "ving-ridge" | "ltvn-ridge" => {
-            DetectorChoice::Cnn
-        }
-        "toponav-no-attention" => DetectorChoice::CnnNoAttention,
-        _ => DetectorChoice::Oracle,
-    }
+    crate::methods::spec(method).map_or(DetectorChoice::Oracle, |m| m.detector)
 }
 
 /// Resolves a weights path: as given, else relative to the repository root.

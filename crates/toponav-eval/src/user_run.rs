@@ -1,20 +1,15 @@
 //! The files of an evaluation run: `results.json` and `episodes.csv`
 //! ([`write_results`], which `toponav eval` uses too), and for a run from
 //! code (a method of one's own in Rust, a Python policy through the
-//! binding) also `REPORT.md` with the tables and paired significance
-//! tests against a reference method ([`write_run_files`]), without
-//! `toponav eval`'s pictures, seed spread and teach sections.
+//! binding) also `toponav eval`'s `REPORT.md` with paired significance
+//! tests against a reference method ([`write_run_files`]).
 
 use crate::io::{write_atomic, write_json};
 use crate::journal::fingerprint;
 use crate::plan::EvalPlan;
-use crate::report::render_report;
-use crate::significance::{compare_all, significance_section};
+use crate::report::full::{write_report, ReportInput, ReportParts};
 use crate::{aggregate_all, EpisodeRecord, EvalError, ResultRow, ResultsFile, TopoNavConfig};
 use std::path::Path;
-
-/// Bootstrap resamples of the significance tests (as `toponav eval`).
-const RESAMPLES: usize = 20_000;
 
 /// Writes `out/results.json` (rows of `records` in plan order, the config
 /// and plan as [`fingerprint`]) and `out/episodes.csv`, as `toponav eval`
@@ -43,9 +38,12 @@ pub fn write_results(
     Ok(rows)
 }
 
-/// [`write_results`], then `out/REPORT.md` with every method compared to
-/// `reference` (paired tests on the same episodes; skipped when
-/// `reference` is not in the plan). Returns the rows of `results.json`.
+/// [`write_results`], then `out/REPORT.md` as `toponav eval` writes it
+/// ([`crate::report::full::write_report`]: the same sections and side
+/// files), every method compared to `reference` (paired tests on the same
+/// episodes), without the example pictures (a registered method cannot be
+/// rebuilt outside its run) and without faults or other arms. Returns the
+/// rows of `results.json`.
 pub fn write_run_files(
     out: &Path,
     plan: &EvalPlan,
@@ -54,12 +52,23 @@ pub fn write_run_files(
     reference: &str,
 ) -> Result<Vec<ResultRow>, EvalError> {
     let rows = write_results(out, plan, cfg, records)?;
-    let labels: Vec<String> = plan.scenarios.iter().map(|s| s.label()).collect();
-    let mut report = render_report(&rows, &labels, &plan.methods, plan.episodes, &[]);
-    if plan.methods.iter().any(|m| m == reference) && plan.methods.len() > 1 {
-        let comparisons = compare_all(records, reference, RESAMPLES, 1);
-        report.push_str(&significance_section(&comparisons));
-    }
-    write_atomic(&out.join("REPORT.md"), report.as_bytes())?;
+    let input = ReportInput {
+        plan,
+        cfg,
+        jobs: rayon::current_num_threads(),
+        records,
+        rows: &rows,
+        dir: out,
+        reference,
+    };
+    let parts = ReportParts {
+        pictures: false,
+        compare_arms: false,
+        faults: &[],
+        progress: &|_, _| {},
+        fault_progress: &|_, _, _, _, _| {},
+        pass_done: &|| {},
+    };
+    write_report(input, parts)?;
     Ok(rows)
 }

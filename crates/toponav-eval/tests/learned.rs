@@ -2,7 +2,7 @@
 //! its weights come from, and the errors for missing or unfitting weights.
 
 use std::path::PathBuf;
-use toponav_eval::learned::{fresh_agent, hdqn_config_for, trained_agent, LEARNED_METHODS};
+use toponav_eval::learned::{fresh_agent, hdqn_config_for, learned_methods, trained_agent};
 use toponav_eval::methods::{available_methods, make_agent};
 use toponav_eval::{EvalError, TopoNavConfig};
 
@@ -40,7 +40,7 @@ fn each_learned_method_is_its_variant() {
         assert!(!hdqn_config_for(m, &cfg).unwrap().grid, "{m}");
     }
     assert!(hdqn_config_for("dwa", &cfg).is_err());
-    for m in LEARNED_METHODS {
+    for m in learned_methods() {
         assert!(available_methods().contains(&m), "{m}");
         hdqn_config_for(m, &cfg).unwrap().validate().unwrap();
     }

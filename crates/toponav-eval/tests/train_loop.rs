@@ -6,6 +6,7 @@ use std::path::Path;
 use toponav_core::{Agent, AgentSummary, EpisodeStart, Observation, SeedRange, Twist};
 use toponav_eval::config::TopoNavConfig;
 use toponav_eval::train::{find_checkpoint, train, Learner, TrainEvent, TrainPlan, TrainState};
+use toponav_learn::LearnError;
 use toponav_nav::DwaAgent;
 use toponav_sim::Scenario;
 
@@ -46,15 +47,25 @@ impl Learner for Counting {
     fn stats(&self) -> serde_json::Value {
         serde_json::json!({ "acts": self.acts })
     }
-    fn save(&self, dir: &Path, _with_replay: bool) -> Result<(), String> {
-        std::fs::create_dir_all(dir).map_err(|e| e.to_string())?;
-        let text = serde_json::to_string(&(self.acts, &self.seeds)).map_err(|e| e.to_string())?;
-        std::fs::write(dir.join("weights.json"), text).map_err(|e| e.to_string())
+    fn save(&self, dir: &Path, _with_replay: bool) -> Result<(), LearnError> {
+        let err = |e: &dyn std::fmt::Display| io_err(dir, e);
+        std::fs::create_dir_all(dir).map_err(|e| err(&e))?;
+        let text = serde_json::to_string(&(self.acts, &self.seeds)).map_err(|e| err(&e))?;
+        std::fs::write(dir.join("weights.json"), text).map_err(|e| err(&e))
     }
-    fn load(&mut self, dir: &Path) -> Result<(), String> {
-        let t = std::fs::read_to_string(dir.join("weights.json")).map_err(|e| e.to_string())?;
-        (self.acts, self.seeds) = serde_json::from_str(&t).map_err(|e| e.to_string())?;
+    fn load(&mut self, dir: &Path) -> Result<(), LearnError> {
+        let err = |e: &dyn std::fmt::Display| io_err(dir, e);
+        let t = std::fs::read_to_string(dir.join("weights.json")).map_err(|e| err(&e))?;
+        (self.acts, self.seeds) = serde_json::from_str(&t).map_err(|e| err(&e))?;
         Ok(())
+    }
+}
+
+/// A failure of the counting learner's files, as the learner error.
+fn io_err(dir: &Path, e: impl std::fmt::Display) -> LearnError {
+    LearnError::Io {
+        path: dir.display().to_string(),
+        message: e.to_string(),
     }
 }
 

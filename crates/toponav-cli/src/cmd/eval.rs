@@ -11,20 +11,14 @@ use super::eval_shared::{open_journal, resolve_jobs, write_run_info, EvalProgres
 use crate::exit::bad;
 use anyhow::Result;
 use clap::Args;
-use serde_json::json;
 use std::path::{Path, PathBuf};
-use std::sync::Arc;
 use std::time::Instant;
 use toponav_eval::evaluate::{run_plan_with, EvalPlan, RunOptions, ScenarioSource};
-use toponav_eval::io::{write_atomic, write_json};
 use toponav_eval::journal::{fingerprint, Journal, JOURNAL_FILE};
-use toponav_eval::methods::{default_methods, make_agent};
-use toponav_eval::report::render_report_with;
-use toponav_eval::runner::{episode_seed, run_episode, EpisodeId};
-use toponav_eval::viz::picture::save_episode_png;
+use toponav_eval::methods::default_methods;
+use toponav_eval::report::full::{write_report, ReportInput, ReportParts, REFERENCE};
 use toponav_eval::{EvalError, TopoNavConfig};
 use toponav_sim::faults::FaultConfig;
-use toponav_sim::Env;
 
 /// Most episodes per scenario and method one evaluation may ask for (a
 /// sweep of 10 000 fits ten times over; each episode keeps a record).
@@ -176,25 +170,27 @@ pub fn run(a: EvalArgs) -> Result<()> {
     let saved: Option<Invocation> = saved
         .map(|(inv, path)| invocation_of(inv, &path))
         .transpose()?;
-    let config_path = a
-        .config
-        .clone()
-        .or_else(|| a.resume.as_ref().map(|d| d.join("config.toml")));
-    let mut cfg = load_config(config_path.as_deref(), a.size)?;
-    if let Some(arm) = &a.arm {
-        cfg.teach.arm =
-            toponav_eval::arm::Arm::parse(arm).map_err(|e| bad(format!("--arm: {e}")))?;
-    }
-    let fault_list = match &a.faults {
-        Some(f) => FaultConfig::parse_list(f).map_err(|e| bad(e.to_string()))?,
-        None => Vec::new(),
-    };
+    let resolved = resolve(&a, saved)?;
+    execute(&a, resolved)
+}
+
+/// What a run is, from the flags and a resumed run's invocation.
+struct Resolved {
+    cfg: TopoNavConfig,
+    plan: EvalPlan,
+    invocation: Invocation,
+    fault_list: Vec<(String, f64)>,
+    jobs: usize,
+}
+
+/// Seed and episodes: the flags, else the resumed run's, else the defaults.
+fn seed_and_episodes(a: &EvalArgs, saved: Option<&Invocation>) -> Result<(u64, usize)> {
     let seed = a
         .seed
-        .or(saved.as_ref().map(|s| s.seed))
+        .or(saved.map(|s| s.seed))
         .unwrap_or(EVAL_DEFAULT_SEED);
     warn_seed(seed, "eval");
-    let episodes = match (a.episodes, a.quick, &saved) {
+    let episodes = match (a.episodes, a.quick, saved) {
         (Some(0), _, _) => return Err(bad("--episodes: must be at least 1")),
         (Some(n), _, _) => n,
         (None, true, _) => 10,
@@ -214,6 +210,42 @@ pub fn run(a: EvalArgs) -> Result<()> {
             u64::MAX
         )));
     }
+    Ok((seed, episodes))
+}
+
+/// The methods: the flag's, else the resumed run's, else the default plan.
+fn method_names(a: &EvalArgs, saved: Option<&Invocation>) -> Result<Vec<String>> {
+    let methods: Vec<String> = match (&a.methods, saved) {
+        (Some(m), _) => m
+            .iter()
+            .map(|s| s.trim().to_string())
+            .filter(|s| !s.is_empty())
+            .collect(),
+        (None, Some(s)) => s.methods.clone(),
+        (None, None) => default_methods().into_iter().map(String::from).collect(),
+    };
+    if methods.is_empty() {
+        return Err(bad("--methods: give at least one method"));
+    }
+    Ok(methods)
+}
+
+/// The run's configuration, plan and invocation.
+fn resolve(a: &EvalArgs, saved: Option<Invocation>) -> Result<Resolved> {
+    let config_path = a
+        .config
+        .clone()
+        .or_else(|| a.resume.as_ref().map(|d| d.join("config.toml")));
+    let mut cfg = load_config(config_path.as_deref(), a.size)?;
+    if let Some(arm) = &a.arm {
+        cfg.teach.arm =
+            toponav_eval::arm::Arm::parse(arm).map_err(|e| bad(format!("--arm: {e}")))?;
+    }
+    let fault_list = match &a.faults {
+        Some(f) => FaultConfig::parse_list(f).map_err(|e| bad(e.to_string()))?,
+        None => Vec::new(),
+    };
+    let (seed, episodes) = seed_and_episodes(a, saved.as_ref())?;
     // Where the worlds come from: the flags, else the resumed run's.
     let explicit = a.scenarios.is_some() || a.map.is_some() || a.world.is_some();
     let (scenario_names, map, world) = match saved.as_ref().filter(|_| !explicit) {
@@ -230,18 +262,7 @@ pub fn run(a: EvalArgs) -> Result<()> {
         // A map is one world: sample as many start/goal pairs as episodes.
         cfg.sim.scenario.pairs_per_world = episodes.min(1000);
     }
-    let methods: Vec<String> = match (a.methods, &saved) {
-        (Some(m), _) => m
-            .into_iter()
-            .map(|s| s.trim().to_string())
-            .filter(|s| !s.is_empty())
-            .collect(),
-        (None, Some(s)) => s.methods.clone(),
-        (None, None) => default_methods().into_iter().map(String::from).collect(),
-    };
-    if methods.is_empty() {
-        return Err(bad("--methods: give at least one method"));
-    }
+    let methods = method_names(a, saved.as_ref())?;
     // The default evaluation reports the spread across seeds of `toponav`
     // only (the 15-minute budget); naming methods reports theirs.
     let default_set: Vec<String> = default_methods().into_iter().map(String::from).collect();
@@ -266,20 +287,7 @@ pub fn run(a: EvalArgs) -> Result<()> {
         &cfg,
         seed,
     )?;
-    // A fixed world (a world file, a map) has its own pairs: more episodes
-    // than pairs would repeat episodes and count them as new.
-    for src in &scenarios {
-        if let ScenarioSource::Fixed { label, world, .. } = src {
-            if world.pairs.len() < episodes {
-                return Err(bad(format!(
-                    "--episodes: {episodes} asked for, but {label} has {} start/goal pair(s); \
-                     ask for at most {} (each pair is one episode)",
-                    world.pairs.len(),
-                    world.pairs.len()
-                )));
-            }
-        }
-    }
+    check_pairs(&scenarios, episodes)?;
     let invocation = Invocation {
         scenarios: scenario_names,
         // Absolute, so that a resume from another folder finds them.
@@ -295,10 +303,48 @@ pub fn run(a: EvalArgs) -> Result<()> {
         episodes,
         seed,
     };
+    Ok(Resolved {
+        cfg,
+        plan,
+        invocation,
+        fault_list,
+        jobs,
+    })
+}
+
+/// A fixed world (a world file, a map) has its own pairs: more episodes
+/// than pairs would repeat episodes and count them as new.
+fn check_pairs(scenarios: &[ScenarioSource], episodes: usize) -> Result<()> {
+    for src in scenarios {
+        if let ScenarioSource::Fixed { label, world, .. } = src {
+            if world.pairs.len() < episodes {
+                return Err(bad(format!(
+                    "--episodes: {episodes} asked for, but {label} has {} start/goal pair(s); \
+                     ask for at most {} (each pair is one episode)",
+                    world.pairs.len(),
+                    world.pairs.len()
+                )));
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Runs the plan into its folder (journal first, so that it can be
+/// resumed), then writes the results, the report and the run's facts.
+fn execute(a: &EvalArgs, r: Resolved) -> Result<()> {
+    let Resolved {
+        cfg,
+        plan,
+        invocation,
+        fault_list,
+        jobs,
+    } = r;
+    let seed = plan.seed;
     let dir = match &a.resume {
         Some(d) => d.clone(),
         None => out_dir(
-            a.out,
+            a.out.clone(),
             &format!("eval-{}{}", seed, if a.quick { "-quick" } else { "" }),
         ),
     };
@@ -327,123 +373,70 @@ pub fn run(a: EvalArgs) -> Result<()> {
     bar.finish_and_clear();
     let wall = started.elapsed().as_secs_f64();
 
-    let labels: Vec<String> = plan.scenarios.iter().map(|s| s.label()).collect();
     let rows = toponav_eval::user_run::write_results(&dir, &plan, &cfg, &records)?;
     write_config(&dir, &cfg)?;
-    let images = example_pictures(&plan, &cfg, &dir)?;
-    let arm_note = toponav_eval::report::arms::arm_paragraph(cfg.teach.arm);
-    let mut report = render_report_with(
-        &rows,
-        &labels,
-        &plan.methods,
-        episodes,
-        &images,
-        &[toponav_eval::report::seed_paragraph(seed), arm_note],
-    );
-    let comparisons = toponav_eval::significance::compare_all(
-        &records,
-        "toponav",
-        // More resamples than the intervals use: with Holm over ~70 tests,
-        // 2 000 would put a floor of ~0.035 under every adjusted p.
-        20_000,
-        toponav_eval::stats::stable_hash("significance"),
-    );
-    report.push_str(&toponav_eval::significance::significance_section(
-        &comparisons,
-    ));
-    report.push_str(&toponav_eval::report::claims::claims_section(
-        &records, &labels,
-    ));
-    write_json(
-        &dir.join("significance.json"),
-        &json!({"schema": 1, "reference": "toponav", "comparisons": comparisons}),
-    )?;
-    report.push_str(&toponav_eval::report::perception::perception_section(
-        &toponav_eval::perception::resolve("assets/detector/detector_eval.json"),
-        &plan.methods,
-        &rows,
-    ));
-    // The learned methods' extra training seeds on the same episodes
-    // (REPORT "Spread across training seeds", seeds.json); counted in a
-    // second pass of the progress bar.
-    let seed_progress = |done: usize, total: usize| {
-        if done == 0 {
-            bar.reset();
-        }
-        progress(done, total);
-    };
-    report.push_str(&toponav_eval::report::seeds::seed_spread_section(
-        &plan,
-        &cfg,
+    let input = ReportInput {
+        plan: &plan,
+        cfg: &cfg,
         jobs,
-        &records,
-        &dir,
-        &seed_progress,
-    )?);
-    bar.finish_and_clear();
-    if a.compare_arms {
-        report.push_str(&toponav_eval::report::arms::arms_section(
-            &plan,
-            &cfg,
-            jobs,
-            &records,
-            &dir,
-            &seed_progress,
-        )?);
-        bar.finish_and_clear();
-    }
-    report.push_str(&toponav_eval::report::teach::teach_section(
-        &plan.methods,
-        &cfg,
-        &toponav_eval::teach::taught_worlds(),
-    ));
-    report.push_str(&toponav_eval::report::lifelong::lifelong_section(
-        &records,
-        &labels,
-        &plan.methods,
-        &cfg,
-    ));
-    report.push_str(&toponav_eval::report::learning::learning_section(
-        &plan.methods,
-        &cfg,
-        &dir,
-    ));
-    if !fault_list.is_empty() {
-        let cases = toponav_eval::experiments::faults::cases(&fault_list)?;
-        let n = cases.len();
-        let fault_progress = |case: usize, done: usize, total: usize| {
-            if done == 0 {
-                bar.reset();
-                bar.set_message(format!("faults {}/{n}: {}", case + 1, cases[case].label));
-            }
-            bar.set_length(total as u64);
-            bar.set_position(done as u64);
-        };
-        let runs = toponav_eval::experiments::faults::run_cases(
-            &plan,
-            &cfg,
-            jobs,
-            &cases,
-            &fault_progress,
-        )?;
-        bar.finish_and_clear();
-        report.push_str(&toponav_eval::report::faults::robustness_section(
-            &rows,
-            &records,
-            &runs,
-            &labels,
-            &plan.methods,
-        ));
-        write_json(
-            &dir.join("robustness.json"),
-            &toponav_eval::report::faults::robustness_json(&runs),
-        )?;
-    }
-    write_atomic(&dir.join("REPORT.md"), report.as_bytes())?;
+        records: &records,
+        rows: &rows,
+        dir: &dir,
+        reference: REFERENCE,
+    };
+    report(input, a, &fault_list, &pbar)?;
     let run_now = pbar.run_now(records.len());
     write_run_info(&dir, jobs, wall, run_now, records.len())?;
 
-    for r in &rows {
+    print_rows(&rows);
+    println!(
+        "{} episodes in {:.1} s on {} threads ({} taken from the journal)",
+        run_now,
+        wall,
+        jobs,
+        records.len() - run_now
+    );
+    println!("wrote {}", dir.display());
+    Ok(())
+}
+
+/// REPORT.md and its side files, the report's own runs (seeds, arms,
+/// faults) shown as further passes of the bar.
+fn report(
+    input: ReportInput,
+    a: &EvalArgs,
+    fault_list: &[(String, f64)],
+    pbar: &EvalProgress,
+) -> Result<()> {
+    let bar = &pbar.bar;
+    let pass = |done: usize, total: usize| {
+        if done == 0 {
+            bar.reset();
+        }
+        pbar.update(done, total);
+    };
+    let fault_pass = |case: usize, n: usize, label: &str, done: usize, total: usize| {
+        if done == 0 {
+            bar.reset();
+            bar.set_message(format!("faults {}/{n}: {label}", case + 1));
+        }
+        bar.set_length(total as u64);
+        bar.set_position(done as u64);
+    };
+    let parts = ReportParts {
+        pictures: true,
+        compare_arms: a.compare_arms,
+        faults: fault_list,
+        progress: &pass,
+        fault_progress: &fault_pass,
+        pass_done: &|| bar.finish_and_clear(),
+    };
+    Ok(write_report(input, parts)?)
+}
+
+/// One line per row of `results.json` on stdout.
+fn print_rows(rows: &[toponav_eval::ResultRow]) {
+    for r in rows {
         println!(
             "{:<10} {:<20} success {:>5.1} % [{:.0}, {:.0}]  time {:>6}  length {:>6}  coverage {:>5.1} %  SPL {:.3}  collisions/ep {:.2}",
             r.scenario,
@@ -458,70 +451,6 @@ pub fn run(a: EvalArgs) -> Result<()> {
             r.collisions_per_episode
         );
     }
-    println!(
-        "{} episodes in {:.1} s on {} threads ({} taken from the journal)",
-        run_now,
-        wall,
-        jobs,
-        records.len() - run_now
-    );
-    println!("wrote {}", dir.display());
-    Ok(())
-}
-
-/// Re-runs the first episode of every (scenario, method) and draws it.
-fn example_pictures(
-    plan: &EvalPlan,
-    cfg: &TopoNavConfig,
-    dir: &Path,
-) -> Result<Vec<(String, String)>> {
-    let mut out = Vec::new();
-    let pics = dir.join("episodes");
-    std::fs::create_dir_all(&pics).map_err(|e| bad(format!("{}: {e}", pics.display())))?;
-    for s in &plan.scenarios {
-        let (label, world, seed) = match s {
-            ScenarioSource::Builtin(sc) => (
-                sc.name().to_string(),
-                Arc::new(sc.generate(plan.seed, &cfg.sim)?),
-                plan.seed,
-            ),
-            ScenarioSource::Fixed { label, world, seed } => (label.clone(), world.clone(), *seed),
-            ScenarioSource::Set { label, worlds } => match worlds.first() {
-                Some((seed, w)) => (label.clone(), w.clone(), *seed),
-                None => continue,
-            },
-        };
-        for m in &plan.methods {
-            let mut env = Env::new(world.clone(), cfg.sim.clone())?;
-            let mut agent = make_agent(m, cfg)?;
-            cfg.perception.plug(&mut env, m)?;
-            toponav_eval::teach::prepare_agent(
-                agent.as_mut(),
-                &world,
-                &Arc::new(env.free_mask().clone()),
-                cfg,
-                seed,
-                world.pairs.first().map(|p| p.start).unwrap_or_default(),
-                &mut false,
-            )?;
-            let id = EpisodeId {
-                scenario: label.clone(),
-                world_seed: seed,
-                pair: 0,
-                episode_seed: episode_seed(seed, 0),
-            };
-            run_episode(&mut env, agent.as_mut(), &id)?;
-            let name = format!("{}-{}.png", label.replace([':', '/', ' '], "_"), m);
-            let path = pics.join(&name);
-            save_episode_png(&env, &agent.summary(), &path, 600, false)
-                .map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
-            out.push((
-                format!("{m} on {label}, world seed {seed}, pair 0"),
-                format!("episodes/{name}"),
-            ));
-        }
-    }
-    Ok(out)
 }
 
 /// A journal header's `invocation` (of `path`) as the type the run needs.

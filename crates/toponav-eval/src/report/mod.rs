@@ -7,6 +7,7 @@ pub mod arms;
 pub mod barn;
 pub mod claims;
 pub mod faults;
+pub mod full;
 pub mod learning;
 pub mod lifelong;
 pub mod perception;

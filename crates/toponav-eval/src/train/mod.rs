@@ -6,6 +6,8 @@
 //! (weights, optimisers, replay, RNG) and the loop's position are written
 //! atomically, so `--resume` continues exactly.
 
+pub mod files;
+
 use crate::config::TopoNavConfig;
 use crate::error::EvalError;
 use crate::metrics::EpisodeRecord;
@@ -14,6 +16,7 @@ use serde::{Deserialize, Serialize};
 use std::path::Path;
 use std::sync::Arc;
 use toponav_core::{Agent, SeedRange};
+use toponav_learn::LearnError;
 use toponav_sim::world::World;
 use toponav_sim::{Env, Scenario};
 
@@ -25,17 +28,17 @@ pub trait Learner: Agent {
     fn stats(&self) -> serde_json::Value;
     /// Writes weights, optimiser state and (if `with_replay`) the replay
     /// buffers into folder `dir`, atomically per file.
-    fn save(&self, dir: &Path, with_replay: bool) -> Result<(), String>;
+    fn save(&self, dir: &Path, with_replay: bool) -> Result<(), LearnError>;
     /// Reads what [`Learner::save`] wrote.
-    fn load(&mut self, dir: &Path) -> Result<(), String>;
+    fn load(&mut self, dir: &Path) -> Result<(), LearnError>;
     /// Starts from the networks of shipped weights in `dir` (fine-tuning):
     /// the online and target networks only; replay, counters and
     /// exploration start afresh.
-    fn init_weights(&mut self, dir: &Path) -> Result<(), String> {
-        Err(format!(
-            "{}: this learner cannot start from saved weights",
-            dir.display()
-        ))
+    fn init_weights(&mut self, dir: &Path) -> Result<(), LearnError> {
+        Err(LearnError::Io {
+            path: dir.display().to_string(),
+            message: "this learner cannot start from saved weights".into(),
+        })
     }
     /// Enters or leaves probe mode ([`crate::probes`]): greedy, the
     /// low-level controller alone driving to each episode's goal, leaving
@@ -352,7 +355,7 @@ pub fn write_checkpoint(
     state: &TrainState,
 ) -> Result<(), EvalError> {
     crate::io::write_dir_atomic(out, "checkpoint", |new| {
-        agent.save(new, true).map_err(EvalError::Invalid)?;
+        agent.save(new, true).map_err(EvalError::from)?;
         crate::io::write_json(&new.join("train_state.json"), state)
     })
 }
@@ -361,7 +364,7 @@ pub fn write_checkpoint(
 /// ([`crate::io::write_dir_atomic`]).
 pub fn write_best(agent: &dyn Learner, out: &Path) -> Result<(), EvalError> {
     crate::io::write_dir_atomic(out, "best", |new| {
-        agent.save(new, false).map_err(EvalError::Invalid)
+        agent.save(new, false).map_err(EvalError::from)
     })
 }
 
