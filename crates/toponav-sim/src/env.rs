@@ -9,6 +9,7 @@
 
 mod outcome;
 mod plug;
+mod step;
 
 pub use outcome::{EpisodeStats, StepOutcome};
 
@@ -16,7 +17,6 @@ use crate::config::SimConfig;
 use crate::coverage::{Coverage, FreeMask};
 use crate::error::SimError;
 use crate::faults::FaultState;
-use crate::robot::{integrate, limit_command};
 use crate::sensors::{elevation_into, Lidar, OdometryModel, OracleDetector};
 use crate::world::{StartGoal, World};
 use rand::SeedableRng;
@@ -268,115 +268,6 @@ impl Env {
 
     fn blocked(&self, p: Pose2) -> bool {
         !self.world.is_free(p.position(), self.cfg.robot.radius)
-    }
-
-    /// Applies a velocity command for one control period.
-    ///
-    /// # Panics
-    /// Never for any command; calling `step` before `reset` or after the
-    /// episode ended returns a terminated outcome without moving.
-    pub fn step(&mut self, cmd: Twist) -> StepOutcome {
-        let dt = self.cfg.robot.dt;
-        let Some(ep) = self.ep.as_ref() else {
-            return StepOutcome {
-                terminated: true,
-                ..Default::default()
-            };
-        };
-        if ep.done {
-            return StepOutcome {
-                terminated: true,
-                ..Default::default()
-            };
-        }
-        let (pose0, twist0) = (ep.pose, ep.twist);
-        let r = &self.cfg.robot;
-        let mut t = limit_command(r, twist0, cmd);
-        if let Some(terrain) = &self.world.terrain {
-            let uphill = terrain
-                .gradient(pose0.position())
-                .dot(toponav_core::Vec2::from_angle(pose0.theta))
-                * t.v.signum();
-            let f = (1.0 - r.slope_slowdown * uphill.max(0.0) / r.max_slope).clamp(0.2, 1.0);
-            t.v *= f;
-        }
-        let mut pose1 = integrate(pose0, t, dt);
-        let mut collided = false;
-        if self.blocked(pose1) {
-            collided = true;
-            // Bisect for the contact point along the arc.
-            let (mut lo, mut hi) = (0.0, 1.0);
-            for _ in 0..12 {
-                let mid = 0.5 * (lo + hi);
-                if self.blocked(integrate(pose0, t, dt * mid)) {
-                    hi = mid;
-                } else {
-                    lo = mid;
-                }
-            }
-            pose1 = integrate(pose0, t, dt * lo);
-            if self.blocked(pose1) {
-                pose1 = pose0;
-            }
-        }
-        let end_on_collision = r.end_on_collision;
-        let goal_radius = self.cfg.episode.goal_radius;
-        let ep = self.ep.as_mut().expect("checked above");
-        let actual = if collided {
-            let moved = pose1.position().dist(pose0.position());
-            Twist::new(moved / dt * t.v.signum(), 0.0)
-        } else {
-            t
-        };
-        ep.stats.path_length_m += pose1.position().dist(pose0.position());
-        ep.pose = pose1;
-        ep.twist = if collided { Twist::ZERO } else { t };
-        let odom_in = ep.faults.odometry_input(actual);
-        ep.odom.update(odom_in, dt, pose1, &mut ep.rng);
-        if collided {
-            ep.stats.contact_steps += 1;
-            // One collision event per incident: a contact that begins within
-            // 1 s and 0.2 m of the previous contact's end (the robot pushing
-            // or creeping against the same obstacle) continues that incident;
-            // `contact_steps` still counts every step in contact.
-            let same_incident = ep.last_contact.is_some_and(|(t_end, p_end)| {
-                ep.stats.time_s - t_end <= 1.0 + 1e-9 && p_end.dist(pose1.position()) <= 0.2
-            });
-            if !ep.in_contact && !same_incident {
-                ep.stats.collisions += 1;
-                let steep = self.world.is_steep(pose1.position())
-                    || self.world.is_steep(integrate(pose0, t, dt).position());
-                ep.collision_points.push((pose1, steep));
-            }
-        }
-        if collided {
-            ep.last_contact = Some((ep.stats.time_s + dt, pose1.position()));
-        }
-        ep.in_contact = collided;
-        ep.stats.steps += 1;
-        ep.stats.time_s = ep.stats.steps as f64 * dt;
-        ep.trajectory.push(pose1);
-        let dist = pose1.position().dist(ep.pair.goal);
-        ep.stats.final_goal_distance_m = dist;
-        let reached = dist <= goal_radius;
-        let mut out = StepOutcome {
-            collided,
-            reached_goal: reached,
-            ..Default::default()
-        };
-        if reached {
-            ep.stats.success = true;
-            out.reward = 1.0;
-            out.terminated = true;
-        } else if collided && end_on_collision {
-            out.terminated = true;
-        } else if ep.stats.time_s >= ep.stats.time_limit_s - 1e-9 {
-            ep.stats.timed_out = true;
-            out.truncated = true;
-        }
-        ep.done = out.terminated || out.truncated;
-        self.sense(false);
-        out
     }
 
     /// The latest observation (default before the first reset).

@@ -118,6 +118,17 @@ impl RouteFollower {
         self.localiser = None;
     }
 
+    /// The opening of every experience baseline's `set_experience`
+    /// (`method` names it in the error): a traversal without keyframes is
+    /// refused, else it becomes the follower's prior ([`Self::set_prior`]).
+    pub fn take_experience(&mut self, method: &str, experience: &Experience) -> Result<(), String> {
+        if experience.is_empty() {
+            return Err(format!("{method}: the prior traversal has no keyframes"));
+        }
+        self.set_prior(experience);
+        Ok(())
+    }
+
     /// Whether this episode's initial pose came from global localisation
     /// (no pose was given).
     pub fn localised_globally(&self) -> bool {

@@ -43,6 +43,24 @@ pub fn places_from(experience: &Experience, spacing_m: f64) -> Vec<PlaceNode> {
         .collect()
 }
 
+/// The places of a traversal ([`places_from`], `cfg.node_spacing_m`
+/// apart) and the temporal-distance head that connects them: `model`, the
+/// learned network, when given, else a ridge head fitted on these places
+/// ([`fit_head`]); what `ving` and `ltvn` build their graphs from.
+pub fn places_and_head(
+    experience: &Experience,
+    cfg: &ExperienceConfig,
+    model: Option<&std::sync::Arc<dyn TemporalDistance>>,
+    speed_mps: f64,
+) -> (Vec<PlaceNode>, std::sync::Arc<dyn TemporalDistance>) {
+    let places = places_from(experience, cfg.node_spacing_m);
+    let head: std::sync::Arc<dyn TemporalDistance> = match model {
+        Some(m) => m.clone(),
+        None => std::sync::Arc::new(fit_head(&places, cfg, speed_mps)),
+    };
+    (places, head)
+}
+
 /// [`places_from`] with the index of each place's keyframe.
 pub fn places_with_keyframes(experience: &Experience, spacing_m: f64) -> Vec<(PlaceNode, usize)> {
     let mut out: Vec<(PlaceNode, usize)> = Vec::new();

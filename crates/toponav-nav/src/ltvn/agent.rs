@@ -4,7 +4,7 @@
 use crate::dwa::DwaConfig;
 use crate::error::NavError;
 use crate::experience::{
-    connect_place, edge_time, fit_head, graph_summary, localise, places_from, ExperienceConfig,
+    connect_place, edge_time, graph_summary, localise, places_and_head, ExperienceConfig,
     PlaceDescriptor, PlaceGraph, PlaceNode, RouteEvent, RouteFollower, TemporalDistance,
 };
 use toponav_core::{Agent, AgentSummary, EpisodeStart, Experience, Observation, Pose2, Twist};
@@ -180,15 +180,9 @@ impl Agent for LtvnAgent {
     }
 
     fn set_experience(&mut self, experience: &Experience) -> Result<(), String> {
-        if experience.is_empty() {
-            return Err("ltvn: the prior traversal has no keyframes".into());
-        }
-        self.follow.set_prior(experience);
-        let places = places_from(experience, self.cfg.node_spacing_m);
-        let head: std::sync::Arc<dyn TemporalDistance> = match &self.model {
-            Some(m) => m.clone(),
-            None => std::sync::Arc::new(fit_head(&places, &self.cfg, self.speed_mps)),
-        };
+        self.follow.take_experience("ltvn", experience)?;
+        let (places, head) =
+            places_and_head(experience, &self.cfg, self.model.as_ref(), self.speed_mps);
         self.graph = Self::sample_graph(&places, head.as_ref(), &self.cfg);
         self.failures.clear();
         self.head = Some(head);

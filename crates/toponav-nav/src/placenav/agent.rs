@@ -153,10 +153,7 @@ impl Agent for PlaceNavAgent {
     }
 
     fn set_experience(&mut self, experience: &Experience) -> Result<(), String> {
-        if experience.is_empty() {
-            return Err("placenav: the prior traversal has no keyframes".into());
-        }
-        self.follow.set_prior(experience);
+        self.follow.take_experience("placenav", experience)?;
         self.graph = Self::build_graph(experience, &self.cfg, self.encoder.as_deref());
         self.removed.clear();
         self.filter = None;

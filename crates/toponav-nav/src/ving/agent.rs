@@ -4,8 +4,8 @@
 use crate::dwa::DwaConfig;
 use crate::error::NavError;
 use crate::experience::{
-    connect_place, fit_head, graph_summary, localise, places_from, ExperienceConfig,
-    PlaceDescriptor, PlaceGraph, RouteEvent, RouteFollower, TemporalDistance,
+    connect_place, graph_summary, localise, places_and_head, ExperienceConfig, PlaceDescriptor,
+    PlaceGraph, RouteEvent, RouteFollower, TemporalDistance,
 };
 use std::sync::Arc;
 use toponav_core::{Agent, AgentSummary, EpisodeStart, Experience, Observation, Pose2, Twist};
@@ -95,15 +95,9 @@ impl Agent for VingAgent {
     }
 
     fn set_experience(&mut self, experience: &Experience) -> Result<(), String> {
-        if experience.is_empty() {
-            return Err("ving: the prior traversal has no keyframes".into());
-        }
-        self.follow.set_prior(experience);
-        let places = places_from(experience, self.cfg.node_spacing_m);
-        let head: Arc<dyn TemporalDistance> = match &self.model {
-            Some(m) => m.clone(),
-            None => Arc::new(fit_head(&places, &self.cfg, self.speed_mps)),
-        };
+        self.follow.take_experience("ving", experience)?;
+        let (places, head) =
+            places_and_head(experience, &self.cfg, self.model.as_ref(), self.speed_mps);
         let mut g = PlaceGraph::new();
         for p in places {
             g.add_node(p);
