@@ -4,8 +4,9 @@
 learned method (``toponav`` by default) on exactly the episodes of
 ``toponav eval`` (same world seeds, start/goal pairs, sensor noise, robot
 and time limits), beside any built-in methods asked for, and writes the
-same ``results.json``, ``episodes.csv`` and ``REPORT.md`` (with paired
-significance tests of every method against the policy).
+same ``results.json``, ``episodes.csv`` and ``REPORT.md`` as ``toponav
+eval`` (its sections, with paired significance tests of every method
+against the policy, less the example pictures).
 
 The policy is called as ``policy(obs, info) -> int`` with the observation
 of :class:`toponav.envs.LowLevelEnv` (``level="low"``) or
