@@ -218,7 +218,7 @@ pub fn run_plan_with(
             .into_iter()
             .flatten()
             .collect::<Vec<_>>();
-        let s_order: Vec<String> = plan.scenarios.iter().map(|s| s.label()).collect();
+        let s_order = plan.labels();
         let pos = |v: &[String], x: &str| v.iter().position(|y| y == x).unwrap_or(usize::MAX);
         records.sort_by(|a, b| {
             (

@@ -82,10 +82,16 @@ pub struct PlanRecord {
 }
 
 impl EvalPlan {
+    /// The scenarios' labels, in report order (the `scenario` of records
+    /// and rows).
+    pub fn labels(&self) -> Vec<String> {
+        self.scenarios.iter().map(|s| s.label()).collect()
+    }
+
     /// The serialisable summary.
     pub fn record(&self) -> PlanRecord {
         PlanRecord {
-            scenarios: self.scenarios.iter().map(|s| s.label()).collect(),
+            scenarios: self.labels(),
             methods: self.methods.clone(),
             episodes: self.episodes,
             seed: self.seed,

@@ -20,7 +20,7 @@ pub fn write_results(
     cfg: &TopoNavConfig,
     records: &[EpisodeRecord],
 ) -> Result<Vec<ResultRow>, EvalError> {
-    let labels: Vec<String> = plan.scenarios.iter().map(|s| s.label()).collect();
+    let labels = plan.labels();
     let rows = aggregate_all(records, &labels, &plan.methods);
     let results = ResultsFile {
         schema: 1,

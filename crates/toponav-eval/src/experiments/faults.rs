@@ -83,7 +83,7 @@ pub fn run_cases(
     cases: &[FaultCase],
     progress: &(dyn Fn(usize, usize, usize) + Sync),
 ) -> Result<Vec<FaultRun>, EvalError> {
-    let labels: Vec<String> = plan.scenarios.iter().map(|s| s.label()).collect();
+    let labels = plan.labels();
     let mut out = Vec::new();
     for (i, case) in cases.iter().enumerate() {
         let mut c = cfg.clone();

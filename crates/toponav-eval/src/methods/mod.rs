@@ -12,13 +12,6 @@ use crate::error::EvalError;
 use crate::perception::{detector_for, DetectorChoice};
 use toponav_core::Agent;
 
-/// Every method name of the project's contract (the names `--methods`,
-/// `results.json` and REPORT.md use), in report order: the names of
-/// [`METHODS`].
-pub fn contract_methods() -> Vec<&'static str> {
-    METHODS.iter().map(|m| m.name).collect()
-}
-
 /// Whether `name` is a built-in method's.
 pub fn is_contract_method(name: &str) -> bool {
     spec(name).is_some()
@@ -46,9 +39,11 @@ pub fn opt_in_methods() -> Vec<&'static str> {
         .collect()
 }
 
-/// Methods implemented in this build, in report order.
+/// Every built-in method: the contract's names (what `--methods`,
+/// `results.json` and REPORT.md use), all implemented, in report order;
+/// the names of [`METHODS`].
 pub fn available_methods() -> Vec<&'static str> {
-    contract_methods()
+    METHODS.iter().map(|m| m.name).collect()
 }
 
 /// The methods a run evaluates when none are named: the implemented ones
@@ -68,7 +63,7 @@ pub fn make_agent(name: &str, cfg: &TopoNavConfig) -> Result<Box<dyn Agent>, Eva
         Some(m) => (m.build)(name, cfg),
         None => Err(EvalError::Invalid(format!(
             "unknown method `{name}`; known methods: {}",
-            contract_methods().join(", ")
+            available_methods().join(", ")
         ))),
     }
 }
@@ -132,7 +127,7 @@ impl MethodRegistry {
     /// agent per episode, or per world for a lifelong agent). The name is
     /// the method's row in the results and must be what the agent's
     /// [`Agent::name`] returns; it may not be a contract name
-    /// ([`contract_methods`]) or one registered already, and is made of
+    /// ([`available_methods`]) or one registered already, and is made of
     /// ASCII letters, digits, `-`, `_` and `.` (it goes into CSV lines and
     /// file names).
     pub fn register<F>(&mut self, name: impl Into<String>, factory: F) -> Result<(), EvalError>
@@ -236,7 +231,7 @@ mod tests {
         for m in opt_in_methods() {
             assert!(available_methods().contains(&m), "{m}");
         }
-        let mut names = contract_methods();
+        let mut names = available_methods();
         names.sort_unstable();
         names.dedup();
         assert_eq!(names.len(), METHODS.len(), "a name twice in the table");
@@ -248,13 +243,6 @@ mod tests {
         for m in METHODS {
             let a = make_agent(m.name, &cfg).unwrap_or_else(|e| panic!("{}: {e}", m.name));
             assert_eq!(a.name(), m.name);
-            assert_eq!(detector_for(m.name), m.detector);
-            assert_eq!(
-                crate::learned::hdqn_config_for(m.name, &cfg).is_ok(),
-                m.hdqn.is_some(),
-                "{}",
-                m.name
-            );
             assert!(
                 !m.learned || m.hdqn.is_some(),
                 "{}: learned needs an h-DQN",
@@ -263,6 +251,47 @@ mod tests {
         }
         assert_eq!(detector_for("my-own"), DetectorChoice::Oracle);
         assert!(make_agent("my-own", &cfg).is_err());
+    }
+
+    #[test]
+    fn the_table_keeps_each_methods_detector_and_training() {
+        // Written out independently of the table: which methods see the
+        // CNN (with or without CBAM) and which are trained.
+        let cnn = [
+            "toponav",
+            "toponav-no-map",
+            "toponav-no-hierarchy",
+            "toponav-heuristic",
+            "toponav-grid",
+            "toponav-grid-heuristic",
+            "placenav",
+            "placenav-features",
+            "ving",
+            "ltvn",
+            "ving-ridge",
+            "ltvn-ridge",
+        ];
+        for m in METHODS {
+            let want = match m.name {
+                "toponav-no-attention" => DetectorChoice::CnnNoAttention,
+                n if cnn.contains(&n) => DetectorChoice::Cnn,
+                _ => DetectorChoice::Oracle,
+            };
+            assert_eq!(detector_for(m.name), want, "{}", m.name);
+        }
+        let mut learned = crate::learned::learned_methods();
+        learned.sort_unstable();
+        assert_eq!(
+            learned,
+            [
+                "dqn",
+                "toponav",
+                "toponav-grid",
+                "toponav-no-attention",
+                "toponav-no-hierarchy",
+                "toponav-no-map"
+            ]
+        );
     }
 
     #[test]

@@ -97,7 +97,7 @@ pub fn arms_section(
         return Ok(String::new());
     }
     let methods: Vec<String> = changed.iter().map(|c| c.0.clone()).collect();
-    let labels: Vec<String> = plan.scenarios.iter().map(|s| s.label()).collect();
+    let labels = plan.labels();
     let own = cfg.teach.arm;
     // Method m runs again in arm X when X or the run's own arm tells it
     // something the reference arm does not; else its episodes in X are

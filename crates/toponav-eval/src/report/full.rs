@@ -79,7 +79,7 @@ pub fn write_report(input: ReportInput, parts: ReportParts) -> Result<(), EvalEr
         dir,
         reference,
     } = input;
-    let labels: Vec<String> = plan.scenarios.iter().map(|s| s.label()).collect();
+    let labels = plan.labels();
     let images = if parts.pictures {
         crate::viz::examples::example_pictures(plan, cfg, dir)?
     } else {
@@ -141,16 +141,19 @@ pub fn write_report(input: ReportInput, parts: ReportParts) -> Result<(), EvalEr
     ));
     report.push_str(&super::learning::learning_section(&plan.methods, cfg, dir));
     if !parts.faults.is_empty() {
-        report.push_str(&fault_section(input, parts)?);
+        report.push_str(&fault_section(input, parts, &labels)?);
     }
     write_atomic(&dir.join("REPORT.md"), report.as_bytes())?;
     Ok(())
 }
 
 /// The robustness section, with `robustness.json`.
-fn fault_section(input: ReportInput, parts: ReportParts) -> Result<String, EvalError> {
+fn fault_section(
+    input: ReportInput,
+    parts: ReportParts,
+    labels: &[String],
+) -> Result<String, EvalError> {
     let list = cases(parts.faults)?;
-    let labels: Vec<String> = input.plan.scenarios.iter().map(|s| s.label()).collect();
     let progress = |case: usize, done: usize, total: usize| {
         (parts.fault_progress)(case, list.len(), &list[case].label, done, total)
     };
@@ -164,7 +167,7 @@ fn fault_section(input: ReportInput, parts: ReportParts) -> Result<String, EvalE
         input.rows,
         input.records,
         &runs,
-        &labels,
+        labels,
         &input.plan.methods,
     ))
 }

@@ -272,7 +272,7 @@ pub fn seed_spread_section(
             records: records.iter().filter(|r| &r.method == m).cloned().collect(),
         });
     }
-    let labels: Vec<String> = plan.scenarios.iter().map(|s| s.label()).collect();
+    let labels = plan.labels();
     let methods: Vec<String> = seeds.iter().map(|x| x.0.clone()).collect();
     let spreads = summarize(&runs, &labels, &methods);
     let file = serde_json::json!({"schema": 1, "plan": plan.record(), "spreads": spreads});
