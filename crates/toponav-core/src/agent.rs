@@ -5,6 +5,45 @@ use crate::geometry::{Pose2, Twist, Vec2};
 use crate::msgs::Observation;
 use crate::trace::AgentTrace;
 
+/// Why an agent refused a prior map ([`Agent::set_prior_map`]) or a prior
+/// traversal ([`Agent::set_experience`]).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum AgentError {
+    /// The method keeps no topological map, so it takes no prior one.
+    #[error("method `{method}` keeps no topological map")]
+    NoTopologicalMap {
+        /// Contract name of the method.
+        method: String,
+    },
+    /// The method uses no prior traversal.
+    #[error("method `{method}` uses no prior experience")]
+    NoExperience {
+        /// Contract name of the method.
+        method: String,
+    },
+    /// The prior traversal holds no keyframe to follow.
+    #[error("{method}: the prior traversal has no keyframes")]
+    EmptyExperience {
+        /// Contract name of the method.
+        method: String,
+    },
+    /// The prior map's `topomap.json` text could not be read.
+    #[error("{message}")]
+    BadPriorMap {
+        /// What the map reader said (it names the map and the field).
+        message: String,
+    },
+    /// The prior map's landmark features have another length than the
+    /// agent's configuration.
+    #[error("prior map: feature_len {found} does not fit this configuration ({expected})")]
+    PriorMapFeatureLen {
+        /// The prior map's feature length, values.
+        found: usize,
+        /// The agent's `feature_len`, values.
+        expected: usize,
+    },
+}
+
 /// What an agent is told when an episode starts.
 #[derive(Debug, Clone, PartialEq)]
 pub struct EpisodeStart {
@@ -61,9 +100,11 @@ pub trait Agent: Send {
     /// Gives the agent a topological map from an earlier run (`topomap.json`
     /// text, already in this episode's odom frame), kept across resets.
     /// Methods without a map refuse.
-    fn set_prior_map(&mut self, topomap_json: &str) -> Result<(), String> {
+    fn set_prior_map(&mut self, topomap_json: &str) -> Result<(), AgentError> {
         let _ = topomap_json;
-        Err(format!("method `{}` keeps no topological map", self.name()))
+        Err(AgentError::NoTopologicalMap {
+            method: self.name().to_string(),
+        })
     }
     /// Whether [`Agent::set_prior_map`] can succeed (a method that keeps a
     /// topological map; default: no). The harness asks before it builds a
@@ -84,9 +125,11 @@ pub trait Agent: Send {
     }
     /// Gives the agent a prior traversal of this environment, kept across
     /// resets (poses in the map frame). Methods that use none refuse.
-    fn set_experience(&mut self, experience: &Experience) -> Result<(), String> {
+    fn set_experience(&mut self, experience: &Experience) -> Result<(), AgentError> {
         let _ = experience;
-        Err(format!("method `{}` uses no prior experience", self.name()))
+        Err(AgentError::NoExperience {
+            method: self.name().to_string(),
+        })
     }
     /// Tells the agent where the coming episode starts in the map frame of
     /// its experience (metres, radians), as an operator sets a robot's

@@ -23,11 +23,12 @@ pub mod geometry;
 pub mod image;
 pub mod msgs;
 pub mod parse;
+pub mod robot;
 pub mod seeds;
 pub mod stale;
 pub mod trace;
 
-pub use agent::{Agent, AgentSummary, EpisodeStart};
+pub use agent::{Agent, AgentError, AgentSummary, EpisodeStart};
 pub use detection::{Detection, Detections};
 pub use detector::{range_at_bearing, Detector};
 pub use error::CoreError;
@@ -35,13 +36,14 @@ pub use experience::{Experience, Keyframe};
 pub use geometry::{normalize_angle, Pose2, Twist, Vec2};
 pub use image::{CameraIntrinsics, Image};
 pub use msgs::{ElevationPatch, Header, LaserScan, Observation, Odometry};
+pub use robot::RobotLimits;
 pub use seeds::SeedRange;
 pub use stale::{SensorEvent, StaleGuard};
 pub use trace::{AgentTrace, CandidateView, GridView, MetaDecision, SubDecision};
 
 /// Everything a user of the core usually needs.
 pub mod prelude {
-    pub use crate::agent::{Agent, AgentSummary, EpisodeStart};
+    pub use crate::agent::{Agent, AgentError, AgentSummary, EpisodeStart};
     pub use crate::detection::{Detection, Detections};
     pub use crate::detector::{range_at_bearing, Detector};
     pub use crate::experience::{Experience, Keyframe};

@@ -38,9 +38,9 @@ impl PotentialField {
     fn new(cfg: &TopoNavConfig) -> Self {
         let r = &cfg.sim.robot;
         PotentialField {
-            v_max: r.v_max,
-            w_max: r.w_max,
-            radius: r.radius,
+            v_max: r.limits.v_max,
+            w_max: r.limits.w_max,
+            radius: r.limits.radius,
             influence_m: 1.2,
             repulsion: 0.5,
             goal: Vec2::new(0.0, 0.0),
@@ -112,15 +112,18 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         episodes,
         seed,
     };
+    // Weights, models and teach traversals, shared by the run and its report.
+    let models = toponav_eval::Models::new();
     let opts = RunOptions {
         methods: Some(&methods),
+        models: Some(&models),
         ..RunOptions::default()
     };
     let records = run_plan_with(&plan, &cfg, 2, &|_, _| {}, opts)?;
 
     // The same files as `toponav eval` (tables, significance against
     // the first method), without its pictures.
-    let rows = write_run_files(&out, &plan, &cfg, &records, "potential-field")?;
+    let rows = write_run_files(&out, &plan, &cfg, &records, "potential-field", &models)?;
 
     println!("| method | scenario | episodes | success % | SPL | time s | collisions/ep |");
     println!("|---|---|---|---|---|---|---|");

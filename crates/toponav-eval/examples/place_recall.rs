@@ -91,7 +91,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     }
     let cfg = TopoNavConfig::default();
     let det = detector_for("placenav");
-    let net = shared_place_model(&cfg.experience.place_weights)?;
+    let net = shared_place_model(&cfg.experience.place_weights, &toponav_eval::Models::new())?;
     let code = |im: Option<&toponav_core::Image>| {
         im.map_or_else(Vec::new, |im| {
             net.encode_rgb(im.width as usize, im.height as usize, &im.data)
@@ -103,8 +103,22 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         for w in 0..worlds {
             let world = Arc::new(sc.generate(seed + w, &cfg.sim)?);
             let mask = Arc::new(FreeMask::new(&world, cfg.sim.coverage.resolution));
-            let a = teach_traversal(&world, &mask, &cfg, seed + w, det)?;
-            let b = teach_traversal(&world, &mask, &cfg, (seed + w) ^ 0x5EED_0000, det)?;
+            let a = teach_traversal(
+                &world,
+                &mask,
+                &cfg,
+                seed + w,
+                det,
+                &toponav_eval::Models::new(),
+            )?;
+            let b = teach_traversal(
+                &world,
+                &mask,
+                &cfg,
+                (seed + w) ^ 0x5EED_0000,
+                det,
+                &toponav_eval::Models::new(),
+            )?;
             let db: Vec<(Vec2, PlaceDescriptor)> =
                 places_with_keyframes(&a, cfg.experience.node_spacing_m)
                     .into_iter()

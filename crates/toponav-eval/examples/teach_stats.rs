@@ -18,10 +18,17 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         for w in 0..worlds {
             let world = Arc::new(sc.generate(seed + w, &cfg.sim)?);
             let mask = Arc::new(FreeMask::new(&world, cfg.sim.coverage.resolution));
-            let e = teach_traversal(&world, &mask, &cfg, seed + w, detector_for("placenav"))?;
+            let e = teach_traversal(
+                &world,
+                &mask,
+                &cfg,
+                seed + w,
+                detector_for("placenav"),
+                &toponav_eval::Models::new(),
+            )?;
             let ecfg = &cfg.experience;
             let places = toponav_nav::experience::places_from(&e, ecfg.node_spacing_m);
-            let head = toponav_nav::experience::fit_head(&places, ecfg, cfg.sim.robot.v_max);
+            let head = toponav_nav::experience::fit_head(&places, ecfg, cfg.sim.robot.limits.v_max);
             let adj: Vec<f64> = places
                 .windows(2)
                 .map(|w| toponav_nav::experience::edge_time(&head, &w[0], &w[1]))

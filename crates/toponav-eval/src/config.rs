@@ -42,6 +42,39 @@ pub struct TopoNavConfig {
     pub teach: crate::teach::TeachConfig,
 }
 
+/// `[dwa]` keys that were the robot's limits until they became one struct
+/// (`[sim.robot]`), with the key that replaces each.
+const MOVED_DWA_KEYS: [(&str, &str); 7] = [
+    ("v_max", "v_max"),
+    ("v_min", "v_reverse_max"),
+    ("w_max", "w_max"),
+    ("acc_v", "acc_v"),
+    ("acc_w", "acc_w"),
+    ("robot_radius", "radius"),
+    ("dt", "dt"),
+];
+
+/// Adds where a robot limit is set to the error for a `[dwa]` key that
+/// names one.
+fn with_limits_hint(message: String) -> String {
+    for (old, new) in MOVED_DWA_KEYS {
+        if message.contains(&format!("field `dwa.{old}`")) {
+            return format!(
+                "{message}; the robot's limits are set once, for the simulator and every planner: \
+                 `sim.robot.{new}`"
+            );
+        }
+    }
+    message
+}
+
+/// A configuration error whose message names the field.
+fn config_error(message: impl ToString) -> EvalError {
+    EvalError::Config {
+        message: message.to_string(),
+    }
+}
+
 /// The `dwa` method's obstacle weight (`configs/tuning/dwa_method.toml`).
 pub const DWA_METHOD_OBSTACLE: f64 = 0.2;
 
@@ -78,7 +111,7 @@ impl TopoNavConfig {
         let cfg: TopoNavConfig =
             toponav_core::parse::from_toml(&text).map_err(|message| EvalError::Input {
                 path: path.to_path_buf(),
-                message,
+                message: with_limits_hint(message),
             })?;
         cfg.validate().map_err(|e| EvalError::Input {
             path: path.to_path_buf(),
@@ -89,38 +122,34 @@ impl TopoNavConfig {
 
     /// Checks every section.
     pub fn validate(&self) -> Result<(), EvalError> {
-        self.sim
+        self.sim.validate().map_err(config_error)?;
+        // With the robot's limits: the braking check of `dwa.sim_time` is
+        // about this robot.
+        self.dwa_for_robot()
             .validate()
-            .map_err(|e| EvalError::Invalid(e.to_string()))?;
-        self.dwa
-            .validate()
-            .map_err(|e| EvalError::Invalid(format!("dwa: {e}")))?;
+            .map_err(|e| config_error(format!("dwa: {e}")))?;
         if let Some(w) = self.dwa_method {
             DwaConfig {
                 weights: w,
-                ..self.dwa.clone()
+                ..self.dwa_for_robot()
             }
             .validate()
             .map_err(|e| {
                 let toponav_nav::NavError::InvalidConfig { field, message } = e;
                 let field = field.trim_start_matches("weights.");
-                EvalError::Invalid(format!("field `dwa_method.{field}`: {message}"))
+                config_error(format!("field `dwa_method.{field}`: {message}"))
             })?;
         }
         self.perception.validate()?;
         self.frontier
             .validate()
-            .map_err(|e| EvalError::Invalid(format!("frontier: {e}")))?;
-        self.hdqn
-            .validate()
-            .map_err(|e| EvalError::Invalid(e.to_string()))?;
+            .map_err(|e| config_error(format!("frontier: {e}")))?;
+        self.hdqn.validate().map_err(config_error)?;
         self.learned.validate()?;
         self.topomap
             .validate()
-            .map_err(|e| EvalError::Invalid(format!("topomap: {e}")))?;
-        self.experience
-            .validate()
-            .map_err(|e| EvalError::Invalid(e.to_string()))?;
+            .map_err(|e| config_error(format!("topomap: {e}")))?;
+        self.experience.validate().map_err(config_error)?;
         self.teach.validate()?;
         Ok(())
     }
@@ -148,15 +177,9 @@ impl TopoNavConfig {
     /// The DWA configuration with the robot's limits from the simulator config
     /// (one robot, one set of limits).
     pub fn dwa_for_robot(&self) -> DwaConfig {
-        let mut d = self.dwa.clone();
-        let r = &self.sim.robot;
-        d.v_max = r.v_max;
-        d.v_min = -r.v_reverse_max;
-        d.w_max = r.w_max;
-        d.acc_v = r.acc_v;
-        d.acc_w = r.acc_w;
-        d.robot_radius = r.radius;
-        d.dt = r.dt;
-        d
+        DwaConfig {
+            limits: self.sim.robot.limits,
+            ..self.dwa.clone()
+        }
     }
 }

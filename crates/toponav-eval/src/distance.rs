@@ -9,11 +9,11 @@
 //! error that picks the epoch comes from tours of validation worlds.
 
 use crate::error::EvalError;
-use crate::offline::{check_world_seeds, shared_model, teach_tour, ModelCache};
+use crate::models::Models;
+use crate::offline::{check_world_seeds, teach_tour};
 use crate::TopoNavConfig;
 use rayon::prelude::*;
-use std::collections::BTreeMap;
-use std::sync::{Arc, Mutex};
+use std::sync::Arc;
 use toponav_core::detector::range_at_bearing;
 use toponav_core::LaserScan;
 use toponav_core::SeedRange;
@@ -62,13 +62,11 @@ impl DistanceRun {
     pub fn validate(&self) -> Result<(), EvalError> {
         check_world_seeds((self.seed, self.worlds), (self.val_seed, self.val_worlds))?;
         if !(100..=1_000_000).contains(&self.max_pairs_per_tour) {
-            return Err(EvalError::Invalid(
-                "max_pairs_per_tour: must be in 100..=1000000".into(),
-            ));
+            return Err(EvalError::Argument {
+                message: "max_pairs_per_tour: must be in 100..=1000000".into(),
+            });
         }
-        self.train
-            .validate()
-            .map_err(|e| EvalError::Invalid(e.to_string()))
+        Ok(self.train.validate()?)
     }
 }
 
@@ -117,6 +115,7 @@ fn tours(
     seed: u64,
     worlds: u64,
     on_tour: &(dyn Fn() + Sync),
+    models: &Models,
 ) -> Result<Vec<Tour>, EvalError> {
     let jobs: Vec<(Scenario, u64)> = Scenario::ALL
         .iter()
@@ -124,7 +123,7 @@ fn tours(
         .collect();
     jobs.par_iter()
         .map(|&(sc, s)| {
-            let e = teach_tour(cfg, sc, s, s)?;
+            let e = teach_tour(cfg, sc, s, s, models)?;
             on_tour();
             let (places, scans) = places_with_keyframes(&e, cfg.experience.node_spacing_m)
                 .into_iter()
@@ -146,8 +145,10 @@ pub fn train_model(
     run.validate()?;
     let mut teach_cfg = cfg.clone();
     teach_cfg.teach.arm = crate::arm::Arm::Reference;
-    let train_tours = tours(&teach_cfg, run.seed, run.worlds, on_tour)?;
-    let val_tours = tours(&teach_cfg, run.val_seed, run.val_worlds, on_tour)?;
+    // The tours' detector, loaded once for this training run.
+    let models = Models::new();
+    let train_tours = tours(&teach_cfg, run.seed, run.worlds, on_tour, &models)?;
+    let val_tours = tours(&teach_cfg, run.val_seed, run.val_worlds, on_tour, &models)?;
     let feature_len = train_tours
         .iter()
         .flat_map(|t| &t.0)
@@ -177,8 +178,7 @@ pub fn train_model(
         rmse_pose_s: f64::NAN,
         rmse_appearance_s: f64::NAN,
     };
-    let t = train_distance(net_cfg, &run.train, &train, &val, on_epoch)
-        .map_err(|e| EvalError::Invalid(e.to_string()))?;
+    let t = train_distance(net_cfg, &run.train, &train, &val, on_epoch)?;
     Ok(DistanceOutcome {
         net: t.net,
         log: t.log,
@@ -189,12 +189,10 @@ pub fn train_model(
     })
 }
 
-static MODELS: ModelCache<DistanceNet> = Mutex::new(BTreeMap::new());
-
-/// Loads (once per process) the network stored at `path` (a relative path
+/// Loads (once per [`Models`]) the network stored at `path` (a relative path
 /// is looked up in the working folder, then in the repository).
-pub fn shared_distance_model(path: &str) -> Result<Arc<DistanceNet>, EvalError> {
-    shared_model(&MODELS, path, DistanceNet::load, |e| {
+pub fn shared_distance_model(path: &str, models: &Models) -> Result<Arc<DistanceNet>, EvalError> {
+    models.distance(path, DistanceNet::load, |e| {
         format!(
             "experience.distance_weights: {e} (train them with `toponav train-distance`, \
              or set [experience] distance_model = \"ridge\")"

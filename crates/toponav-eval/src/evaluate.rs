@@ -6,6 +6,7 @@ use crate::error::EvalError;
 use crate::journal::Journal;
 use crate::methods::MethodRegistry;
 use crate::metrics::EpisodeRecord;
+use crate::models::Models;
 pub use crate::plan::{EvalPlan, PlanRecord, ScenarioSource};
 use crate::runner::{run_episode, EpisodeId};
 use rayon::prelude::*;
@@ -41,6 +42,10 @@ pub struct RunOptions<'a> {
     /// order) is taken only if all of it is there, else it runs again whole,
     /// so its agent learns as in an uninterrupted run.
     pub journal: Option<&'a Journal>,
+    /// Where trained weights, models and teach traversals are loaded or
+    /// recorded once and shared (`None`: a [`Models`] of this run alone;
+    /// pass the command's own so that the report lists its traversals).
+    pub models: Option<&'a Models>,
 }
 
 /// Runs the plan on `jobs` threads, calling `progress(done, total)` after each
@@ -67,7 +72,9 @@ pub fn run_plan_with(
 ) -> Result<Vec<EpisodeRecord>, EvalError> {
     let builtin = MethodRegistry::new();
     let registry = opts.methods.unwrap_or(&builtin);
-    let make_agent = |m: &str, cfg: &TopoNavConfig| registry.make(m, cfg);
+    let own_models = Models::new();
+    let models = opts.models.unwrap_or(&own_models);
+    let make_agent = |m: &str, cfg: &TopoNavConfig| registry.make(m, cfg, models);
     cfg.validate()?;
     // Fail fast on unknown methods; note which need a teach traversal and
     // which learn across the episodes of a world.
@@ -86,7 +93,10 @@ pub fn run_plan_with(
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(jobs.max(1))
         .build()
-        .map_err(|e| EvalError::Invalid(format!("cannot start {jobs} threads: {e}")))?;
+        .map_err(|e| EvalError::Threads {
+            jobs,
+            message: e.to_string(),
+        })?;
     pool.install(|| {
         let ppw = cfg.sim.scenario.pairs_per_world.max(1);
         // Generate every world once (in parallel), then the tasks.
@@ -173,7 +183,7 @@ pub fn run_plan_with(
                 .collect::<Result<Vec<_>, _>>()?,
             None => tasks.iter().map(|_| None).collect(),
         };
-        record_tours(&tasks, &taken, &taught, cfg)?;
+        record_tours(&tasks, &taken, &taught, cfg, models)?;
         let skipped: usize = taken.iter().flatten().map(Vec::len).sum();
         let done = AtomicUsize::new(skipped);
         progress(skipped, total);
@@ -189,7 +199,7 @@ pub fn run_plan_with(
                     Env::with_free_mask(t.world.clone(), cfg.sim.clone(), t.mask.clone())?;
                 let mut agent = make_agent(&t.method, cfg)?;
                 cfg.perception
-                    .plug_choice(&mut env, registry.detector(&t.method))?;
+                    .plug_choice(&mut env, registry.detector(&t.method), models)?;
                 let mut given = false;
                 let mut out = Vec::with_capacity(t.pairs.len());
                 for (&pair, &k) in t.pairs.iter().zip(&t.episodes) {
@@ -203,6 +213,7 @@ pub fn run_plan_with(
                         start,
                         &mut given,
                         registry.detector(&t.method),
+                        models,
                     )?;
                     let id = EpisodeId::new(t.scenario.clone(), t.world_seed, pair);
                     let rec = run_episode(&mut env, agent.as_mut(), &id)?;
@@ -247,6 +258,7 @@ fn record_tours(
     taken: &[Option<Vec<EpisodeRecord>>],
     taught: &[(String, crate::perception::DetectorChoice)],
     cfg: &TopoNavConfig,
+    models: &Models,
 ) -> Result<(), EvalError> {
     let mut tours: Vec<(&Task, crate::perception::DetectorChoice)> = Vec::new();
     for (t, got) in tasks.iter().zip(taken) {
@@ -262,7 +274,9 @@ fn record_tours(
     }
     tours
         .par_iter()
-        .map(|(t, d)| crate::teach::experience_for(&t.world, &t.mask, cfg, t.world_seed, *d))
+        .map(|(t, d)| {
+            crate::teach::experience_for(&t.world, &t.mask, cfg, t.world_seed, *d, models)
+        })
         .collect::<Result<Vec<_>, _>>()?;
     Ok(())
 }

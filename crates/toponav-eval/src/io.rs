@@ -14,8 +14,9 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), EvalError> {
 
 /// Serialises `value` as pretty JSON (with a trailing newline) atomically.
 pub fn write_json<T: serde::Serialize>(path: &Path, value: &T) -> Result<(), EvalError> {
-    let mut s =
-        serde_json::to_string_pretty(value).map_err(|e| EvalError::Invalid(e.to_string()))?;
+    let mut s = serde_json::to_string_pretty(value).map_err(|e| EvalError::Encode {
+        message: e.to_string(),
+    })?;
     s.push('\n');
     write_atomic(path, s.as_bytes())
 }
@@ -115,7 +116,11 @@ mod tests {
             .collect();
         assert_eq!(names, ["ck"], "left behind: {names:?}");
         // A failed fill leaves the previous folder in place.
-        let e = write_dir_atomic(&d, "ck", |_| Err(EvalError::Invalid("no".into())));
+        let e = write_dir_atomic(&d, "ck", |_| {
+            Err(EvalError::Argument {
+                message: "no".into(),
+            })
+        });
         assert!(e.is_err());
         assert_eq!(std::fs::read(d.join("ck/a")).unwrap(), b"two");
         std::fs::remove_dir_all(&d).unwrap();

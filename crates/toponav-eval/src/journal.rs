@@ -55,9 +55,11 @@ const SCHEMA: u32 = 2;
 /// The fingerprint of a plan and configuration: the `config` value of
 /// `results.json`, `{"toponav": <config>, "plan": <plan record>}`.
 pub fn fingerprint(plan: &EvalPlan, cfg: &TopoNavConfig) -> Result<Value, EvalError> {
-    let toponav = serde_json::to_value(cfg).map_err(|e| EvalError::Invalid(e.to_string()))?;
-    let plan =
-        serde_json::to_value(plan.record()).map_err(|e| EvalError::Invalid(e.to_string()))?;
+    let encode = |e: serde_json::Error| EvalError::Encode {
+        message: e.to_string(),
+    };
+    let toponav = serde_json::to_value(cfg).map_err(encode)?;
+    let plan = serde_json::to_value(plan.record()).map_err(encode)?;
     Ok(serde_json::json!({ "toponav": toponav, "plan": plan }))
 }
 
@@ -107,9 +109,11 @@ pub fn entry_line(episode: usize, record: &EpisodeRecord) -> Result<String, Eval
     serde_json::to_string(&Entry {
         episode,
         record: record.clone(),
-        check: checksum(episode, record).map_err(EvalError::Invalid)?,
+        check: checksum(episode, record).map_err(|message| EvalError::Encode { message })?,
     })
-    .map_err(|e| EvalError::Invalid(e.to_string()))
+    .map_err(|e| EvalError::Encode {
+        message: e.to_string(),
+    })
 }
 
 /// The plan a journal's fingerprint describes: scenario labels, methods and
@@ -450,10 +454,9 @@ impl Journal {
         let mut line = entry_line(episode, rec)?;
         line.push('\n');
         {
-            let mut f = self
-                .file
-                .lock()
-                .map_err(|_| EvalError::Invalid("journal lock poisoned".into()))?;
+            let mut f = self.file.lock().map_err(|_| EvalError::Internal {
+                message: "journal lock poisoned".into(),
+            })?;
             f.write_all(line.as_bytes())
                 .and_then(|_| f.sync_data())
                 .map_err(|e| io(&self.path, e))?;

@@ -16,11 +16,11 @@
 
 use crate::config::TopoNavConfig;
 use crate::error::EvalError;
+use crate::models::Models;
 use crate::perception::resolve;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::path::PathBuf;
-use std::sync::{Arc, Mutex};
 use toponav_learn::hdqn::{HdqnAgent, HdqnConfig};
 use toponav_nav::{DwaConfig, TopoNavAgentConfig};
 
@@ -89,10 +89,12 @@ impl LearnedConfig {
     /// Checks the method names of `weights`.
     pub fn validate(&self) -> Result<(), EvalError> {
         if let Some(m) = self.weights.keys().find(|m| !is_learned(m)) {
-            return Err(EvalError::Invalid(format!(
-                "learned.weights.{m}: not a learned method; learned methods: {}",
-                learned_methods().join(", ")
-            )));
+            return Err(EvalError::Config {
+                message: format!(
+                    "learned.weights.{m}: not a learned method; learned methods: {}",
+                    learned_methods().join(", ")
+                ),
+            });
         }
         Ok(())
     }
@@ -103,10 +105,10 @@ impl LearnedConfig {
 /// method not built on the h-DQN agent.
 pub fn hdqn_config_for(method: &str, cfg: &TopoNavConfig) -> Result<HdqnConfig, EvalError> {
     let Some(variant) = crate::methods::spec(method).and_then(|m| m.hdqn) else {
-        return Err(EvalError::Invalid(format!(
-            "`{method}` is not a learned method; learned methods: {}",
-            learned_methods().join(", ")
-        )));
+        return Err(EvalError::NotLearned {
+            method: method.to_string(),
+            known: learned_methods().join(", "),
+        });
     };
     let mut h = cfg.hdqn.clone();
     variant(&mut h);
@@ -139,18 +141,21 @@ pub fn heuristic_agent(cfg: &TopoNavConfig) -> Result<HdqnAgent, EvalError> {
 /// A fresh (untrained) h-DQN agent for `method`, seeded with `seed`.
 pub fn fresh_agent(method: &str, cfg: &TopoNavConfig, seed: u64) -> Result<HdqnAgent, EvalError> {
     let (h, t, dwa) = agent_settings(method, cfg)?;
-    HdqnAgent::new(method, h, t, dwa, seed)
-        .map_err(|e| EvalError::Invalid(format!("{method}: {e}")))
+    HdqnAgent::new(method, h, t, dwa, seed).map_err(|e| EvalError::Method {
+        method: method.to_string(),
+        message: e.to_string(),
+    })
 }
 
-type Key = (String, PathBuf, String);
-static LOADED: Mutex<BTreeMap<Key, Arc<HdqnAgent>>> = Mutex::new(BTreeMap::new());
-
 /// The evaluation agent of `method`: greedy, with the trained weights
-/// from [`LearnedConfig::weights_dir`] (loaded once per process). A
+/// from [`LearnedConfig::weights_dir`] (loaded once per [`Models`]). A
 /// missing folder or weights that do not fit the model are an
 /// [`EvalError::Input`] naming the folder and saying how to get them.
-pub fn trained_agent(method: &str, cfg: &TopoNavConfig) -> Result<HdqnAgent, EvalError> {
+pub fn trained_agent(
+    method: &str,
+    cfg: &TopoNavConfig,
+    models: &Models,
+) -> Result<HdqnAgent, EvalError> {
     let dir = cfg.learned.weights_dir(method);
     // Everything the agent is built from is part of the key: another
     // config (sim limits included) must not reuse an agent built for a
@@ -160,10 +165,11 @@ pub fn trained_agent(method: &str, cfg: &TopoNavConfig) -> Result<HdqnAgent, Eva
         dir.clone(),
         serde_json::to_string(&agent_settings(method, cfg)?).unwrap_or_default(),
     );
-    let mut cache = LOADED.lock().unwrap_or_else(|e| e.into_inner());
-    if let Some(a) = cache.get(&key) {
-        return Ok((**a).clone());
-    }
+    models.learned_agent(key, || load_trained(method, cfg, dir))
+}
+
+/// Builds `method`'s agent and loads its weights from `dir`.
+fn load_trained(method: &str, cfg: &TopoNavConfig, dir: PathBuf) -> Result<HdqnAgent, EvalError> {
     let how = format!(
         "train them with `toponav train --method {method} --out DIR` and point \
          `[learned] weights.{method}` (or `[learned] dir`) at DIR/weights"
@@ -182,6 +188,5 @@ pub fn trained_agent(method: &str, cfg: &TopoNavConfig) -> Result<HdqnAgent, Eva
             message: format!("{e} (weights of `{method}` that do not fit this model; {how})"),
         })?;
     agent.set_training(false);
-    cache.insert(key, Arc::new(agent.clone()));
     Ok(agent)
 }

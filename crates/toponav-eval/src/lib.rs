@@ -18,6 +18,7 @@ pub mod learned;
 pub mod learners;
 pub mod methods;
 pub mod metrics;
+pub mod models;
 pub mod offline;
 pub mod perception;
 pub mod place;
@@ -40,4 +41,5 @@ pub use evaluate::{run_plan, run_plan_with, EvalPlan, RunOptions, ScenarioSource
 pub use journal::Journal;
 pub use methods::MethodRegistry;
 pub use metrics::EpisodeRecord;
+pub use models::Models;
 pub use results::{aggregate_all, ResultRow, ResultsFile};

@@ -4,10 +4,10 @@
 //! Weight files are loaded once per process and shared between episodes.
 
 use crate::error::EvalError;
+use crate::models::Models;
 use serde::{Deserialize, Serialize};
-use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
-use std::sync::{Arc, Mutex};
+use std::sync::Arc;
 use toponav_learn::detector::{load_detector, CnnDetector, DetectorModel};
 use toponav_sim::sensors::CameraConfig;
 use toponav_sim::Env;
@@ -77,37 +77,28 @@ pub fn resolve(path: &str) -> PathBuf {
     }
 }
 
-static MODELS: Mutex<BTreeMap<PathBuf, Arc<DetectorModel>>> = Mutex::new(BTreeMap::new());
-
-/// Loads (once) the model stored at `path`.
-pub fn shared_model(path: &str) -> Result<Arc<DetectorModel>, EvalError> {
-    let p = resolve(path);
-    let mut cache = MODELS.lock().unwrap_or_else(|e| e.into_inner());
-    if let Some(m) = cache.get(&p) {
-        return Ok(m.clone());
-    }
-    let m = Arc::new(
-        load_detector(&p)
-            .map_err(|e| EvalError::Input {
-                path: p.clone(),
-                message: format!(
-                    "{e} (detector weights; train them with `toponav train-detector`)"
-                ),
-            })?
-            .model,
-    );
-    cache.insert(p, m.clone());
-    Ok(m)
+/// The detector model stored at `path`, loaded once per [`Models`].
+pub fn shared_model(path: &str, models: &Models) -> Result<Arc<DetectorModel>, EvalError> {
+    models.detector(
+        path,
+        |p| load_detector(p).map(|d| d.model),
+        |e| format!("{e} (detector weights; train them with `toponav train-detector`)"),
+    )
 }
 
 impl PerceptionConfig {
     /// Plugs the detector `method` uses into `env` (nothing for the oracle).
-    pub fn plug(&self, env: &mut Env, method: &str) -> Result<(), EvalError> {
-        self.plug_choice(env, detector_for(method))
+    pub fn plug(&self, env: &mut Env, method: &str, models: &Models) -> Result<(), EvalError> {
+        self.plug_choice(env, detector_for(method), models)
     }
 
     /// Plugs the detector `choice` into `env` (nothing for the oracle).
-    pub fn plug_choice(&self, env: &mut Env, choice: DetectorChoice) -> Result<(), EvalError> {
+    pub fn plug_choice(
+        &self,
+        env: &mut Env,
+        choice: DetectorChoice,
+        models: &Models,
+    ) -> Result<(), EvalError> {
         let path = match choice {
             DetectorChoice::Oracle => {
                 env.clear_detector();
@@ -116,7 +107,7 @@ impl PerceptionConfig {
             DetectorChoice::Cnn => &self.weights,
             DetectorChoice::CnnNoAttention => &self.weights_no_attention,
         };
-        let model = shared_model(path)?;
+        let model = shared_model(path, models)?;
         env.set_detector(
             Box::new(CnnDetector::new(model, path.clone())),
             self.camera.clone(),
@@ -126,13 +117,13 @@ impl PerceptionConfig {
 
     /// Checks ranges; errors name the field.
     pub fn validate(&self) -> Result<(), EvalError> {
-        self.camera
-            .validate()
-            .map_err(|e| EvalError::Invalid(format!("perception.{e}")))?;
+        self.camera.validate().map_err(|e| EvalError::Config {
+            message: format!("perception.{e}"),
+        })?;
         if !(self.feature_threshold.is_finite() && self.feature_threshold >= 0.0) {
-            return Err(EvalError::Invalid(
-                "perception.feature_threshold: must be finite and >= 0".into(),
-            ));
+            return Err(EvalError::Config {
+                message: "perception.feature_threshold: must be finite and >= 0".into(),
+            });
         }
         Ok(())
     }

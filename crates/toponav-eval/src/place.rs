@@ -11,11 +11,11 @@
 //! recall@1 that picks the epoch comes from tours of validation worlds.
 
 use crate::error::EvalError;
-use crate::offline::{check_world_seeds, shared_model, teach_tour, ModelCache};
+use crate::models::Models;
+use crate::offline::{check_world_seeds, teach_tour};
 use crate::TopoNavConfig;
 use rayon::prelude::*;
-use std::collections::BTreeMap;
-use std::sync::{Arc, Mutex};
+use std::sync::Arc;
 use toponav_core::SeedRange;
 use toponav_learn::place::{
     downsample_rgb, train_place, PlaceEpochLog, PlaceNet, PlaceNetConfig, PlaceSample,
@@ -64,13 +64,12 @@ impl PlaceRun {
     pub fn validate(&self) -> Result<(), EvalError> {
         check_world_seeds((self.seed, self.worlds), (self.val_seed, self.val_worlds))?;
         if !(2..=8).contains(&self.tours_per_world) {
-            return Err(EvalError::Invalid(
-                "--tours-per-world: must be in 2..=8".into(),
-            ));
+            return Err(EvalError::Argument {
+                message: "--tours-per-world: must be in 2..=8".into(),
+            });
         }
-        let err = |e: toponav_learn::LearnError| EvalError::Invalid(e.to_string());
-        self.net.validate().map_err(err)?;
-        self.train.validate().map_err(err)
+        self.net.validate()?;
+        Ok(self.train.validate()?)
     }
 }
 
@@ -99,6 +98,7 @@ pub fn tour_samples(
     net: &PlaceNetConfig,
     (seed, worlds, tours): (u64, u64, u64),
     on_tour: &(dyn Fn() + Sync),
+    models: &Models,
 ) -> Result<Vec<PlaceSample>, EvalError> {
     let jobs: Vec<(usize, Scenario, u64, u64)> = Scenario::ALL
         .iter()
@@ -111,7 +111,7 @@ pub fn tour_samples(
         .enumerate()
         .map(|(tour, &(world, sc, s, k))| {
             let tour_seed = if k == 0 { s } else { s ^ (TOUR_SEED_XOR * k) };
-            let e = teach_tour(cfg, sc, s, tour_seed)?;
+            let e = teach_tour(cfg, sc, s, tour_seed, models)?;
             on_tour();
             Ok(e.keyframes
                 .iter()
@@ -147,20 +147,30 @@ pub fn train_place_model(
     let mut teach_cfg = cfg.clone();
     teach_cfg.teach.arm = crate::arm::Arm::Reference;
     let k = run.tours_per_world;
-    let train = tour_samples(&teach_cfg, &run.net, (run.seed, run.worlds, k), on_tour)?;
+    // The tours' detector, loaded once for this training run.
+    let models = Models::new();
+    let train = tour_samples(
+        &teach_cfg,
+        &run.net,
+        (run.seed, run.worlds, k),
+        on_tour,
+        &models,
+    )?;
     let val = tour_samples(
         &teach_cfg,
         &run.net,
         (run.val_seed, run.val_worlds, 2),
         on_tour,
+        &models,
     )?;
     if train.is_empty() {
-        return Err(EvalError::Invalid(
-            "train-place: the tours recorded no camera frames (is the camera off in [sim]?)".into(),
-        ));
+        return Err(EvalError::Config {
+            message:
+                "train-place: the tours recorded no camera frames (is the camera off in [sim]?)"
+                    .into(),
+        });
     }
-    let t = train_place(run.net.clone(), &run.train, &train, &val, on_epoch)
-        .map_err(|e| EvalError::Invalid(e.to_string()))?;
+    let t = train_place(run.net.clone(), &run.train, &train, &val, on_epoch)?;
     Ok(PlaceOutcome {
         net: t.net,
         log: t.log,
@@ -174,13 +184,11 @@ pub fn train_place_model(
     })
 }
 
-static MODELS: ModelCache<PlaceNet> = Mutex::new(BTreeMap::new());
-
-/// Loads (once per process) the place descriptor stored at `path` (a
+/// Loads (once per [`Models`]) the place descriptor stored at `path` (a
 /// relative path is looked up in the working folder, then in the
 /// repository).
-pub fn shared_place_model(path: &str) -> Result<Arc<PlaceNet>, EvalError> {
-    shared_model(&MODELS, path, PlaceNet::load, |e| {
+pub fn shared_place_model(path: &str, models: &Models) -> Result<Arc<PlaceNet>, EvalError> {
+    models.place(path, PlaceNet::load, |e| {
         format!(
             "experience.place_weights: {e} (train them with `toponav train-place`, \
              or set [experience] place_descriptor = \"features\")"

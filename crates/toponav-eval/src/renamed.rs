@@ -28,7 +28,7 @@ impl Agent for Renamed {
     fn act(&mut self, obs: &Observation) -> Twist {
         self.inner.act(obs)
     }
-    fn set_prior_map(&mut self, topomap_json: &str) -> Result<(), String> {
+    fn set_prior_map(&mut self, topomap_json: &str) -> Result<(), toponav_core::AgentError> {
         self.inner.set_prior_map(topomap_json)
     }
     fn accepts_prior_map(&self) -> bool {
@@ -40,7 +40,7 @@ impl Agent for Renamed {
     fn accepts_experience(&self) -> bool {
         self.inner.accepts_experience()
     }
-    fn set_experience(&mut self, experience: &Experience) -> Result<(), String> {
+    fn set_experience(&mut self, experience: &Experience) -> Result<(), toponav_core::AgentError> {
         self.inner.set_experience(experience)
     }
     fn set_initial_pose(&mut self, pose_in_map: Pose2) {
@@ -72,12 +72,15 @@ where
     F: Fn(&mut TopoNavConfig) + Send + Sync + 'static,
 {
     let (m, n) = (method.to_string(), name.to_string());
+    // The weights and models of this registration, loaded once for all
+    // the agents it builds.
+    let models = crate::models::Models::new();
     registry.register_with_detector(name, detector_for(method), move |cfg: &TopoNavConfig| {
         let mut c = cfg.clone();
         edit(&mut c);
         Ok(Box::new(Renamed {
             name: n.clone(),
-            inner: crate::methods::make_agent(&m, &c)?,
+            inner: crate::methods::make_agent(&m, &c, &models)?,
         }) as Box<dyn Agent>)
     })
 }
@@ -91,9 +94,9 @@ pub fn register_with_weights(
     weights: &str,
 ) -> Result<(), EvalError> {
     if !crate::learned::is_learned(method) {
-        return Err(EvalError::Invalid(format!(
-            "`{method}` is not a learned method, so it has no weights to replace"
-        )));
+        return Err(EvalError::Argument {
+            message: format!("`{method}` is not a learned method, so it has no weights to replace"),
+        });
     }
     let (m, w) = (method.to_string(), weights.to_string());
     register_variant(registry, name, method, move |c| {
@@ -113,7 +116,7 @@ pub fn register_with_limits(
     w_max: f64,
 ) -> Result<(), EvalError> {
     register_variant(registry, name, method, move |c| {
-        c.sim.robot.v_max = c.sim.robot.v_max.min(v_max);
-        c.sim.robot.w_max = c.sim.robot.w_max.min(w_max);
+        c.sim.robot.limits.v_max = c.sim.robot.limits.v_max.min(v_max);
+        c.sim.robot.limits.w_max = c.sim.robot.limits.w_max.min(w_max);
     })
 }

@@ -78,7 +78,7 @@ pub fn run_episode_logged(
     agent.reset(&EpisodeStart {
         goal: obs.goal,
         goal_radius: cfg.episode.goal_radius,
-        dt: cfg.robot.dt,
+        dt: cfg.robot.limits.dt,
         seed: id.episode_seed,
     });
     let mut act = |agent: &mut dyn Agent, obs: &toponav_core::Observation| {

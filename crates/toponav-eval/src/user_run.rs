@@ -50,6 +50,7 @@ pub fn write_run_files(
     cfg: &TopoNavConfig,
     records: &[EpisodeRecord],
     reference: &str,
+    models: &crate::Models,
 ) -> Result<Vec<ResultRow>, EvalError> {
     let rows = write_results(out, plan, cfg, records)?;
     let input = ReportInput {
@@ -60,6 +61,7 @@ pub fn write_run_files(
         rows: &rows,
         dir: out,
         reference,
+        models,
     };
     let parts = ReportParts {
         pictures: false,

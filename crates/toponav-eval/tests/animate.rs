@@ -16,7 +16,7 @@ fn animate(max_frames: usize) -> (Vec<u8>, GifInfo, String, Vec<u8>) {
     let seed = 11; // a training seed: the test pins behaviour, reports nothing
     let world = Arc::new(Scenario::Open.generate(seed, &cfg.sim).unwrap());
     let mut env = Env::new(world, cfg.sim.clone()).unwrap();
-    let mut agent = make_agent("toponav-heuristic", &cfg).unwrap();
+    let mut agent = make_agent("toponav-heuristic", &cfg, &toponav_eval::Models::new()).unwrap();
     let id = EpisodeId {
         scenario: "open".into(),
         world_seed: seed,
@@ -99,7 +99,7 @@ fn animation_is_deterministic_and_leaves_the_record_unchanged() {
     cfg.sim.scenario.size = 20.0;
     let world = Arc::new(Scenario::Open.generate(11, &cfg.sim).unwrap());
     let mut env = Env::new(world, cfg.sim.clone()).unwrap();
-    let mut agent = make_agent("toponav-heuristic", &cfg).unwrap();
+    let mut agent = make_agent("toponav-heuristic", &cfg, &toponav_eval::Models::new()).unwrap();
     let id = EpisodeId {
         scenario: "open".into(),
         world_seed: 11,

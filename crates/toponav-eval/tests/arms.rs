@@ -29,7 +29,7 @@ fn start_of(obs: &toponav_core::Observation, c: &TopoNavConfig) -> toponav_core:
     toponav_core::EpisodeStart {
         goal: obs.goal,
         goal_radius: c.sim.episode.goal_radius,
-        dt: c.sim.robot.dt,
+        dt: c.sim.robot.limits.dt,
         seed: 1,
     }
 }
@@ -44,9 +44,33 @@ fn world(cfg: &TopoNavConfig) -> (Arc<World>, Arc<FreeMask>) {
 fn the_no_ground_truth_tour_differs_from_the_reference_tour_and_same_prior_keeps_it() {
     let (w, mask) = world(&cfg(Arm::Reference));
     let d = detector_for("placenav");
-    let reference = teach_traversal(&w, &mask, &cfg(Arm::Reference), SEED, d).unwrap();
-    let same = teach_traversal(&w, &mask, &cfg(Arm::SamePrior), SEED, d).unwrap();
-    let blind = teach_traversal(&w, &mask, &cfg(Arm::NoGroundTruth), SEED, d).unwrap();
+    let reference = teach_traversal(
+        &w,
+        &mask,
+        &cfg(Arm::Reference),
+        SEED,
+        d,
+        &toponav_eval::Models::new(),
+    )
+    .unwrap();
+    let same = teach_traversal(
+        &w,
+        &mask,
+        &cfg(Arm::SamePrior),
+        SEED,
+        d,
+        &toponav_eval::Models::new(),
+    )
+    .unwrap();
+    let blind = teach_traversal(
+        &w,
+        &mask,
+        &cfg(Arm::NoGroundTruth),
+        SEED,
+        d,
+        &toponav_eval::Models::new(),
+    )
+    .unwrap();
     assert_eq!(reference, same);
     assert!(!blind.is_empty());
     assert!(blind.duration_s >= 149.0, "{}", blind.duration_s);
@@ -60,10 +84,20 @@ fn the_global_localiser_finds_the_start_of_most_episodes_on_a_dead_reckoned_tour
     let mut c = cfg(Arm::NoGroundTruth);
     c.teach.duration_s = 300.0; // the evaluation's budget
     let (w, mask) = world(&c);
-    let exp = teach_traversal(&w, &mask, &c, SEED, detector_for("placenav")).unwrap();
+    let exp = teach_traversal(
+        &w,
+        &mask,
+        &c,
+        SEED,
+        detector_for("placenav"),
+        &toponav_eval::Models::new(),
+    )
+    .unwrap();
     let loc = GlobalLocaliser::new(&exp);
     let mut env = Env::with_free_mask(w.clone(), c.sim.clone(), mask.clone()).unwrap();
-    c.perception.plug(&mut env, "placenav").unwrap();
+    c.perception
+        .plug(&mut env, "placenav", &toponav_eval::Models::new())
+        .unwrap();
     let mut errors = Vec::new();
     for pair in 0..w.pairs.len() {
         let obs = env.reset(pair, 7 + pair as u64).unwrap().clone();
@@ -85,12 +119,24 @@ fn same_prior_gives_topomap_the_tour_and_toponav_its_topological_map() {
     let start = w.pairs[0].start;
     // TopoNav (Algorithm 1 over the learned agent's slots) starts from the
     // tour's map: more than its start and goal nodes before it moves.
-    let mut agent = make_agent("toponav-heuristic", &c).unwrap();
+    let mut agent = make_agent("toponav-heuristic", &c, &toponav_eval::Models::new()).unwrap();
     assert!(agent.accepts_prior_map() && !agent.accepts_experience());
     let mut given = false;
-    prepare_agent(agent.as_mut(), &w, &mask, &c, SEED, start, &mut given).unwrap();
+    prepare_agent(
+        agent.as_mut(),
+        &w,
+        &mask,
+        &c,
+        SEED,
+        start,
+        &mut given,
+        &toponav_eval::Models::new(),
+    )
+    .unwrap();
     let mut env = Env::with_free_mask(w.clone(), c.sim.clone(), mask.clone()).unwrap();
-    c.perception.plug(&mut env, "toponav-heuristic").unwrap();
+    c.perception
+        .plug(&mut env, "toponav-heuristic", &toponav_eval::Models::new())
+        .unwrap();
     let obs = env.reset(0, 1).unwrap().clone();
     agent.reset(&start_of(&obs, &c));
     agent.act(&obs);
@@ -101,15 +147,35 @@ fn same_prior_gives_topomap_the_tour_and_toponav_its_topological_map() {
     );
     // In the reference arm the same agent starts empty.
     let r = cfg(Arm::Reference);
-    let mut fresh = make_agent("toponav-heuristic", &r).unwrap();
+    let mut fresh = make_agent("toponav-heuristic", &r, &toponav_eval::Models::new()).unwrap();
     let mut given = false;
-    prepare_agent(fresh.as_mut(), &w, &mask, &r, SEED, start, &mut given).unwrap();
+    prepare_agent(
+        fresh.as_mut(),
+        &w,
+        &mask,
+        &r,
+        SEED,
+        start,
+        &mut given,
+        &toponav_eval::Models::new(),
+    )
+    .unwrap();
     assert!(!given);
     // topomap takes the tour itself and knows the grid before it moves.
-    let mut topo = make_agent("topomap", &c).unwrap();
+    let mut topo = make_agent("topomap", &c, &toponav_eval::Models::new()).unwrap();
     assert!(topo.accepts_experience() && !topo.needs_experience());
     let mut given = false;
-    prepare_agent(topo.as_mut(), &w, &mask, &c, SEED, start, &mut given).unwrap();
+    prepare_agent(
+        topo.as_mut(),
+        &w,
+        &mask,
+        &c,
+        SEED,
+        start,
+        &mut given,
+        &toponav_eval::Models::new(),
+    )
+    .unwrap();
     assert!(given);
     topo.reset(&start_of(&obs, &c));
     let known = |a: &dyn Agent| {
@@ -120,7 +186,7 @@ fn same_prior_gives_topomap_the_tour_and_toponav_its_topological_map() {
             .map_or(0.0, |x| x.1)
     };
     topo.act(&obs);
-    let mut plain = make_agent("topomap", &r).unwrap();
+    let mut plain = make_agent("topomap", &r, &toponav_eval::Models::new()).unwrap();
     plain.reset(&start_of(&obs, &c));
     plain.act(&obs);
     assert!(known(topo.as_ref()) > 2.0 * known(plain.as_ref()));

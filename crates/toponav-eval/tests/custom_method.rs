@@ -92,7 +92,17 @@ fn bad_registrations_are_refused() {
     }
     methods.register("mine", |_| Ok(straight("other"))).unwrap();
     assert!(methods.register("mine", |_| Ok(straight("mine"))).is_err());
-    let e = methods.make("mine", &cfg).err().unwrap().to_string();
+    let e = methods
+        .make("mine", &cfg, &toponav_eval::Models::new())
+        .err()
+        .unwrap()
+        .to_string();
     assert!(e.contains("calls itself `other`"), "{e}");
-    assert_eq!(methods.make("dwa", &cfg).unwrap().name(), "dwa");
+    assert_eq!(
+        methods
+            .make("dwa", &cfg, &toponav_eval::Models::new())
+            .unwrap()
+            .name(),
+        "dwa"
+    );
 }

@@ -74,7 +74,11 @@ fn a_short_training_run_learns_and_its_weights_round_trip() {
 #[test]
 fn the_shipped_weights_fit_the_default_configuration() {
     let cfg = TopoNavConfig::default();
-    let net = shared_distance_model(&cfg.experience.distance_weights).unwrap();
+    let net = shared_distance_model(
+        &cfg.experience.distance_weights,
+        &toponav_eval::Models::new(),
+    )
+    .unwrap();
     assert_eq!(net.cfg.horizon_s, cfg.experience.horizon_s);
     assert_eq!(net.cfg.feature_len, 64);
     assert!(net.cfg.rmse_pose_s.is_finite() && net.cfg.rmse_pose_s < net.cfg.horizon_s);
@@ -92,6 +96,6 @@ fn the_shipped_weights_fit_the_default_configuration() {
     let far = net.predict(&a, &d, &Pose2::new(-9.0, 0.0, 0.0), &d);
     assert!(near < far, "{near} {far}");
     for m in ["ving", "ltvn"] {
-        toponav_eval::methods::make_agent(m, &cfg).unwrap();
+        toponav_eval::methods::make_agent(m, &cfg, &toponav_eval::Models::new()).unwrap();
     }
 }

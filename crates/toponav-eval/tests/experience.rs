@@ -33,7 +33,9 @@ fn setup(
     let world = Arc::new(scenario.generate(SEED, &cfg.sim).unwrap());
     let mask = Arc::new(FreeMask::new(&world, cfg.sim.coverage.resolution));
     let mut env = Env::with_free_mask(world.clone(), cfg.sim.clone(), mask.clone()).unwrap();
-    cfg.perception.plug(&mut env, method).unwrap();
+    cfg.perception
+        .plug(&mut env, method, &toponav_eval::Models::new())
+        .unwrap();
     (world, mask, env)
 }
 
@@ -56,6 +58,7 @@ fn episode(
         SEED,
         world.pairs[pair].start,
         given,
+        &toponav_eval::Models::new(),
     )
     .unwrap();
     let id = EpisodeId {
@@ -72,8 +75,24 @@ fn the_teach_traversal_spends_its_budget_and_is_deterministic() {
     let cfg = cfg();
     let world = Arc::new(Scenario::Open.generate(SEED, &cfg.sim).unwrap());
     let mask = Arc::new(FreeMask::new(&world, cfg.sim.coverage.resolution));
-    let a = teach_traversal(&world, &mask, &cfg, SEED, detector_for("placenav")).unwrap();
-    let b = teach_traversal(&world, &mask, &cfg, SEED, detector_for("placenav")).unwrap();
+    let a = teach_traversal(
+        &world,
+        &mask,
+        &cfg,
+        SEED,
+        detector_for("placenav"),
+        &toponav_eval::Models::new(),
+    )
+    .unwrap();
+    let b = teach_traversal(
+        &world,
+        &mask,
+        &cfg,
+        SEED,
+        detector_for("placenav"),
+        &toponav_eval::Models::new(),
+    )
+    .unwrap();
     assert_eq!(a, b);
     assert!(
         a.duration_s >= cfg.teach.duration_s - 1.0 && a.duration_s <= cfg.teach.duration_s + 0.2,
@@ -107,7 +126,15 @@ fn the_teach_traversal_spends_its_budget_and_is_deterministic() {
             |im| (im.width, im.height) == (w, h) && im.data.len() == (w * h * 3) as usize
         )));
     // Another seed is another tour.
-    let c = teach_traversal(&world, &mask, &cfg, SEED + 1, detector_for("placenav")).unwrap();
+    let c = teach_traversal(
+        &world,
+        &mask,
+        &cfg,
+        SEED + 1,
+        detector_for("placenav"),
+        &toponav_eval::Models::new(),
+    )
+    .unwrap();
     assert_ne!(a.keyframes.len(), 0);
     assert_ne!(a, c);
 }
@@ -119,8 +146,17 @@ fn placenav_codes_every_place_with_the_shipped_descriptor_and_near_places_look_a
     let cfg = cfg();
     let world = Arc::new(Scenario::Features.generate(SEED, &cfg.sim).unwrap());
     let mask = Arc::new(FreeMask::new(&world, cfg.sim.coverage.resolution));
-    let exp = teach_traversal(&world, &mask, &cfg, SEED, detector_for("placenav")).unwrap();
-    let net = shared_place_model(&cfg.experience.place_weights).unwrap();
+    let exp = teach_traversal(
+        &world,
+        &mask,
+        &cfg,
+        SEED,
+        detector_for("placenav"),
+        &toponav_eval::Models::new(),
+    )
+    .unwrap();
+    let net =
+        shared_place_model(&cfg.experience.place_weights, &toponav_eval::Models::new()).unwrap();
     let g = PlaceNavAgent::build_graph(&exp, &cfg.experience, Some(net.as_ref()));
     let nodes = g.nodes();
     assert!(nodes.len() > 30);
@@ -160,14 +196,14 @@ fn each_experience_method_reaches_most_goals_of_a_training_world() {
     let cfg = cfg();
     for m in ["placenav", "ving", "ltvn"] {
         let (_, mask, mut env) = setup(Scenario::Open, m, &cfg);
-        let mut agent = make_agent(m, &cfg).unwrap();
+        let mut agent = make_agent(m, &cfg, &toponav_eval::Models::new()).unwrap();
         assert!(agent.needs_experience(), "{m}");
         assert_eq!(agent.lifelong(), m == "ltvn");
         let mut given = false;
         let mut ok = 0;
         for pair in 0..4 {
             if m != "ltvn" {
-                agent = make_agent(m, &cfg).unwrap();
+                agent = make_agent(m, &cfg, &toponav_eval::Models::new()).unwrap();
                 given = false;
             }
             let r = episode(&mut env, agent.as_mut(), &mask, &cfg, pair, &mut given);
@@ -202,7 +238,7 @@ fn counter(a: &dyn Agent, k: &str) -> f64 {
 fn ltvn_keeps_learning_across_the_episodes_of_a_world() {
     let cfg = cfg();
     let (_, mask, mut env) = setup(Scenario::Features, "ltvn", &cfg);
-    let mut agent = make_agent("ltvn", &cfg).unwrap();
+    let mut agent = make_agent("ltvn", &cfg, &toponav_eval::Models::new()).unwrap();
     let mut given = false;
     let mut confirmed = Vec::new();
     for pair in 0..3 {
@@ -223,7 +259,7 @@ fn ltvn_keeps_learning_across_the_episodes_of_a_world() {
 fn ltvn_adds_the_edges_it_drove_that_the_graph_lacked() {
     let cfg = cfg();
     let (_, mask, mut env) = setup(Scenario::Terrain, "ltvn", &cfg);
-    let mut agent = make_agent("ltvn", &cfg).unwrap();
+    let mut agent = make_agent("ltvn", &cfg, &toponav_eval::Models::new()).unwrap();
     let mut given = false;
     let mut added = Vec::new();
     for pair in 0..4 {

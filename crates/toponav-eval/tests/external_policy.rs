@@ -55,7 +55,9 @@ impl ExternalPolicy for Mirror {
 fn episode(cfg: &TopoNavConfig, agent: &mut HdqnAgent, pair: usize) -> EpisodeRecord {
     let world = Arc::new(Scenario::Open.generate(WORLD_SEED, &cfg.sim).unwrap());
     let mut env = Env::new(world, cfg.sim.clone()).unwrap();
-    cfg.perception.plug(&mut env, "toponav").unwrap();
+    cfg.perception
+        .plug(&mut env, "toponav", &toponav_eval::Models::new())
+        .unwrap();
     let id = EpisodeId {
         scenario: "open".into(),
         world_seed: WORLD_SEED,
@@ -71,7 +73,7 @@ fn with_policy(
     fixed: Option<usize>,
     pair: usize,
 ) -> (EpisodeRecord, usize, f64) {
-    let mut agent = trained_agent("toponav", cfg).unwrap();
+    let mut agent = trained_agent("toponav", cfg, &toponav_eval::Models::new()).unwrap();
     let calls = Arc::new(Mutex::new((0, 0.0)));
     agent.set_external(Some(Arc::new(Mutex::new(Mirror {
         level,
@@ -89,7 +91,7 @@ fn with_policy(
 fn mirroring_either_level_reproduces_the_agent_exactly() {
     let cfg = TopoNavConfig::default();
     for pair in [0, 3] {
-        let mut own = trained_agent("toponav", &cfg).unwrap();
+        let mut own = trained_agent("toponav", &cfg, &toponav_eval::Models::new()).unwrap();
         let reference = episode(&cfg, &mut own, pair);
         for level in [Level::Sub, Level::Meta] {
             let (rec, calls, reward) = with_policy(&cfg, level, None, pair);
@@ -113,7 +115,11 @@ fn the_external_policy_is_in_control() {
     let (rec, calls, _) = with_policy(&cfg, Level::Sub, Some(5), 0);
     assert!(!rec.success);
     assert!(calls > 100, "{calls}");
-    let reference = episode(&cfg, &mut trained_agent("toponav", &cfg).unwrap(), 0);
+    let reference = episode(
+        &cfg,
+        &mut trained_agent("toponav", &cfg, &toponav_eval::Models::new()).unwrap(),
+        0,
+    );
     assert!(
         rec.path_length_m < 0.25 * reference.path_length_m.max(1.0),
         "{} vs {}",
@@ -133,14 +139,14 @@ fn a_registered_method_gets_the_detector_it_asks_for() {
         "mine",
         toponav_eval::perception::DetectorChoice::Cnn,
         |cfg| {
-            let mut a = trained_agent("toponav", cfg)?;
+            let mut a = trained_agent("toponav", cfg, &toponav_eval::Models::new())?;
             a.rename("mine");
             Ok(Box::new(a))
         },
     )
     .unwrap();
     reg.register("plain", |cfg| {
-        let mut a = trained_agent("toponav", cfg)?;
+        let mut a = trained_agent("toponav", cfg, &toponav_eval::Models::new())?;
         a.rename("plain");
         Ok(Box::new(a))
     })
@@ -152,6 +158,12 @@ fn a_registered_method_gets_the_detector_it_asks_for() {
         reg.detector("toponav-no-attention"),
         DetectorChoice::CnnNoAttention
     );
-    let a = reg.make("mine", &TopoNavConfig::default()).unwrap();
+    let a = reg
+        .make(
+            "mine",
+            &TopoNavConfig::default(),
+            &toponav_eval::Models::new(),
+        )
+        .unwrap();
     assert_eq!(a.name(), "mine");
 }

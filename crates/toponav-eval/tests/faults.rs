@@ -25,14 +25,14 @@ fn run(
     cfg.sim.faults = faults;
     let world = Arc::new(Scenario::Open.generate(WORLD_SEED, &cfg.sim).unwrap());
     let mut env = Env::new(world, cfg.sim.clone()).unwrap();
-    let mut agent = make_agent("dwa", &cfg).unwrap();
+    let mut agent = make_agent("dwa", &cfg, &toponav_eval::Models::new()).unwrap();
     let id = EpisodeId {
         scenario: "open".into(),
         world_seed: WORLD_SEED,
         pair: 0,
         episode_seed: episode_seed(WORLD_SEED, 0),
     };
-    let dt = cfg.sim.robot.dt;
+    let dt = cfg.sim.robot.limits.dt;
     let mut last: Option<toponav_core::Pose2> = None;
     let mut speeds = Vec::new();
     let (rec, events) = run_episode_logged(&mut env, agent.as_mut(), &id, &mut |env, _, _, _| {

@@ -36,7 +36,8 @@ fn heuristic_reaches_the_goal_in_open_arenas_on_most_seeds() {
         let w = Arc::new(Scenario::Open.generate(seed, &cfg.sim).unwrap());
         for pair in 0..5 {
             let mut env = Env::new(w.clone(), cfg.sim.clone()).unwrap();
-            let mut agent = make_agent("toponav-heuristic", &cfg).unwrap();
+            let mut agent =
+                make_agent("toponav-heuristic", &cfg, &toponav_eval::Models::new()).unwrap();
             let id = EpisodeId {
                 scenario: "open".into(),
                 world_seed: seed,
@@ -67,7 +68,7 @@ fn heuristic_escapes_a_dead_end_that_traps_dwa_and_revisits_less() {
         let (mut ok, mut rev) = (0, 0);
         for seed in 0..6u64 {
             let mut env = Env::new(w.clone(), cfg.sim.clone()).unwrap();
-            let mut agent = make_agent(m, &cfg).unwrap();
+            let mut agent = make_agent(m, &cfg, &toponav_eval::Models::new()).unwrap();
             let id = EpisodeId {
                 scenario: "world:dead_end".into(),
                 world_seed: 0,

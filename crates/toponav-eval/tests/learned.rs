@@ -63,7 +63,7 @@ fn missing_weights_name_the_folder_and_the_fix() {
     let mut cfg = TopoNavConfig::default();
     let d = scratch("missing");
     cfg.learned.dir = d.display().to_string();
-    let Err(e) = trained_agent("toponav-no-map", &cfg) else {
+    let Err(e) = trained_agent("toponav-no-map", &cfg, &toponav_eval::Models::new()) else {
         panic!("loaded missing weights")
     };
     match &e {
@@ -76,7 +76,7 @@ fn missing_weights_name_the_folder_and_the_fix() {
         }
         other => panic!("{other}"),
     }
-    let Err(e) = make_agent("toponav-no-map", &cfg) else {
+    let Err(e) = make_agent("toponav-no-map", &cfg, &toponav_eval::Models::new()) else {
         panic!("loaded missing weights")
     };
     assert!(e.to_string().contains("no trained weights"), "{e}");
@@ -95,7 +95,7 @@ fn saved_weights_load_and_other_variants_are_refused() {
     let src = fresh_agent("toponav-no-map", &cfg, 7).unwrap();
     src.save(&d.join("toponav-no-map"), false).unwrap();
     cfg.learned.dir = d.display().to_string();
-    let a = trained_agent("toponav-no-map", &cfg).unwrap();
+    let a = trained_agent("toponav-no-map", &cfg, &toponav_eval::Models::new()).unwrap();
     assert!(!a.training());
     let s = vec![0.25f32; a.meta_state_dim()];
     assert_eq!(
@@ -109,7 +109,7 @@ fn saved_weights_load_and_other_variants_are_refused() {
         "toponav".into(),
         d.join("toponav-no-map").display().to_string(),
     );
-    let Err(e) = trained_agent("toponav", &cfg) else {
+    let Err(e) = trained_agent("toponav", &cfg, &toponav_eval::Models::new()) else {
         panic!("loaded another variant's weights")
     };
     assert!(e.to_string().contains("config.use_map"), "{e}");

@@ -18,8 +18,11 @@ fn map_nodes(remember: bool) -> Vec<u32> {
     (0..3)
         .map(|pair| {
             let mut env = Env::new(world.clone(), cfg.sim.clone()).unwrap();
-            cfg.perception.plug(&mut env, "toponav-heuristic").unwrap();
-            let mut agent = make_agent("toponav-heuristic", &cfg).unwrap();
+            cfg.perception
+                .plug(&mut env, "toponav-heuristic", &toponav_eval::Models::new())
+                .unwrap();
+            let mut agent =
+                make_agent("toponav-heuristic", &cfg, &toponav_eval::Models::new()).unwrap();
             let id = EpisodeId::new("terrain", seed, pair);
             run_episode(&mut env, agent.as_mut(), &id)
                 .unwrap()

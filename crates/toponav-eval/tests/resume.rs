@@ -170,7 +170,7 @@ fn a_journal_of_another_plan_or_a_corrupt_one_is_refused() {
         "{msg}"
     );
     let mut cfg2 = cfg.clone();
-    cfg2.sim.robot.v_max = 0.5;
+    cfg2.sim.robot.limits.v_max = 0.5;
     let msg = Journal::resume(&path, &fingerprint(&plan, &cfg2).unwrap())
         .unwrap_err()
         .to_string();

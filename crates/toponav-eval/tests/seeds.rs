@@ -202,10 +202,18 @@ fn extra_seeds_run_on_the_main_episodes_and_stay_out_of_the_rows() {
     let records = run_plan(&plan, &cfg, 2, &|_, _| {}).unwrap();
     let d = scratch("eval");
     let last = std::sync::Mutex::new((0, 0));
-    let md = seed_spread_section(&plan, &cfg, 2, &records, &d, &|done, total| {
-        let mut l = last.lock().unwrap();
-        *l = (l.0.max(done), total);
-    })
+    let md = seed_spread_section(
+        &plan,
+        &cfg,
+        2,
+        &records,
+        &d,
+        &|done, total| {
+            let mut l = last.lock().unwrap();
+            *l = (l.0.max(done), total);
+        },
+        &toponav_eval::Models::new(),
+    )
     .unwrap();
     assert_eq!(
         *last.lock().unwrap(),
@@ -236,10 +244,16 @@ fn extra_seeds_run_on_the_main_episodes_and_stay_out_of_the_rows() {
     // Off: no section, and a stale seeds.json goes.
     let mut off = cfg.clone();
     off.learned.seed_spread = false;
-    assert!(
-        seed_spread_section(&plan, &off, 2, &records, &d, &|_, _| {})
-            .unwrap()
-            .is_empty()
-    );
+    assert!(seed_spread_section(
+        &plan,
+        &off,
+        2,
+        &records,
+        &d,
+        &|_, _| {},
+        &toponav_eval::Models::new()
+    )
+    .unwrap()
+    .is_empty());
     assert!(!d.join("seeds.json").exists());
 }

@@ -16,8 +16,10 @@ fn episode(method: &str, tracing: bool) -> (String, Vec<AgentTrace>) {
     let seed = 1_000_002;
     let world = Arc::new(Scenario::Features.generate(seed, &cfg.sim).unwrap());
     let mut env = Env::new(world, cfg.sim.clone()).unwrap();
-    cfg.perception.plug(&mut env, method).unwrap();
-    let mut agent = make_agent(method, &cfg).unwrap();
+    cfg.perception
+        .plug(&mut env, method, &toponav_eval::Models::new())
+        .unwrap();
+    let mut agent = make_agent(method, &cfg, &toponav_eval::Models::new()).unwrap();
     agent.set_tracing(tracing);
     let id = EpisodeId::new("features", seed, 0);
     let mut traces = Vec::new();

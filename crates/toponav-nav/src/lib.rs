@@ -26,7 +26,7 @@
 //! let best = planner.generator().trajectory(d.best_index.unwrap());
 //! for pose in best.poses {
 //!     let clearance = wall.iter().map(|p| p.dist(pose.position())).fold(f64::MAX, f64::min);
-//!     assert!(clearance >= config.robot_radius + config.safety_margin);
+//!     assert!(clearance >= config.limits.radius + config.safety_margin);
 //! }
 //! // ...and the fastest straight candidate (0.7 m/s for 1.5 s ends 0.25 m
 //! // from the wall) was rejected.

@@ -100,7 +100,7 @@ fn run_with(
     time_limit: f64,
     settle: f64,
 ) -> Outcome {
-    let (acc_v, acc_w) = (cfg.acc_v, cfg.acc_w);
+    let (acc_v, acc_w) = (cfg.limits.acc_v, cfg.limits.acc_w);
     let mut agent = DwaAgent::new(cfg).expect("default config is valid");
     agent.reset(&EpisodeStart {
         goal,

@@ -92,7 +92,7 @@ struct Outcome {
 /// goal `goal` until the robot is `ESCAPE` from the start or `TIME_LIMIT`.
 fn run(world: &World, start: Pose2, goal: Vec2, seed: u64) -> Outcome {
     let cfg = DwaConfig::default();
-    let (acc_v, acc_w) = (cfg.acc_v, cfg.acc_w);
+    let (acc_v, acc_w) = (cfg.limits.acc_v, cfg.limits.acc_w);
     let mut planner = DwaPlanner::new(cfg).expect("default config is valid");
     let mut rng = Lcg(seed);
     let (mut pose, mut twist) = (start, Twist::ZERO);
@@ -274,7 +274,7 @@ fn rejection_follows_the_exact_clearance() {
     // 0.30 to 0.45 m from the robot in a random direction, plus scattered
     // points; random current velocities (at rest half the time).
     let cfg = DwaConfig::default();
-    let (r, big_r) = (cfg.robot_radius, cfg.reject_distance());
+    let (r, big_r) = (cfg.limits.radius, cfg.reject_distance());
     let mut planner = DwaPlanner::new(cfg.clone()).unwrap();
     let mut rng = Lcg(2024);
     let (mut checked, mut inside) = (0, 0);

@@ -127,7 +127,7 @@ pub(crate) fn describe<'py>(py: Python<'py>, spec: &EnvSpec) -> PyResult<Bound<'
     d.set_item("primitives", spec.config.hdqn.primitives.clone())?;
     d.set_item("pairs_per_world", spec.config.sim.scenario.pairs_per_world)?;
     d.set_item("method", spec.method.clone())?;
-    d.set_item("dt", spec.config.sim.robot.dt)?;
+    d.set_item("dt", spec.config.sim.robot.limits.dt)?;
     d.set_item("decision_period_s", spec.config.hdqn.decision_period_s)?;
     d.set_item("detector", detector_name(spec.detector))?;
     // The oracle reads the simulator's ground truth: no robot has one.

@@ -41,7 +41,7 @@ impl FrameState {
             start: pair.start,
             goal: pair.goal,
             goal_radius: cfg.episode.goal_radius,
-            robot_radius: cfg.robot.radius,
+            robot_radius: cfg.robot.limits.radius,
             odom_frame: env.odom_frame().unwrap_or(pair.start),
             trajectory: env.trajectory().to_vec(),
         })

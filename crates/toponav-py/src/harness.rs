@@ -164,13 +164,17 @@ pub fn evaluate(
     let cfg = spec.config.clone();
     let out = out.unwrap_or_else(|| PathBuf::from(format!("runs/eval-python-{name}-{seed}")));
     let result = py.detach(|| -> Result<String, String> {
+        // One set of models and teach traversals for the run and its
+        // report (whose "Prior experience" section lists the traversals).
+        let models = toponav_eval::Models::new();
         let opts = RunOptions {
             methods: Some(&registry),
+            models: Some(&models),
             ..RunOptions::default()
         };
         let records =
             run_plan_with(&plan, &cfg, jobs.max(1), &|_, _| {}, opts).map_err(|e| e.to_string())?;
-        let rows = write_run_files(&out, &plan, &cfg, &records, &plan.methods[0])
+        let rows = write_run_files(&out, &plan, &cfg, &records, &plan.methods[0], &models)
             .map_err(|e| e.to_string())?;
         serde_json::to_string(&rows).map_err(|e| e.to_string())
     });

@@ -47,6 +47,9 @@ pub struct EnvSpec {
     /// ground-truth oracle when asked for (a prototyping fast path, not
     /// deployable: a robot has no oracle).
     pub detector: DetectorChoice,
+    /// The detector model and trained weights, loaded once for every
+    /// copy of this environment.
+    pub models: Arc<toponav_eval::Models>,
 }
 
 /// The name of a detector choice, as `describe()` gives it.
@@ -110,6 +113,7 @@ impl EnvSpec {
             source,
             render_px: None,
             detector: detector_for(method),
+            models: Arc::default(),
         })
     }
 
@@ -133,7 +137,7 @@ impl EnvSpec {
     /// The agent with the method's trained weights (greedy), named after
     /// the method.
     pub fn agent(&self) -> Result<HdqnAgent, String> {
-        trained_agent(&self.method, &self.config).map_err(|e| e.to_string())
+        trained_agent(&self.method, &self.config, &self.models).map_err(|e| e.to_string())
     }
 
     /// Dimensions of the level's state vector: `(total, parts)` where the

@@ -368,7 +368,7 @@ fn make_env(spec: &EnvSpec, world: Arc<World>, mask: Arc<FreeMask>) -> Result<En
     // (`perf record` of one env stepping, BENCHMARKS.md).
     env.set_coverage_enabled(false);
     cfg.perception
-        .plug_choice(&mut env, spec.detector)
+        .plug_choice(&mut env, spec.detector, &spec.models)
         .map_err(|e| e.to_string())?;
     Ok(env)
 }
@@ -388,7 +388,7 @@ fn run_episode(
     agent.reset(&EpisodeStart {
         goal: obs.goal,
         goal_radius: cfg.episode.goal_radius,
-        dt: cfg.robot.dt,
+        dt: cfg.robot.limits.dt,
         seed,
     });
     {

@@ -232,7 +232,7 @@ fn the_node_survives_a_flood_a_fast_scan_and_a_stall() {
     load.join().expect("publisher thread");
     // The node's control period (`sim.robot.dt`) and stale timeout, as it
     // runs them (defaults).
-    let period = toponav_eval::TopoNavConfig::default().sim.robot.dt;
+    let period = toponav_eval::TopoNavConfig::default().sim.robot.limits.dt;
     let stale_s = toponav_ros2::params::RosParams::default()
         .node
         .stale_timeout_s;

@@ -66,13 +66,13 @@ fn main() {
     let mut cfg = SimConfig::default();
     cfg.lidar.beams = 180;
     cfg.lidar.range_max = 20.0;
-    cfg.robot.dt = 0.1;
+    cfg.robot.limits.dt = 0.1;
 
     let mut world = random_circles(40.0, n, seed);
-    let start = free_start(&world, cfg.robot.radius, 0.3);
+    let start = free_start(&world, cfg.robot.limits.radius, 0.3);
     let goal = world.max - Vec2::new(1.0, 1.0);
     if let Some(p) = &dump_path {
-        dump(&world, start, goal, cfg.robot.radius, p);
+        dump(&world, start, goal, cfg.robot.limits.radius, p);
     }
     world.pairs = vec![StartGoal {
         start,

@@ -3,6 +3,7 @@
 
 use crate::error::SimError;
 use serde::{Deserialize, Serialize};
+use toponav_core::RobotLimits;
 
 /// The whole simulator configuration (`[sim]` in a TopoNav config file).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
@@ -28,24 +29,17 @@ pub struct SimConfig {
     pub faults: crate::faults::FaultConfig,
 }
 
-/// Differential-drive robot like the paper's Clearpath Jackal.
+/// Differential-drive robot like the paper's Clearpath Jackal: its
+/// kinematic limits (shared with the DWA) and how terrain and contacts
+/// treat it. In a config file every field is a key of `[sim.robot]`
+/// (`radius`, `v_max`, ..., `max_slope`), as before the limits became one
+/// struct.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
+#[serde(from = "RobotKeys", into = "RobotKeys")]
 pub struct RobotConfig {
-    /// Body radius, metres (Jackal footprint ~0.5 x 0.43 m: a 0.3 m disk).
-    pub radius: f64,
-    /// Maximum forward speed, m/s (Jackal's 2.0 m/s capped at 1.0 for safety).
-    pub v_max: f64,
-    /// Maximum reverse speed, m/s (positive number; 0 = no reversing).
-    pub v_reverse_max: f64,
-    /// Maximum angular speed, rad/s.
-    pub w_max: f64,
-    /// Linear acceleration limit, m/s^2.
-    pub acc_v: f64,
-    /// Angular acceleration limit, rad/s^2.
-    pub acc_w: f64,
-    /// Control period, seconds (10 Hz).
-    pub dt: f64,
+    /// Body radius, speeds, accelerations and control period
+    /// ([`RobotLimits`]): what every local planner plans with.
+    pub limits: RobotLimits,
     /// Slope (rise over run) above which terrain is not traversable (0.5 = 26.6 deg).
     pub max_slope: f64,
     /// Speed lost uphill at `max_slope`, fraction: speed factor is
@@ -58,16 +52,71 @@ pub struct RobotConfig {
 impl Default for RobotConfig {
     fn default() -> Self {
         Self {
-            radius: 0.3,
-            v_max: 1.0,
-            v_reverse_max: 0.0,
-            w_max: 2.0,
-            acc_v: 1.0,
-            acc_w: 3.0,
-            dt: 0.1,
+            limits: RobotLimits::default(),
             max_slope: 0.5,
             slope_slowdown: 0.6,
             end_on_collision: false,
+        }
+    }
+}
+
+/// `[sim.robot]` as written in a file: [`RobotConfig`]'s fields with the
+/// limits' keys at the same level (serde's `flatten` cannot be combined with
+/// `deny_unknown_fields`).
+#[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+struct RobotKeys {
+    radius: f64,
+    v_max: f64,
+    v_reverse_max: f64,
+    w_max: f64,
+    acc_v: f64,
+    acc_w: f64,
+    dt: f64,
+    max_slope: f64,
+    slope_slowdown: f64,
+    end_on_collision: bool,
+}
+
+impl Default for RobotKeys {
+    fn default() -> Self {
+        RobotConfig::default().into()
+    }
+}
+
+impl From<RobotKeys> for RobotConfig {
+    fn from(k: RobotKeys) -> Self {
+        Self {
+            limits: RobotLimits {
+                radius: k.radius,
+                v_max: k.v_max,
+                v_reverse_max: k.v_reverse_max,
+                w_max: k.w_max,
+                acc_v: k.acc_v,
+                acc_w: k.acc_w,
+                dt: k.dt,
+            },
+            max_slope: k.max_slope,
+            slope_slowdown: k.slope_slowdown,
+            end_on_collision: k.end_on_collision,
+        }
+    }
+}
+
+impl From<RobotConfig> for RobotKeys {
+    fn from(c: RobotConfig) -> Self {
+        let l = c.limits;
+        Self {
+            radius: l.radius,
+            v_max: l.v_max,
+            v_reverse_max: l.v_reverse_max,
+            w_max: l.w_max,
+            acc_v: l.acc_v,
+            acc_w: l.acc_w,
+            dt: l.dt,
+            max_slope: c.max_slope,
+            slope_slowdown: c.slope_slowdown,
+            end_on_collision: c.end_on_collision,
         }
     }
 }
@@ -281,14 +330,14 @@ impl SimConfig {
     /// Checks every field's range; the error names the field.
     pub fn validate(&self) -> Result<(), SimError> {
         let r = &self.robot;
-        pos(r.radius, "sim.robot.radius")?;
-        pos(r.v_max, "sim.robot.v_max")?;
-        nonneg(r.v_reverse_max, "sim.robot.v_reverse_max")?;
-        pos(r.w_max, "sim.robot.w_max")?;
-        pos(r.acc_v, "sim.robot.acc_v")?;
-        pos(r.acc_w, "sim.robot.acc_w")?;
-        pos(r.dt, "sim.robot.dt")?;
-        check(r.dt <= 1.0, "sim.robot.dt", "must be at most 1 s")?;
+        pos(r.limits.radius, "sim.robot.radius")?;
+        pos(r.limits.v_max, "sim.robot.v_max")?;
+        nonneg(r.limits.v_reverse_max, "sim.robot.v_reverse_max")?;
+        pos(r.limits.w_max, "sim.robot.w_max")?;
+        pos(r.limits.acc_v, "sim.robot.acc_v")?;
+        pos(r.limits.acc_w, "sim.robot.acc_w")?;
+        pos(r.limits.dt, "sim.robot.dt")?;
+        check(r.limits.dt <= 1.0, "sim.robot.dt", "must be at most 1 s")?;
         pos(r.max_slope, "sim.robot.max_slope")?;
         unit(r.slope_slowdown, "sim.robot.slope_slowdown")?;
         let l = &self.lidar;

@@ -94,11 +94,11 @@ impl Env {
             });
         }
         let oracle = OracleDetector::new(&world, &cfg.oracle);
-        let detect_every = every(cfg.oracle.rate_hz, cfg.robot.dt);
+        let detect_every = every(cfg.oracle.rate_hz, cfg.robot.limits.dt);
         Ok(Self {
             lidar: Lidar::new(&cfg.lidar),
-            coverage_every: every(cfg.coverage.rate_hz, cfg.robot.dt),
-            elevation_every: every(cfg.elevation.rate_hz, cfg.robot.dt),
+            coverage_every: every(cfg.coverage.rate_hz, cfg.robot.limits.dt),
+            elevation_every: every(cfg.elevation.rate_hz, cfg.robot.limits.dt),
             world,
             mask,
             cfg,
@@ -150,7 +150,8 @@ impl Env {
         let odom = OdometryModel::new(&self.cfg.odometry, sg.start);
         let coverage = Coverage::new(&self.mask, &self.cfg.coverage, sg.start.position());
         let ep_cfg = &self.cfg.episode;
-        let time_limit_s = (ep_cfg.time_limit_factor * sg.shortest_path_m / self.cfg.robot.v_max)
+        let time_limit_s = (ep_cfg.time_limit_factor * sg.shortest_path_m
+            / self.cfg.robot.limits.v_max)
             .max(ep_cfg.min_time_limit_s);
         let obs = Observation {
             goal: sg.start.inverse_transform(sg.goal),
@@ -267,7 +268,9 @@ impl Env {
     }
 
     fn blocked(&self, p: Pose2) -> bool {
-        !self.world.is_free(p.position(), self.cfg.robot.radius)
+        !self
+            .world
+            .is_free(p.position(), self.cfg.robot.limits.radius)
     }
 
     /// The latest observation (default before the first reset).

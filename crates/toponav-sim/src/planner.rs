@@ -65,7 +65,7 @@ impl GridPlanner {
             .scenario
             .planner_resolution
             .max(ext.x.max(ext.y) / 2000.0);
-        Self::new(world, res, cfg.robot.radius)
+        Self::new(world, res, cfg.robot.limits.radius)
     }
 
     /// Rasterises `world` for a robot of radius `radius` (metres).

@@ -8,10 +8,10 @@ use toponav_core::{normalize_angle, Pose2, Twist};
 pub fn limit_command(cfg: &RobotConfig, current: Twist, cmd: Twist) -> Twist {
     let v_cmd = if cmd.v.is_finite() { cmd.v } else { 0.0 };
     let w_cmd = if cmd.w.is_finite() { cmd.w } else { 0.0 };
-    let v = v_cmd.clamp(-cfg.v_reverse_max, cfg.v_max);
-    let w = w_cmd.clamp(-cfg.w_max, cfg.w_max);
-    let dv = cfg.acc_v * cfg.dt;
-    let dw = cfg.acc_w * cfg.dt;
+    let v = v_cmd.clamp(-cfg.limits.v_reverse_max, cfg.limits.v_max);
+    let w = w_cmd.clamp(-cfg.limits.w_max, cfg.limits.w_max);
+    let dv = cfg.limits.acc_v * cfg.limits.dt;
+    let dw = cfg.limits.acc_w * cfg.limits.dt;
     Twist::new(
         v.clamp(current.v - dv, current.v + dv),
         w.clamp(current.w - dw, current.w + dw),
@@ -43,13 +43,15 @@ mod tests {
     fn limits_hold() {
         let cfg = RobotConfig::default();
         let t = limit_command(&cfg, Twist::ZERO, Twist::new(5.0, -9.0));
-        assert!((t.v - cfg.acc_v * cfg.dt).abs() < 1e-12);
-        assert!((t.w + cfg.acc_w * cfg.dt).abs() < 1e-12);
+        assert!((t.v - cfg.limits.acc_v * cfg.limits.dt).abs() < 1e-12);
+        assert!((t.w + cfg.limits.acc_w * cfg.limits.dt).abs() < 1e-12);
         let mut cur = Twist::ZERO;
         for _ in 0..100 {
             cur = limit_command(&cfg, cur, Twist::new(5.0, -9.0));
         }
-        assert!((cur.v - cfg.v_max).abs() < 1e-12 && (cur.w + cfg.w_max).abs() < 1e-12);
+        assert!(
+            (cur.v - cfg.limits.v_max).abs() < 1e-12 && (cur.w + cfg.limits.w_max).abs() < 1e-12
+        );
         let back = limit_command(&cfg, Twist::ZERO, Twist::new(-1.0, 0.0));
         assert_eq!(back.v, 0.0, "no reversing by default");
         let nan = limit_command(&cfg, Twist::ZERO, Twist::new(f64::NAN, f64::INFINITY));

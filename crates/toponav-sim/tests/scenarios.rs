@@ -13,7 +13,7 @@ fn every_scenario_generates_solvable_pairs() {
             let w = s.generate(seed, &cfg).unwrap();
             assert_eq!(w.pairs.len(), 10, "{s:?}");
             for p in &w.pairs {
-                assert!(w.is_free(p.start.position(), cfg.robot.radius));
+                assert!(w.is_free(p.start.position(), cfg.robot.limits.radius));
                 let straight = p.start.position().dist(p.goal);
                 assert!(
                     p.shortest_path_m >= straight - 1e-6,
@@ -147,7 +147,7 @@ fn goal_reached_terminates_with_reward_and_time_limit_truncates() {
 #[test]
 fn bumping_the_same_spot_is_one_incident_coming_back_later_is_another() {
     let mut cfg = SimConfig::default();
-    cfg.robot.v_reverse_max = 1.0;
+    cfg.robot.limits.v_reverse_max = 1.0;
     let mut env = Env::new(Arc::new(corridor_world()), cfg).unwrap();
     env.reset(0, 1).unwrap();
     let drive = |env: &mut Env, v: f64, steps: usize| {

@@ -53,7 +53,7 @@ fn median(mut v: Vec<f64>) -> f64 {
 
 /// Steps per second of the full simulator step in `world`.
 fn steps_per_s(world: World, cfg: &SimConfig, steps: usize, repeats: usize) -> Result<f64> {
-    let start = free_start(&world, cfg.robot.radius, 0.3);
+    let start = free_start(&world, cfg.robot.limits.radius, 0.3);
     let mut w = world;
     w.pairs = vec![StartGoal {
         start,

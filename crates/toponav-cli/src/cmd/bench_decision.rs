@@ -116,7 +116,7 @@ fn drive<A: Agent>(
         agent.reset(&EpisodeStart {
             goal: obs.goal,
             goal_radius: cfg.episode.goal_radius,
-            dt: cfg.robot.dt,
+            dt: cfg.robot.limits.dt,
             seed: episode as u64,
         });
         episode += 1;
@@ -167,7 +167,8 @@ pub fn figures(quick: bool) -> Result<Vec<DecisionFig>> {
     let world = Arc::new(Scenario::Features.generate(2_000_000, &cfg.sim)?);
     let mut env = Env::new(world, cfg.sim.clone())?;
     env.set_coverage_enabled(false);
-    let learned = toponav_eval::learned::trained_agent("toponav", &cfg)?;
+    let learned =
+        toponav_eval::learned::trained_agent("toponav", &cfg, &toponav_eval::Models::new())?;
     let k = learned.config().max_candidates;
     let radius = learned.config().candidate_radius_m;
     let mut figs = Vec::new();
@@ -179,7 +180,7 @@ pub fn figures(quick: bool) -> Result<Vec<DecisionFig>> {
         mcfg.feature_threshold = cfg.perception.feature_threshold;
         let json = prior_map(n, &mcfg, 11)?.to_json();
         let mut agent: HdqnAgent = learned.clone();
-        agent.set_prior_map(&json).map_err(anyhow::Error::msg)?;
+        agent.set_prior_map(&json)?;
         drop(json);
         eprintln!(
             "bench:   {n}-node prior map built and loaded in {:.1} s",
@@ -256,7 +257,7 @@ pub fn figures(quick: bool) -> Result<Vec<DecisionFig>> {
             cfg.toponav_for_sim(),
             cfg.dwa_for_robot(),
         )?;
-        agent.set_prior_map(&json).map_err(anyhow::Error::msg)?;
+        agent.set_prior_map(&json)?;
         drop(json);
         eprintln!(
             "bench:   {n}-node prior map (heuristic) in {:.1} s",

@@ -166,9 +166,10 @@ pub fn run(a: DatasetArgs) -> Result<()> {
         let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0xCA3E_7A00_0000_0000);
         let start = wi as usize * a.per_world;
         for i in start..(start + a.per_world).min(a.n) {
-            let pose = free_pose(&world, cfg.sim.robot.radius, &mut rng).ok_or_else(|| {
-                anyhow::anyhow!("no free pose in {} seed {seed}", scenario.name())
-            })?;
+            let pose =
+                free_pose(&world, cfg.sim.robot.limits.radius, &mut rng).ok_or_else(|| {
+                    anyhow::anyhow!("no free pose in {} seed {seed}", scenario.name())
+                })?;
             img.header.seq = i as u64;
             let cols = camera.render(&world, pose, &mut rng, &mut img);
             let boxes = camera.labels(&world, &cols);

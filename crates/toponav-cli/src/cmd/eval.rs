@@ -365,8 +365,12 @@ fn execute(a: &EvalArgs, r: Resolved) -> Result<()> {
     let pbar = EvalProgress::new("episodes");
     let bar = &pbar.bar;
     let progress = |done: usize, total: usize| pbar.update(done, total);
+    // Weights, models and teach traversals: loaded or recorded once for
+    // the evaluation and the report's own runs.
+    let models = toponav_eval::Models::new();
     let opts = RunOptions {
         journal: Some(&journal),
+        models: Some(&models),
         ..RunOptions::default()
     };
     let records = run_plan_with(&plan, &cfg, jobs, &progress, opts)?;
@@ -383,6 +387,7 @@ fn execute(a: &EvalArgs, r: Resolved) -> Result<()> {
         rows: &rows,
         dir: &dir,
         reference: REFERENCE,
+        models: &models,
     };
     report(input, a, &fault_list, &pbar)?;
     let run_now = pbar.run_now(records.len());

@@ -293,6 +293,7 @@ pub fn run(a: BarnArgs, saved: Option<BarnInvocation>) -> Result<()> {
     let opts = RunOptions {
         journal: Some(&journal),
         methods: Some(&registry),
+        models: None,
     };
     let progress = |done: usize, total: usize| pbar.update(done, total);
     let records = run_plan_with(&plan, &cfg, a.jobs, &progress, opts)?;

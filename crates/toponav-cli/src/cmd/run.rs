@@ -207,7 +207,9 @@ pub fn run(a: RunArgs) -> Result<()> {
         &format!("run-{safe}-{}-{}-{}", a.method, a.seed, a.pair),
     );
     prepare_out_dir(&dir)?;
-    let mut agent = make_agent(&a.method, &cfg)?;
+    // The method's weights and models, and the world's teach traversal.
+    let models = toponav_eval::Models::new();
+    let mut agent = make_agent(&a.method, &cfg, &models)?;
     if let Some(prior) = &a.prior_map {
         let text = prior_map_json(prior, world.pairs[a.pair].start)?;
         agent
@@ -215,7 +217,7 @@ pub fn run(a: RunArgs) -> Result<()> {
             .map_err(|e| bad(format!("--prior-map {}: {e}", prior.display())))?;
     }
     let mut env = Env::new(world.clone(), cfg.sim.clone())?;
-    cfg.perception.plug(&mut env, &a.method)?;
+    cfg.perception.plug(&mut env, &a.method, &models)?;
     // placenav, ving, ltvn: the world's teach traversal and the initial pose.
     toponav_eval::teach::prepare_agent(
         agent.as_mut(),
@@ -225,6 +227,7 @@ pub fn run(a: RunArgs) -> Result<()> {
         world_seed,
         world.pairs[a.pair].start,
         &mut false,
+        &models,
     )?;
     let id = EpisodeId {
         scenario: label.clone(),
@@ -276,7 +279,7 @@ pub fn run(a: RunArgs) -> Result<()> {
         .trajectory()
         .iter()
         .enumerate()
-        .map(|(i, p)| [i as f64 * cfg.sim.robot.dt, p.x, p.y, p.theta])
+        .map(|(i, p)| [i as f64 * cfg.sim.robot.limits.dt, p.x, p.y, p.theta])
         .collect();
     let summary = agent.summary();
     let episode = json!({

@@ -151,7 +151,7 @@ impl BagRecorder {
         }
         if self.seen.scan != Some(obs.scan.header.seq) {
             self.seen.scan = Some(obs.scan.header.seq);
-            let dt = env.config().robot.dt;
+            let dt = env.config().robot.limits.dt;
             let m = outbound::scan_to_ros(&obs.scan, LASER, dt);
             self.write(self.ch.scan, obs.scan.header.stamp, &m)?;
         }

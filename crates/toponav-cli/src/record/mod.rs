@@ -43,7 +43,7 @@ pub fn rerun_recorder(
 ) -> anyhow::Result<Option<rerun_rec::RerunRecorder>> {
     use rerun_rec::{RerunRecorder, RerunSetup};
     let setup = || RerunSetup {
-        robot_radius_m: cfg.sim.robot.radius,
+        robot_radius_m: cfg.sim.robot.limits.radius,
         camera: toponav_core::CameraIntrinsics::from_hfov(
             cfg.perception.camera.width,
             cfg.perception.camera.height,

@@ -2,7 +2,7 @@
 //! (and all together), for the robustness table of `toponav eval --faults`
 //! ([`crate::report::faults`]).
 
-use crate::evaluate::run_plan;
+use crate::models::Models;
 use crate::plan::EvalPlan;
 use crate::results::{aggregate_all, ResultRow};
 use crate::{EpisodeRecord, EvalError, TopoNavConfig};
@@ -20,7 +20,7 @@ pub struct FaultCase {
 /// The columns for `list`: each fault alone, then all together when
 /// there are several.
 pub fn cases(list: &[(String, f64)]) -> Result<Vec<FaultCase>, EvalError> {
-    let err = |e: toponav_sim::SimError| EvalError::Invalid(e.to_string());
+    let err = EvalError::Sim;
     let mut out = Vec::new();
     for (k, v) in list {
         out.push(FaultCase {
@@ -82,13 +82,23 @@ pub fn run_cases(
     jobs: usize,
     cases: &[FaultCase],
     progress: &(dyn Fn(usize, usize, usize) + Sync),
+    models: &Models,
 ) -> Result<Vec<FaultRun>, EvalError> {
     let labels = plan.labels();
     let mut out = Vec::new();
     for (i, case) in cases.iter().enumerate() {
         let mut c = cfg.clone();
         c.sim.faults = case.faults.clone();
-        let records = run_plan(plan, &c, jobs, &|d, t| progress(i, d, t))?;
+        let records = crate::evaluate::run_plan_with(
+            plan,
+            &c,
+            jobs,
+            &|d, t| progress(i, d, t),
+            crate::evaluate::RunOptions {
+                models: Some(models),
+                ..Default::default()
+            },
+        )?;
         out.push(FaultRun {
             case: case.clone(),
             rows: aggregate_all(&records, &labels, &plan.methods),

@@ -5,9 +5,9 @@
 
 use crate::config::TopoNavConfig;
 use crate::error::EvalError;
-use crate::evaluate::run_plan;
 use crate::learned::is_learned;
 use crate::metrics::EpisodeRecord;
+use crate::models::Models;
 use crate::perception::resolve;
 use crate::plan::EvalPlan;
 use std::collections::BTreeSet;
@@ -82,6 +82,7 @@ pub fn run_extra_seeds(
     main: &[EpisodeRecord],
     jobs: usize,
     progress: &(dyn Fn(usize, usize) + Sync),
+    models: &Models,
 ) -> Result<Vec<SeedRecords>, EvalError> {
     let numbers: BTreeSet<u64> = seeds
         .iter()
@@ -107,7 +108,16 @@ pub fn run_extra_seeds(
             methods: methods.iter().map(|x| x.0.clone()).collect(),
             ..plan.clone()
         };
-        let recs = run_plan(&p, &c, jobs, &|d, _| progress(offset + d, total))?;
+        let recs = crate::evaluate::run_plan_with(
+            &p,
+            &c,
+            jobs,
+            &|d, _| progress(offset + d, total),
+            crate::evaluate::RunOptions {
+                models: Some(models),
+                ..Default::default()
+            },
+        )?;
         offset += p.methods.len() * per_method;
         for (m, dir) in methods {
             let mine: Vec<EpisodeRecord> = recs.iter().filter(|r| r.method == m).cloned().collect();
@@ -119,9 +129,12 @@ pub fn run_extra_seeds(
                 .map(key)
                 .eq(main.iter().filter(|r| r.method == m).map(key))
             {
-                return Err(EvalError::Invalid(format!(
-                    "seed spread: the episodes of `{m}` seed {n} differ from the main evaluation's"
-                )));
+                return Err(EvalError::Internal {
+                    message: format!(
+                        "seed spread: the episodes of `{m}` seed {n} differ from the main \
+                         evaluation's"
+                    ),
+                });
             }
             out.push(SeedRecords {
                 method: m,

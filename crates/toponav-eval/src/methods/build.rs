@@ -4,6 +4,7 @@
 
 use crate::config::TopoNavConfig;
 use crate::error::EvalError;
+use crate::models::Models;
 use toponav_core::Agent;
 use toponav_nav::{
     DwaAgent, FrontierAgent, FrontierRule, LtvnAgent, PlaceNavAgent, TopoNavAgent, TopomapAgent,
@@ -11,43 +12,70 @@ use toponav_nav::{
 };
 
 fn invalid(name: &str) -> impl Fn(toponav_nav::NavError) -> EvalError + '_ {
-    move |e| EvalError::Invalid(format!("{name}: {e}"))
+    move |e| EvalError::Method {
+        method: name.to_string(),
+        message: e.to_string(),
+    }
 }
 
 /// A learned h-DQN method with its shipped (or configured) weights; see
 /// [`crate::learned`].
-pub(super) fn trained(name: &str, cfg: &TopoNavConfig) -> Result<Box<dyn Agent>, EvalError> {
-    Ok(Box::new(crate::learned::trained_agent(name, cfg)?))
+pub(super) fn trained(
+    name: &str,
+    cfg: &TopoNavConfig,
+    models: &Models,
+) -> Result<Box<dyn Agent>, EvalError> {
+    Ok(Box::new(crate::learned::trained_agent(name, cfg, models)?))
 }
 
 /// An h-DQN agent without weights: the heuristic twins, whose
 /// meta-policy is Algorithm 1 and driver the DWA (no network is used).
-pub(super) fn fresh(name: &str, cfg: &TopoNavConfig) -> Result<Box<dyn Agent>, EvalError> {
+pub(super) fn fresh(
+    name: &str,
+    cfg: &TopoNavConfig,
+    _models: &Models,
+) -> Result<Box<dyn Agent>, EvalError> {
     Ok(Box::new(crate::learned::fresh_agent(name, cfg, 0)?))
 }
 
 /// Algorithm 2 read literally, with its own candidates.
-pub(super) fn algorithm2(name: &str, cfg: &TopoNavConfig) -> Result<Box<dyn Agent>, EvalError> {
+pub(super) fn algorithm2(
+    name: &str,
+    cfg: &TopoNavConfig,
+    _models: &Models,
+) -> Result<Box<dyn Agent>, EvalError> {
     let a = TopoNavAgent::new(name, cfg.toponav_for_sim(), cfg.dwa_for_robot());
     Ok(Box::new(a.map_err(invalid(name))?))
 }
 
 /// The DWA alone, with its own critic weights (`[dwa_method]`).
-pub(super) fn dwa(name: &str, cfg: &TopoNavConfig) -> Result<Box<dyn Agent>, EvalError> {
+pub(super) fn dwa(
+    name: &str,
+    cfg: &TopoNavConfig,
+    _models: &Models,
+) -> Result<Box<dyn Agent>, EvalError> {
     Ok(Box::new(
         DwaAgent::new(cfg.dwa_method_for_robot()).map_err(invalid(name))?,
     ))
 }
 
 /// Topomap (Blochliger et al.): a metric grid clustered into places.
-pub(super) fn topomap(name: &str, cfg: &TopoNavConfig) -> Result<Box<dyn Agent>, EvalError> {
+pub(super) fn topomap(
+    name: &str,
+    cfg: &TopoNavConfig,
+    _models: &Models,
+) -> Result<Box<dyn Agent>, EvalError> {
     let a = TopomapAgent::new(cfg.topomap.clone(), cfg.dwa_for_robot());
     Ok(Box::new(a.map_err(invalid(name))?))
 }
 
 /// Frontier exploration: toward the goal (`frontier`) or Yamauchi's
 /// nearest frontier (`frontier-nearest`).
-pub(super) fn frontier(name: &str, cfg: &TopoNavConfig) -> Result<Box<dyn Agent>, EvalError> {
+pub(super) fn frontier(
+    name: &str,
+    cfg: &TopoNavConfig,
+    _models: &Models,
+) -> Result<Box<dyn Agent>, EvalError> {
     let (f, dwa) = (cfg.frontier.clone(), cfg.dwa_for_robot());
     let a = match name {
         "frontier-nearest" => FrontierAgent::with_rule(f, dwa, FrontierRule::Nearest),
@@ -61,18 +89,26 @@ pub(super) fn frontier(name: &str, cfg: &TopoNavConfig) -> Result<Box<dyn Agent>
 /// ridge head fitted on each world's tour (`distance_model = "ridge"`, and
 /// always for `ving-ridge` / `ltvn-ridge`, the component ablation reported
 /// under its own name).
-pub(super) fn experience(name: &str, cfg: &TopoNavConfig) -> Result<Box<dyn Agent>, EvalError> {
+pub(super) fn experience(
+    name: &str,
+    cfg: &TopoNavConfig,
+    models: &Models,
+) -> Result<Box<dyn Agent>, EvalError> {
     use toponav_nav::experience::{DistanceModel, TemporalDistance};
     let base = name.strip_suffix("-ridge");
     let model: Option<std::sync::Arc<dyn TemporalDistance>> =
         match (base, cfg.experience.distance_model) {
             (None, DistanceModel::Learned) => Some(crate::distance::shared_distance_model(
                 &cfg.experience.distance_weights,
+                models,
             )?),
             _ => None,
         };
     let (exp, dwa) = (cfg.experience.clone(), cfg.dwa_for_robot());
-    let bad = |e: toponav_nav::NavError| EvalError::Invalid(format!("{name}: {e}"));
+    let bad = |e: toponav_nav::NavError| EvalError::Method {
+        method: name.to_string(),
+        message: e.to_string(),
+    };
     let agent: Box<dyn Agent> = if base.unwrap_or(name) == "ving" {
         Box::new(VingAgent::with_model(exp, dwa, model).map_err(bad)?)
     } else {
@@ -91,18 +127,26 @@ pub(super) fn experience(name: &str, cfg: &TopoNavConfig) -> Result<Box<dyn Agen
 /// place_descriptor = "learned"`, the default), or with the LiDAR ring key
 /// and detector features alone (`place_descriptor = "features"`, and always
 /// for `placenav-features`, the component ablation under its own name).
-pub(super) fn placenav(name: &str, cfg: &TopoNavConfig) -> Result<Box<dyn Agent>, EvalError> {
+pub(super) fn placenav(
+    name: &str,
+    cfg: &TopoNavConfig,
+    models: &Models,
+) -> Result<Box<dyn Agent>, EvalError> {
     use toponav_nav::experience::{PlaceAppearance, PlaceEncoder};
     let learned = name == "placenav" && cfg.experience.place_descriptor == PlaceAppearance::Learned;
     let encoder: Option<std::sync::Arc<dyn PlaceEncoder>> = if learned {
         Some(crate::place::shared_place_model(
             &cfg.experience.place_weights,
+            models,
         )?)
     } else {
         None
     };
     let agent = PlaceNavAgent::with_encoder(cfg.experience.clone(), cfg.dwa_for_robot(), encoder)
-        .map_err(|e| EvalError::Invalid(format!("{name}: {e}")))?;
+        .map_err(|e| EvalError::Method {
+        method: name.to_string(),
+        message: e.to_string(),
+    })?;
     Ok(if name == "placenav" {
         Box::new(agent)
     } else {

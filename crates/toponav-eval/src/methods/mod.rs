@@ -9,6 +9,7 @@ pub use table::{spec, MethodSpec, METHODS};
 
 use crate::config::TopoNavConfig;
 use crate::error::EvalError;
+use crate::models::Models;
 use crate::perception::{detector_for, DetectorChoice};
 use toponav_core::Agent;
 
@@ -56,15 +57,20 @@ pub fn default_methods() -> Vec<&'static str> {
         .collect()
 }
 
-/// Builds the agent for a method name (plug its detector into the env
+/// Builds the agent for a method name, with the weights and models it
+/// needs from `models` (loaded there once; plug its detector into the env
 /// with [`crate::perception::PerceptionConfig::plug`]).
-pub fn make_agent(name: &str, cfg: &TopoNavConfig) -> Result<Box<dyn Agent>, EvalError> {
+pub fn make_agent(
+    name: &str,
+    cfg: &TopoNavConfig,
+    models: &Models,
+) -> Result<Box<dyn Agent>, EvalError> {
     match spec(name) {
-        Some(m) => (m.build)(name, cfg),
-        None => Err(EvalError::Invalid(format!(
-            "unknown method `{name}`; known methods: {}",
-            available_methods().join(", ")
-        ))),
+        Some(m) => (m.build)(name, cfg, models),
+        None => Err(EvalError::UnknownMethod {
+            name: name.to_string(),
+            known: available_methods().join(", "),
+        }),
     }
 }
 
@@ -156,14 +162,16 @@ impl MethodRegistry {
                 .chars()
                 .all(|c| c.is_ascii_alphanumeric() || "-_.".contains(c))
         {
-            return Err(EvalError::Invalid(format!(
-                "method name `{name}`: use ASCII letters, digits, `-`, `_` and `.`"
-            )));
+            return Err(EvalError::Registration {
+                message: format!(
+                    "method name `{name}`: use ASCII letters, digits, `-`, `_` and `.`"
+                ),
+            });
         }
         if is_contract_method(&name) || self.is_custom(&name) {
-            return Err(EvalError::Invalid(format!(
-                "method name `{name}` is taken; pick another"
-            )));
+            return Err(EvalError::Registration {
+                message: format!("method name `{name}` is taken; pick another"),
+            });
         }
         self.custom.push((name, detector, Box::new(factory)));
         Ok(())
@@ -190,17 +198,24 @@ impl MethodRegistry {
 
     /// Builds the agent for `name`: a registered method, else a built-in
     /// one ([`make_agent`]).
-    pub fn make(&self, name: &str, cfg: &TopoNavConfig) -> Result<Box<dyn Agent>, EvalError> {
+    pub fn make(
+        &self,
+        name: &str,
+        cfg: &TopoNavConfig,
+        models: &Models,
+    ) -> Result<Box<dyn Agent>, EvalError> {
         let Some((_, _, factory)) = self.custom.iter().find(|(n, _, _)| n == name) else {
-            return make_agent(name, cfg);
+            return make_agent(name, cfg, models);
         };
         let agent = factory(cfg)?;
         if agent.name() != name {
-            return Err(EvalError::Invalid(format!(
-                "method `{name}`: its agent calls itself `{}`; `Agent::name` must return the \
-                 registered name",
-                agent.name()
-            )));
+            return Err(EvalError::Registration {
+                message: format!(
+                    "method `{name}`: its agent calls itself `{}`; `Agent::name` must return \
+                     the registered name",
+                    agent.name()
+                ),
+            });
         }
         Ok(agent)
     }
@@ -241,7 +256,8 @@ mod tests {
     fn every_entry_builds_an_agent_under_its_name() {
         let cfg = TopoNavConfig::default();
         for m in METHODS {
-            let a = make_agent(m.name, &cfg).unwrap_or_else(|e| panic!("{}: {e}", m.name));
+            let a = make_agent(m.name, &cfg, &crate::Models::new())
+                .unwrap_or_else(|e| panic!("{}: {e}", m.name));
             assert_eq!(a.name(), m.name);
             assert!(
                 !m.learned || m.hdqn.is_some(),
@@ -250,7 +266,7 @@ mod tests {
             );
         }
         assert_eq!(detector_for("my-own"), DetectorChoice::Oracle);
-        assert!(make_agent("my-own", &cfg).is_err());
+        assert!(make_agent("my-own", &cfg, &crate::Models::new()).is_err());
     }
 
     #[test]
@@ -298,10 +314,10 @@ mod tests {
     fn frontier_nearest_is_built_under_its_name() {
         let cfg = TopoNavConfig::default();
         for m in ["frontier", "frontier-nearest"] {
-            let a = make_agent(m, &cfg).unwrap();
+            let a = make_agent(m, &cfg, &crate::Models::new()).unwrap();
             assert_eq!(a.name(), m);
             assert_eq!(detector_for(m), DetectorChoice::Oracle);
         }
-        assert!(make_agent("frontier-farthest", &cfg).is_err());
+        assert!(make_agent("frontier-farthest", &cfg, &crate::Models::new()).is_err());
     }
 }

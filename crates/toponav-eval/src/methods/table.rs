@@ -32,12 +32,13 @@
 use super::build;
 use crate::config::TopoNavConfig;
 use crate::error::EvalError;
+use crate::models::Models;
 use crate::perception::DetectorChoice::{self, Cnn, CnnNoAttention, Oracle};
 use toponav_core::Agent;
 use toponav_learn::hdqn::{Driver, HdqnConfig, MetaRule};
 
 /// Builds a method's agent from its name and the resolved configuration.
-pub type Builder = fn(&str, &TopoNavConfig) -> Result<Box<dyn Agent>, EvalError>;
+pub type Builder = fn(&str, &TopoNavConfig, &Models) -> Result<Box<dyn Agent>, EvalError>;
 
 /// How a method built on the h-DQN agent changes `[hdqn]`.
 pub type HdqnVariant = fn(&mut HdqnConfig);

@@ -10,9 +10,9 @@
 use crate::arm::Arm;
 use crate::config::TopoNavConfig;
 use crate::error::EvalError;
-use crate::evaluate::run_plan;
 use crate::io::write_json;
 use crate::metrics::EpisodeRecord;
+use crate::models::Models;
 use crate::plan::EvalPlan;
 use serde::Serialize;
 use std::fmt::Write as _;
@@ -42,13 +42,14 @@ pub struct ArmCell {
 pub fn arm_methods(
     methods: &[String],
     cfg: &TopoNavConfig,
+    models: &Models,
 ) -> Result<Vec<(String, Vec<Arm>)>, EvalError> {
     let mut out = Vec::new();
     for m in methods {
         if crate::learned::is_learned(m) && m != "toponav" {
             continue;
         }
-        let a = crate::methods::make_agent(m, cfg)?;
+        let a = crate::methods::make_agent(m, cfg, models)?;
         let arms: Vec<Arm> = Arm::ALL
             .into_iter()
             .filter(|&arm| arm.changes(a.as_ref()))
@@ -91,8 +92,9 @@ pub fn arms_section(
     records: &[EpisodeRecord],
     out_dir: &Path,
     progress: &(dyn Fn(usize, usize) + Sync),
+    models: &Models,
 ) -> Result<String, EvalError> {
-    let changed = arm_methods(&plan.methods, cfg)?;
+    let changed = arm_methods(&plan.methods, cfg, models)?;
     if changed.is_empty() {
         return Ok(String::new());
     }
@@ -138,7 +140,16 @@ pub fn arms_section(
         let recs = if ms.is_empty() {
             Vec::new()
         } else {
-            run_plan(&p, &c, jobs, &|d, _| progress(offset + d, total))?
+            crate::evaluate::run_plan_with(
+                &p,
+                &c,
+                jobs,
+                &|d, _| progress(offset + d, total),
+                crate::evaluate::RunOptions {
+                    models: Some(models),
+                    ..Default::default()
+                },
+            )?
         };
         offset += ms.len() * plan.episodes * labels.len();
         let same: Vec<String> = methods

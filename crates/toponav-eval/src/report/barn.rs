@@ -161,13 +161,13 @@ pub fn barn_section(input: &BarnReportInput<'_>, dir: &Path) -> Result<String, E
         input.seed,
         p.episode.goal_radius,
         p.episode.min_time_limit_s,
-        p.robot.radius,
-        p.robot.v_max,
-        p.robot.w_max,
+        p.robot.limits.radius,
+        p.robot.limits.v_max,
+        p.robot.limits.w_max,
         p.lidar.fov_deg,
         p.lidar.beams,
         BARN_OT_SPEED,
-        SimConfig::default().robot.v_max,
+        SimConfig::default().robot.limits.v_max,
     );
     for (row, method, dir) in input.fine_tuned {
         let _ = writeln!(
@@ -365,7 +365,7 @@ fn fidelity_part(rows: &[(String, BarnSummary)]) -> String {
     out.push_str(&line(
         &format!(
             "ours, at the Jackal's {} m/s, {} rad/s (`dwa`)",
-            p.robot.v_max, p.robot.w_max
+            p.robot.limits.v_max, p.robot.limits.w_max
         ),
         o,
     ));
@@ -409,10 +409,10 @@ fn fidelity_part(rows: &[(String, BarnSummary)]) -> String {
         },
         pct(cmp.collision),
         pct(t.collision),
-        p.robot.radius,
+        p.robot.limits.radius,
         time(t),
         time(cmp),
-        p.robot.v_max,
+        p.robot.limits.v_max,
         time(o),
         verdict(gap, cmp.collision - t.collision),
     );

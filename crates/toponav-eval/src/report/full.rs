@@ -12,6 +12,7 @@ use crate::error::EvalError;
 use crate::experiments::faults::{cases, run_cases};
 use crate::io::{write_atomic, write_json};
 use crate::metrics::EpisodeRecord;
+use crate::models::Models;
 use crate::plan::EvalPlan;
 use crate::results::ResultRow;
 use crate::significance::{compare_all, significance_section};
@@ -47,6 +48,10 @@ pub struct ReportInput<'a> {
     /// The output folder (pictures, `significance.json`, `seeds.json`,
     /// `arms.json`, `robustness.json`, `REPORT.md`).
     pub dir: &'a Path,
+    /// The models and teach traversals of the run (the report's own runs
+    /// use them too, and its "Prior experience" section lists the
+    /// traversals they hold).
+    pub models: &'a Models,
 }
 
 /// Which optional parts to add, and how to show their progress.
@@ -78,10 +83,11 @@ pub fn write_report(input: ReportInput, parts: ReportParts) -> Result<(), EvalEr
         rows,
         dir,
         reference,
+        models,
     } = input;
     let labels = plan.labels();
     let images = if parts.pictures {
-        crate::viz::examples::example_pictures(plan, cfg, dir)?
+        crate::viz::examples::example_pictures(plan, cfg, dir, models)?
     } else {
         Vec::new()
     };
@@ -115,6 +121,7 @@ pub fn write_report(input: ReportInput, parts: ReportParts) -> Result<(), EvalEr
         records,
         dir,
         parts.progress,
+        models,
     )?);
     (parts.pass_done)();
     if parts.compare_arms {
@@ -125,19 +132,22 @@ pub fn write_report(input: ReportInput, parts: ReportParts) -> Result<(), EvalEr
             records,
             dir,
             parts.progress,
+            models,
         )?);
         (parts.pass_done)();
     }
     report.push_str(&super::teach::teach_section(
         &plan.methods,
         cfg,
-        &crate::teach::taught_worlds(),
+        &crate::teach::taught_worlds(models),
+        models,
     ));
     report.push_str(&super::lifelong::lifelong_section(
         records,
         &labels,
         &plan.methods,
         cfg,
+        models,
     ));
     report.push_str(&super::learning::learning_section(&plan.methods, cfg, dir));
     if !parts.faults.is_empty() {
@@ -157,7 +167,14 @@ fn fault_section(
     let progress = |case: usize, done: usize, total: usize| {
         (parts.fault_progress)(case, list.len(), &list[case].label, done, total)
     };
-    let runs = run_cases(input.plan, input.cfg, input.jobs, &list, &progress)?;
+    let runs = run_cases(
+        input.plan,
+        input.cfg,
+        input.jobs,
+        &list,
+        &progress,
+        input.models,
+    )?;
     (parts.pass_done)();
     write_json(
         &input.dir.join("robustness.json"),

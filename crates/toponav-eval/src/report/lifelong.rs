@@ -15,6 +15,7 @@
 
 use crate::config::TopoNavConfig;
 use crate::metrics::EpisodeRecord;
+use crate::models::Models;
 use crate::report::claims::{spl, success};
 use crate::report::teach::experience_flags;
 use crate::stats::{bootstrap_mean_ci95, stable_hash};
@@ -196,8 +197,9 @@ pub fn lifelong_section(
     scenarios: &[String],
     methods: &[String],
     cfg: &TopoNavConfig,
+    models: &Models,
 ) -> String {
-    let users: Vec<(String, bool)> = experience_flags(methods, cfg)
+    let users: Vec<(String, bool)> = experience_flags(methods, cfg, models)
         .into_iter()
         .filter(|f| f.1)
         .map(|(m, _, lifelong)| (m, lifelong))

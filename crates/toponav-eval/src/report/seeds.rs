@@ -21,6 +21,7 @@ use crate::error::EvalError;
 use crate::experiments::seeds::{run_extra_seeds, seed_methods, SeedRecords, SEEDS_DIR};
 use crate::io::write_json;
 use crate::metrics::EpisodeRecord;
+use crate::models::Models;
 use crate::plan::EvalPlan;
 use crate::results::aggregate;
 use serde::Serialize;
@@ -248,6 +249,7 @@ pub fn seed_spread_section(
     records: &[EpisodeRecord],
     out_dir: &Path,
     progress: &(dyn Fn(usize, usize) + Sync),
+    models: &Models,
 ) -> Result<String, EvalError> {
     let seeds = seed_methods(&plan.methods, cfg);
     let json = out_dir.join("seeds.json");
@@ -263,7 +265,7 @@ pub fn seed_spread_section(
         "spread across training seeds ([learned] seed_spread): {} on the same {} episodes per scenario",
         what.join(", "), plan.episodes
     );
-    let mut runs = run_extra_seeds(plan, cfg, &seeds, records, jobs, progress)?;
+    let mut runs = run_extra_seeds(plan, cfg, &seeds, records, jobs, progress, models)?;
     for (m, _) in &seeds {
         runs.push(SeedRecords {
             method: m.clone(),

@@ -4,6 +4,7 @@
 
 use crate::config::TopoNavConfig;
 use crate::methods::make_agent;
+use crate::models::Models;
 use crate::teach::TaughtWorld;
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
@@ -16,21 +17,30 @@ fn scenario_of(world: &str) -> &str {
 /// Per method of `methods` (in order; methods that cannot be built are
 /// left out): its name, whether it needs prior experience and whether it
 /// is lifelong (one agent per method tells both).
-pub fn experience_flags(methods: &[String], cfg: &TopoNavConfig) -> Vec<(String, bool, bool)> {
+pub fn experience_flags(
+    methods: &[String],
+    cfg: &TopoNavConfig,
+    models: &Models,
+) -> Vec<(String, bool, bool)> {
     methods
         .iter()
         .filter_map(|m| {
-            let a = make_agent(m, cfg).ok()?;
+            let a = make_agent(m, cfg, models).ok()?;
             Some((m.clone(), a.needs_experience(), a.lifelong()))
         })
         .collect()
 }
 
 /// The section, or an empty string when no method of `methods` uses prior
-/// experience. `taught` lists the traversals recorded in this process
+/// experience. `taught` lists the traversals recorded with `models`
 /// ([`crate::teach::taught_worlds`]).
-pub fn teach_section(methods: &[String], cfg: &TopoNavConfig, taught: &[TaughtWorld]) -> String {
-    let flags = experience_flags(methods, cfg);
+pub fn teach_section(
+    methods: &[String],
+    cfg: &TopoNavConfig,
+    taught: &[TaughtWorld],
+    models: &Models,
+) -> String {
+    let flags = experience_flags(methods, cfg, models);
     let users: Vec<&str> = flags.iter().filter(|f| f.1).map(|f| f.0.as_str()).collect();
     if users.is_empty() {
         return String::new();
@@ -142,7 +152,7 @@ mod tests {
     #[test]
     fn the_section_names_the_budget_and_its_users() {
         let cfg = TopoNavConfig::default();
-        let none = teach_section(&["dwa".into()], &cfg, &[]);
+        let none = teach_section(&["dwa".into()], &cfg, &[], &crate::Models::new());
         assert!(none.is_empty());
         let w = |name: &str, len: f64| TaughtWorld {
             world: name.into(),
@@ -155,6 +165,7 @@ mod tests {
             &["ltvn".into(), "dwa".into()],
             &cfg,
             &[w("open seed 1", 240.0), w("open seed 2", 260.0)],
+            &crate::Models::new(),
         );
         assert!(s.contains("`ltvn` needs a prior traversal"), "{s}");
         assert!(s.contains("lifelong"));

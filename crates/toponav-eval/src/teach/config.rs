@@ -39,7 +39,11 @@ impl Default for TeachConfig {
 impl TeachConfig {
     /// Checks ranges; errors name the field.
     pub fn validate(&self) -> Result<(), EvalError> {
-        let bad = |f: &str, m: &str| Err(EvalError::Invalid(format!("teach.{f}: {m}")));
+        let bad = |f: &str, m: &str| {
+            Err(EvalError::Config {
+                message: format!("teach.{f}: {m}"),
+            })
+        };
         if !(self.duration_s.is_finite() && self.duration_s > 0.0 && self.duration_s <= 1e5) {
             return bad("duration_s", "must be in (0, 100000] seconds");
         }

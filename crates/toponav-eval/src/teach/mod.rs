@@ -28,15 +28,12 @@ pub use tour::{keyframe_image, teach_traversal, KEYFRAME_IMAGE_SCALE};
 use crate::arm::{Arm, TourUse};
 use crate::config::TopoNavConfig;
 use crate::error::EvalError;
+use crate::models::Models;
 use crate::perception::{detector_for, DetectorChoice};
-use std::collections::BTreeMap;
-use std::sync::{Arc, Mutex};
+use std::sync::Arc;
 use toponav_core::{Agent, Experience, Pose2};
 use toponav_sim::coverage::FreeMask;
 use toponav_sim::world::World;
-
-type Cached = (String, u64, Arc<Experience>);
-static CACHE: Mutex<BTreeMap<String, Cached>> = Mutex::new(BTreeMap::new());
 
 /// What one recorded traversal amounted to.
 #[derive(Debug, Clone, PartialEq)]
@@ -53,15 +50,14 @@ pub struct TaughtWorld {
     pub keyframes: usize,
 }
 
-/// The traversals recorded in this process so far, in key order.
-pub fn taught_worlds() -> Vec<TaughtWorld> {
-    let Ok(c) = CACHE.lock() else {
-        return Vec::new();
-    };
-    c.values()
+/// The traversals recorded with `models` so far, in key order.
+pub fn taught_worlds(models: &Models) -> Vec<TaughtWorld> {
+    models
+        .tours()
+        .into_iter()
         .map(|(world, seed, e)| TaughtWorld {
-            world: world.clone(),
-            seed: *seed,
+            world,
+            seed,
             duration_s: e.duration_s,
             length_m: e.length_m,
             keyframes: e.keyframes.len(),
@@ -70,13 +66,14 @@ pub fn taught_worlds() -> Vec<TaughtWorld> {
 }
 
 /// The teach traversal of `world` (seed `seed`) with `detector`, recorded
-/// once per process for a given world, seed, detector and configuration.
+/// once per [`Models`] for a given world, seed, detector and configuration.
 pub fn experience_for(
     world: &Arc<World>,
     mask: &Arc<FreeMask>,
     cfg: &TopoNavConfig,
     seed: u64,
     detector: DetectorChoice,
+    models: &Models,
 ) -> Result<Arc<Experience>, EvalError> {
     // The same-prior arm records the reference arm's tour.
     let mut teach = cfg.teach.clone();
@@ -91,19 +88,11 @@ pub fn experience_for(
         serde_json::to_string(&tour::tour_frontier(cfg)).unwrap_or_default(),
         serde_json::to_string(&cfg.perception).unwrap_or_default(),
     );
-    if let Some(e) = CACHE
-        .lock()
-        .ok()
-        .and_then(|c| c.get(&key).map(|v| v.2.clone()))
-    {
+    if let Some(e) = models.tour(&key) {
         return Ok(e);
     }
-    // Recorded outside the lock (worlds are taught in parallel); the
-    // traversal is deterministic, so a duplicate is identical.
-    let e = Arc::new(teach_traversal(world, mask, cfg, seed, detector)?);
-    if let Ok(mut c) = CACHE.lock() {
-        c.insert(key, (world.name.clone(), seed, e.clone()));
-    }
+    let e = Arc::new(teach_traversal(world, mask, cfg, seed, detector, models)?);
+    models.keep_tour(key, (world.name.clone(), seed, e.clone()));
     Ok(e)
 }
 
@@ -111,6 +100,7 @@ pub fn experience_for(
 /// frame = the map frame of the traversal): gives it the world's teach
 /// traversal (recorded with the detector of its method) if it needs one
 /// (once: `given` tracks it) and the initial pose.
+#[allow(clippy::too_many_arguments)]
 pub fn prepare_agent(
     agent: &mut dyn Agent,
     world: &Arc<World>,
@@ -119,9 +109,12 @@ pub fn prepare_agent(
     seed: u64,
     start: Pose2,
     given: &mut bool,
+    models: &Models,
 ) -> Result<(), EvalError> {
     let detector = detector_for(agent.name());
-    prepare_agent_with(agent, world, mask, cfg, seed, start, given, detector)
+    prepare_agent_with(
+        agent, world, mask, cfg, seed, start, given, detector, models,
+    )
 }
 
 /// [`prepare_agent`] with the traversal recorded by `detector` (a
@@ -136,25 +129,35 @@ pub fn prepare_agent_with(
     start: Pose2,
     given: &mut bool,
     detector: DetectorChoice,
+    models: &Models,
 ) -> Result<(), EvalError> {
     let arm = cfg.teach.arm;
     let uses = arm.tour_use(agent);
     if uses == TourUse::None {
         return Ok(());
     }
-    let exp = experience_for(world, mask, cfg, seed, detector)?;
+    let exp = experience_for(world, mask, cfg, seed, detector, models)?;
     if uses == TourUse::Experience && !*given {
         agent
             .set_experience(&exp)
-            .map_err(|e| EvalError::Invalid(format!("{}: {e}", world.name)))?;
+            .map_err(|source| EvalError::AgentRefused {
+                world: world.name.clone(),
+                source,
+            })?;
         *given = true;
     }
     if uses == TourUse::PriorMap {
         let map = toponav_nav::toponav::prior_topomap(&exp, start, &cfg.toponav_for_sim())
-            .map_err(|e| EvalError::Invalid(format!("{}: prior map: {e}", world.name)))?;
+            .map_err(|e| EvalError::PriorMap {
+                world: world.name.clone(),
+                message: e.to_string(),
+            })?;
         agent
             .set_prior_map(&map.to_json())
-            .map_err(|e| EvalError::Invalid(format!("{}: {e}", world.name)))?;
+            .map_err(|source| EvalError::AgentRefused {
+                world: world.name.clone(),
+                source,
+            })?;
     }
     // No ground truth: the experience baselines localise on the tour (a
     // method offered the tour, topomap, is still placed on it).

@@ -5,6 +5,7 @@
 
 use crate::config::TopoNavConfig;
 use crate::error::EvalError;
+use crate::models::Models;
 use crate::perception::DetectorChoice;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -122,6 +123,7 @@ pub fn teach_traversal(
     cfg: &TopoNavConfig,
     seed: u64,
     detector: DetectorChoice,
+    models: &Models,
 ) -> Result<Experience, EvalError> {
     let t = &cfg.teach;
     let ground_truth = t.arm.tour_uses_ground_truth();
@@ -136,7 +138,7 @@ pub fn teach_traversal(
     let mut belief = pose;
     let mut env = Env::with_free_mask(world.clone(), cfg.sim.clone(), mask.clone())?;
     env.set_coverage_enabled(false);
-    cfg.perception.plug_choice(&mut env, detector)?;
+    cfg.perception.plug_choice(&mut env, detector, models)?;
     let mut rec = Recorder::default();
     let mut next = 1;
     let mut leg = 0usize;
@@ -187,12 +189,16 @@ fn drive_leg(
         shortest_path_m: start.position().dist(goal),
     };
     let obs = env.reset_with(sg, seed)?.clone();
-    let mut agent = FrontierAgent::new(tour_frontier(cfg), cfg.dwa_for_robot())
-        .map_err(|e| EvalError::Invalid(format!("frontier: {e}")))?;
+    let mut agent = FrontierAgent::new(tour_frontier(cfg), cfg.dwa_for_robot()).map_err(|e| {
+        EvalError::Method {
+            method: "frontier".into(),
+            message: e.to_string(),
+        }
+    })?;
     agent.reset(&EpisodeStart {
         goal: obs.goal,
         goal_radius: cfg.sim.episode.goal_radius,
-        dt: cfg.sim.robot.dt,
+        dt: cfg.sim.robot.limits.dt,
         seed,
     });
     let leg_start_s = rec.exp.duration_s;
@@ -269,7 +275,7 @@ fn uniform_waypoints(
     let Some(comp) = grid.largest_component() else {
         return Vec::new();
     };
-    let clearance = cfg.sim.robot.radius + WAYPOINT_CLEARANCE_M;
+    let clearance = cfg.sim.robot.limits.radius + WAYPOINT_CLEARANCE_M;
     let mut out = Vec::with_capacity(n);
     for _ in 0..n * 1000 {
         if out.len() == n {

@@ -11,6 +11,7 @@ pub mod files;
 use crate::config::TopoNavConfig;
 use crate::error::EvalError;
 use crate::metrics::EpisodeRecord;
+use crate::models::Models;
 use crate::runner::{run_episode, EpisodeId};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
@@ -265,10 +266,9 @@ fn world_for(
 ) -> Result<(String, u64, World), EvalError> {
     let seed = range.start() + plan.seed + w;
     if seed >= range.end() {
-        return Err(EvalError::Invalid(format!(
-            "seed {seed} leaves the {} range",
-            range.name()
-        )));
+        return Err(EvalError::Argument {
+            message: format!("seed {seed} leaves the {} range", range.name()),
+        });
     }
     if let Some(b) = &plan.barn {
         let index = b.train[(w as usize) % b.train.len().max(1)];
@@ -308,6 +308,7 @@ pub fn validate(
     cfg: &TopoNavConfig,
     plan: &TrainPlan,
     env_steps: u64,
+    models: &Models,
 ) -> Result<Validation, EvalError> {
     agent.set_training(false);
     let (mut ok, mut spl, mut n) = (0usize, 0.0, 0usize);
@@ -320,7 +321,7 @@ pub fn validate(
             let world = Arc::new(world);
             let mut env = Env::new(world, cfg.sim.clone())?;
             env.set_coverage_enabled(false);
-            cfg.perception.plug(&mut env, &plan.method)?;
+            cfg.perception.plug(&mut env, &plan.method, models)?;
             let id = EpisodeId::new(label.clone(), seed, pair);
             let r = run_episode(&mut env, agent, &id)?;
             agent.end_episode(env.observation(), r.success);
@@ -411,21 +412,25 @@ pub fn train(
     on: &mut dyn FnMut(TrainEvent),
 ) -> Result<TrainState, EvalError> {
     if plan.scenarios.is_empty() && plan.barn.is_none() {
-        return Err(EvalError::Invalid("--scenarios: give at least one".into()));
+        return Err(EvalError::Argument {
+            message: "--scenarios: give at least one".into(),
+        });
     }
     if plan
         .barn
         .as_ref()
         .is_some_and(|b| b.train.is_empty() || b.validation.is_empty())
     {
-        return Err(EvalError::Invalid(
-            "BARN training needs training and validation worlds".into(),
-        ));
+        return Err(EvalError::Argument {
+            message: "BARN training needs training and validation worlds".into(),
+        });
     }
     let ppw = plan
         .train_pairs
         .clamp(1, cfg.sim.scenario.pairs_per_world.max(1) as u64);
     agent.set_training(true);
+    // The detector of this run, loaded once.
+    let models = Models::new();
     let mut current: Option<(u64, String, u64, Arc<World>)> = None;
     let mut probe_set: Option<crate::probes::ProbeSet> = None;
     while state.env_steps < plan.steps {
@@ -441,7 +446,7 @@ pub fn train(
         }
         let mut env = Env::new(world, cfg.sim.clone())?;
         env.set_coverage_enabled(false);
-        cfg.perception.plug(&mut env, &plan.method)?;
+        cfg.perception.plug(&mut env, &plan.method, &models)?;
         let id = EpisodeId::new(sc, seed, pair as usize);
         let rec = run_episode(&mut env, agent, &id)?;
         agent.end_episode(env.observation(), rec.success);
@@ -454,7 +459,7 @@ pub fn train(
             && (state.env_steps - state.last_validation >= plan.validate_every || last)
         {
             state.last_validation = state.env_steps;
-            let v = validate(agent, cfg, plan, state.env_steps)?;
+            let v = validate(agent, cfg, plan, state.env_steps, &models)?;
             if state.record_round(v.score) {
                 write_best(agent, out)?;
             }

@@ -172,10 +172,12 @@ impl EpisodeAnimator {
 
     /// Encodes every frame as a looping GIF (bytes of the file).
     ///
-    /// Errors: [`EvalError::Invalid`] when no frame was collected, `env`
+    /// Errors: [`EvalError::Render`] when no frame was collected, `env`
     /// holds no episode, or the encoder refuses.
     pub fn encode(&self, env: &Env) -> Result<(Vec<u8>, GifInfo), EvalError> {
-        let bad = |m: String| EvalError::Invalid(format!("animated GIF: {m}"));
+        let bad = |m: String| EvalError::Render {
+            message: format!("animated GIF: {m}"),
+        };
         let (Some(first), Some(last)) = (self.snapshots.first(), self.snapshots.last()) else {
             return Err(bad("no frame was collected".into()));
         };
@@ -284,13 +286,13 @@ impl EpisodeAnimator {
             goal_radius: cfg.episode.goal_radius,
             shortest_path: shortest,
             overlay,
-            robot_radius: cfg.robot.radius,
+            robot_radius: cfg.robot.limits.radius,
         };
         let mut pm = render(&pic, self.opts.max_pixels);
         let view = View::fit(&pic, self.opts.max_pixels);
-        robot_marker(&mut pm, &view, pic.trajectory, cfg.robot.radius);
+        robot_marker(&mut pm, &view, pic.trajectory, cfg.robot.limits.radius);
         let limit = env.stats().time_limit_s;
-        let t = s.step as f64 * cfg.robot.dt;
+        let t = s.step as f64 * cfg.robot.limits.dt;
         let frac = if limit > 0.0 { t / limit } else { 1.0 };
         time_bar(&mut pm, frac.clamp(0.0, 1.0) as f32);
         Some(pm)

@@ -4,6 +4,7 @@
 use crate::config::TopoNavConfig;
 use crate::error::EvalError;
 use crate::methods::make_agent;
+use crate::models::Models;
 use crate::plan::{EvalPlan, ScenarioSource};
 use crate::runner::{episode_seed, run_episode, EpisodeId};
 use crate::viz::picture::save_episode_png;
@@ -22,6 +23,7 @@ pub fn example_pictures(
     plan: &EvalPlan,
     cfg: &TopoNavConfig,
     dir: &Path,
+    models: &Models,
 ) -> Result<Vec<(String, String)>, EvalError> {
     let mut out = Vec::new();
     let pics = dir.join("episodes");
@@ -44,8 +46,8 @@ pub fn example_pictures(
         };
         for m in &plan.methods {
             let mut env = Env::new(world.clone(), cfg.sim.clone())?;
-            let mut agent = make_agent(m, cfg)?;
-            cfg.perception.plug(&mut env, m)?;
+            let mut agent = make_agent(m, cfg, models)?;
+            cfg.perception.plug(&mut env, m, models)?;
             crate::teach::prepare_agent(
                 agent.as_mut(),
                 &world,
@@ -54,6 +56,7 @@ pub fn example_pictures(
                 seed,
                 world.pairs.first().map(|p| p.start).unwrap_or_default(),
                 &mut false,
+                models,
             )?;
             let id = EpisodeId {
                 scenario: label.clone(),

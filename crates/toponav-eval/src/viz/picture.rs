@@ -75,7 +75,7 @@ pub fn save_episode_png(
         goal_radius: cfg.episode.goal_radius,
         shortest_path: shortest.as_deref(),
         overlay,
-        robot_radius: cfg.robot.radius,
+        robot_radius: cfg.robot.limits.radius,
     };
     if let Some(dir) = path.parent() {
         std::fs::create_dir_all(dir)?;

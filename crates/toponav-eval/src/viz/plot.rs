@@ -121,14 +121,14 @@ impl LineChart {
 
     /// Renders the chart and writes it to `path` as an RGB PNG, atomically.
     ///
-    /// Errors: [`EvalError::Invalid`] for a width or height outside
+    /// Errors: [`EvalError::Render`] for a width or height outside
     /// 160..=8192; [`EvalError::Io`] if rendering, encoding or writing fails.
     pub fn to_png(&self, path: &Path) -> Result<(), EvalError> {
         for (what, v) in [("width", self.width), ("height", self.height)] {
             if !(MIN_SIDE..=MAX_SIDE).contains(&v) {
-                return Err(EvalError::Invalid(format!(
-                    "chart {what} {v} is outside {MIN_SIDE}..={MAX_SIDE} pixels"
-                )));
+                return Err(EvalError::Render {
+                    message: format!("chart {what} {v} is outside {MIN_SIDE}..={MAX_SIDE} pixels"),
+                });
             }
         }
         let io_err = |msg: String| EvalError::Io {
@@ -673,7 +673,7 @@ mod tests {
                 ..LineChart::default()
             };
             let err = chart.to_png(&dir.join("x.png")).unwrap_err();
-            assert!(matches!(err, EvalError::Invalid(_)), "{w}x{h}: {err}");
+            assert!(matches!(err, EvalError::Render { .. }), "{w}x{h}: {err}");
         }
         assert!(!dir.join("x.png").exists());
         std::fs::remove_dir_all(&dir).unwrap();

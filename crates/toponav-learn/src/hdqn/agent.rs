@@ -131,7 +131,7 @@ impl HdqnAgent {
         cfg.validate()?;
         toponav.validate().map_err(|m| cfg_err("toponav", m))?;
         dwa.validate().map_err(|e| cfg_err("dwa", e.to_string()))?;
-        cfg.check_primitives(dwa.v_min, dwa.v_max, dwa.w_max)?;
+        cfg.check_primitives(dwa.limits.v_min(), dwa.limits.v_max, dwa.limits.w_max)?;
         let map =
             TopoMap::new(toponav.map.clone()).map_err(|e| cfg_err("toponav.map", e.to_string()))?;
         let mut learn_rng = ChaCha8Rng::seed_from_u64(seed);
@@ -332,14 +332,17 @@ impl Agent for HdqnAgent {
         self.cfg.use_map
     }
 
-    fn set_prior_map(&mut self, topomap_json: &str) -> Result<(), String> {
-        let m = TopoMap::from_json(topomap_json, "prior map").map_err(|e| e.to_string())?;
+    fn set_prior_map(&mut self, topomap_json: &str) -> Result<(), toponav_core::AgentError> {
+        let m = TopoMap::from_json(topomap_json, "prior map").map_err(|e| {
+            toponav_core::AgentError::BadPriorMap {
+                message: e.to_string(),
+            }
+        })?;
         if m.config().feature_len != self.nav.map.feature_len {
-            return Err(format!(
-                "prior map: feature_len {} does not fit this configuration ({})",
-                m.config().feature_len,
-                self.nav.map.feature_len
-            ));
+            return Err(toponav_core::AgentError::PriorMapFeatureLen {
+                found: m.config().feature_len,
+                expected: self.nav.map.feature_len,
+            });
         }
         self.prior = Some(m);
         Ok(())

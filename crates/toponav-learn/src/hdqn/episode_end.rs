@@ -57,7 +57,7 @@ impl HdqnAgent {
         let dt = self.ep.dt;
         let cur = clean_twist(o.odom.twist);
         let cmd = self.ep.command;
-        let (dv, dw) = (self.dwa.acc_v * dt, self.dwa.acc_w * dt);
+        let (dv, dw) = (self.dwa.limits.acc_v * dt, self.dwa.limits.acc_w * dt);
         let v = cmd.v.clamp(cur.v - dv, cur.v + dv);
         let w = cmd.w.clamp(cur.w - dw, cur.w + dw);
         let next = o.odom.pose.compose(&arc_pose(v, w, dt));

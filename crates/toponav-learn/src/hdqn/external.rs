@@ -189,8 +189,8 @@ impl HdqnAgent {
                     &self.scratch.sectors,
                     pose.inverse_transform(target),
                     twist,
-                    self.dwa.v_max,
-                    self.dwa.w_max,
+                    self.dwa.limits.v_max,
+                    self.dwa.limits.w_max,
                     &mut state,
                 );
                 (state, mask)

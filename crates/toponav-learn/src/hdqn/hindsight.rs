@@ -44,7 +44,7 @@ impl HdqnAgent {
             return;
         }
         let ic = self.cfg.intrinsic.clone();
-        let (v_max, w_max) = (self.dwa.v_max, self.dwa.w_max);
+        let (v_max, w_max) = (self.dwa.limits.v_max, self.dwa.limits.w_max);
         let reach = self.nav.subgoal_radius;
         let mut state = Vec::new();
         let mut next = Vec::new();

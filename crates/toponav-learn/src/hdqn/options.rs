@@ -43,7 +43,7 @@ impl HdqnAgent {
             goal: self.ep.goal,
             goal_radius: self.ep.goal_radius * ODOM_GOAL_FRACTION,
             nav: &self.nav,
-            robot_radius: self.dwa.robot_radius,
+            robot_radius: self.dwa.limits.radius,
             max_candidates: self.cfg.max_candidates,
             candidate_radius_m: self.cfg.candidate_radius_m,
             use_map: self.cfg.use_map,
@@ -82,8 +82,8 @@ impl HdqnAgent {
             pose,
             self.ep.goal,
             &self.cfg,
-            self.dwa.v_max,
-            self.dwa.w_max,
+            self.dwa.limits.v_max,
+            self.dwa.limits.w_max,
             &self.proj,
             &mut self.scratch.meta_state,
         );
@@ -215,7 +215,7 @@ impl HdqnAgent {
         let openings = super::openings::scan_openings(
             &obs.scan,
             pose,
-            self.dwa.robot_radius,
+            self.dwa.limits.radius,
             self.nav.detection_range,
             super::candidate_pool::OPENING_JUMP_M,
             super::candidate_pool::MAX_OPENINGS,

@@ -161,7 +161,7 @@ impl HdqnAgent {
         };
         let bearing = target.angle();
         if bearing.abs() > self.nav.rotate_in_place_rad {
-            return turn_in_place(bearing, driver.config.w_max);
+            return turn_in_place(bearing, driver.config.limits.w_max);
         }
         obstacles_from_observation(obs, &mut self.scratch.obstacles);
         driver

@@ -65,7 +65,7 @@ impl Shield {
         out.clear();
         let n = (self.cfg.sim_time / self.step).round().max(1.0) as usize;
         let h = self.step;
-        let (dv, dw) = (self.cfg.acc_v * h, self.cfg.acc_w * h);
+        let (dv, dw) = (self.cfg.limits.acc_v * h, self.cfg.limits.acc_w * h);
         let clean = |x: f64| if x.is_finite() { x } else { 0.0 };
         let (mut v, mut w) = (clean(current.v), clean(current.w));
         let mut pose = Pose2::default();
@@ -119,7 +119,7 @@ impl Shield {
             // Safest: the rollout that stays clear of the reject distance
             // longest, then the one that touches latest, then the one of
             // largest clearance.
-            let (reject, touch) = (self.cfg.reject_distance(), self.cfg.robot_radius);
+            let (reject, touch) = (self.cfg.reject_distance(), self.cfg.limits.radius);
             let rank = |r: &[Pose2]| {
                 let (mut first_bad, mut first_touch) = (r.len(), r.len());
                 let mut min_c = FALLBACK_REACH;

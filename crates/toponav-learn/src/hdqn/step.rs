@@ -152,7 +152,7 @@ impl HdqnAgent {
                 first_milestone = opt.target.node.is_none_or(|id| ep.reached_nodes.insert(id));
             }
         }
-        let hit = obs.scan.min_range() < (self.dwa.robot_radius + 0.03) as f32;
+        let hit = obs.scan.min_range() < (self.dwa.limits.radius + 0.03) as f32;
         let new_hit = hit && !ep.in_contact;
         ep.in_contact = hit;
         let reached_goal =
@@ -271,8 +271,8 @@ impl HdqnAgent {
             &self.scratch.sectors,
             rel,
             twist,
-            self.dwa.v_max,
-            self.dwa.w_max,
+            self.dwa.limits.v_max,
+            self.dwa.limits.w_max,
             &mut self.scratch.sub_state,
         );
         let fallback = verdict.allowed.iter().position(|&a| a).unwrap_or(0);
@@ -409,8 +409,8 @@ impl HdqnAgent {
                 &self.scratch.sectors,
                 pose.inverse_transform(target),
                 twist,
-                self.dwa.v_max,
-                self.dwa.w_max,
+                self.dwa.limits.v_max,
+                self.dwa.limits.w_max,
                 &mut self.scratch.sub_next,
             );
             let tr = Transition {

@@ -12,6 +12,7 @@
 
 use crate::error::{non_negative, positive, NavError};
 use serde::{Deserialize, Serialize};
+use toponav_core::RobotLimits;
 
 /// How each critic's raw costs are normalised over the valid samples before
 /// they are weighted and summed.
@@ -73,18 +74,15 @@ impl Default for CriticWeights {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct DwaConfig {
-    /// Maximum forward velocity, m/s, robot frame (Jackal-like: 1.0).
-    pub v_max: f64,
-    /// Minimum linear velocity, m/s, robot frame; negative allows reversing
-    /// (default 0.0: no reversing, as Nav2 DWB's `min_vel_x`).
-    pub v_min: f64,
-    /// Maximum angular speed magnitude, rad/s (Jackal-like: 2.0).
-    pub w_max: f64,
-    /// Linear acceleration (and deceleration) limit, m/s^2 (Jackal-like: 1.0).
-    pub acc_v: f64,
-    /// Angular acceleration limit, rad/s^2 (Jackal-like: 3.0; DWB's
-    /// example uses 3.2).
-    pub acc_w: f64,
+    /// The robot's radius, speed, acceleration limits and control period,
+    /// robot frame ([`RobotLimits`]: the dynamic window is what they make
+    /// reachable within one control period). Not read from `[dwa]`: the
+    /// harness, the ROS 2 node and the Python binding fill them from
+    /// `[sim.robot]`, so that the planner never plans with limits the robot
+    /// does not have (`[dwa] v_max = ...` is refused as an unknown key).
+    /// Standalone: [`DwaConfig::for_robot`].
+    #[serde(skip)]
+    pub limits: RobotLimits,
     /// Linear-velocity samples across the dynamic window (Nav2 DWB default 20).
     pub vx_samples: usize,
     /// Angular-velocity samples across the dynamic window (Nav2 DWB
@@ -98,8 +96,6 @@ pub struct DwaConfig {
     /// Time between consecutive poses of a rollout, seconds (DWB
     /// `time_granularity`-style; the step is shrunk so it divides `sim_time`).
     pub sim_granularity: f64,
-    /// Radius of the circular robot footprint, metres.
-    pub robot_radius: f64,
     /// Extra clearance demanded on top of `robot_radius`, metres.
     pub safety_margin: f64,
     /// Gap between footprint and obstacle beyond which the obstacle critic
@@ -112,9 +108,6 @@ pub struct DwaConfig {
     /// How far ahead of a trajectory's end the free-space critic looks for
     /// room to keep driving, metres.
     pub free_space_lookahead: f64,
-    /// Control period: the dynamic window is the set of velocities reachable
-    /// within this time, seconds.
-    pub dt: f64,
     /// Angular speed of the rotate-in-place recovery used when every
     /// trajectory is rejected, and of the planner's stall breaker (a robot
     /// at rest whose best choice is to stay put turns in place instead),
@@ -129,21 +122,15 @@ pub struct DwaConfig {
 impl Default for DwaConfig {
     fn default() -> Self {
         Self {
-            v_max: 1.0,
-            v_min: 0.0,
-            w_max: 2.0,
-            acc_v: 1.0,
-            acc_w: 3.0,
+            limits: RobotLimits::default(),
             vx_samples: 20,
             w_samples: 20,
             sim_time: 1.5,
             sim_granularity: 0.1,
-            robot_radius: 0.3,
             safety_margin: 0.05,
             clearance_cap: 0.5,
             field_resolution: 0.05,
             free_space_lookahead: 3.0,
-            dt: 0.1,
             recovery_w: 1.0,
             weights: CriticWeights::default(),
             normalization: Normalization::MinMax,
@@ -154,19 +141,14 @@ impl Default for DwaConfig {
 impl DwaConfig {
     /// Checks every field against its documented range.
     pub fn validate(&self) -> Result<(), NavError> {
-        positive("v_max", self.v_max)?;
-        if !self.v_min.is_finite() || self.v_min > self.v_max {
-            return Err(NavError::config(
-                "v_min",
-                format!(
-                    "must be finite and <= v_max ({}), got {}",
-                    self.v_max, self.v_min
-                ),
-            ));
-        }
-        positive("w_max", self.w_max)?;
-        positive("acc_v", self.acc_v)?;
-        positive("acc_w", self.acc_w)?;
+        let l = &self.limits;
+        positive("limits.radius", l.radius)?;
+        positive("limits.v_max", l.v_max)?;
+        non_negative("limits.v_reverse_max", l.v_reverse_max)?;
+        positive("limits.w_max", l.w_max)?;
+        positive("limits.acc_v", l.acc_v)?;
+        positive("limits.acc_w", l.acc_w)?;
+        positive("limits.dt", l.dt)?;
         if self.vx_samples == 0 {
             return Err(NavError::config("vx_samples", "must be >= 1"));
         }
@@ -181,7 +163,7 @@ impl DwaConfig {
                 "more than 10000 poses per trajectory",
             ));
         }
-        let braking = self.v_max.max(-self.v_min) / (2.0 * self.acc_v);
+        let braking = l.v_max.max(-l.v_min()) / (2.0 * l.acc_v);
         if self.sim_time + 1e-12 < braking {
             return Err(NavError::config(
                 "sim_time",
@@ -191,7 +173,6 @@ impl DwaConfig {
                 ),
             ));
         }
-        non_negative("robot_radius", self.robot_radius)?;
         non_negative("safety_margin", self.safety_margin)?;
         positive("clearance_cap", self.clearance_cap)?;
         positive("free_space_lookahead", self.free_space_lookahead)?;
@@ -199,7 +180,6 @@ impl DwaConfig {
         if self.field_resolution > 1.0 {
             return Err(NavError::config("field_resolution", "must be <= 1 m"));
         }
-        positive("dt", self.dt)?;
         non_negative("recovery_w", self.recovery_w)?;
         let w = &self.weights;
         non_negative("weights.goal_heading", w.goal_heading)?;
@@ -211,10 +191,18 @@ impl DwaConfig {
     }
 
     /// Distance from the robot centre below which an obstacle point rejects
-    /// a trajectory, metres (`robot_radius + safety_margin`).
+    /// a trajectory, metres (`limits.radius + safety_margin`).
     #[inline]
     pub fn reject_distance(&self) -> f64 {
-        self.robot_radius + self.safety_margin
+        self.limits.radius + self.safety_margin
+    }
+
+    /// The default planner for a robot with these limits.
+    pub fn for_robot(limits: RobotLimits) -> Self {
+        Self {
+            limits,
+            ..Self::default()
+        }
     }
 }
 
@@ -230,28 +218,29 @@ mod tests {
 
     #[test]
     fn validate_names_the_bad_field() {
-        let c = DwaConfig {
-            v_min: 2.0,
-            ..DwaConfig::default()
-        };
-        assert_eq!(bad_field(c.validate()), "v_min");
+        let c = DwaConfig::for_robot(RobotLimits {
+            v_reverse_max: -2.0,
+            ..RobotLimits::default()
+        });
+        assert_eq!(bad_field(c.validate()), "limits.v_reverse_max");
         let c = DwaConfig {
             sim_time: 0.2,
             ..DwaConfig::default()
         };
         assert_eq!(bad_field(c.validate()), "sim_time");
-        let c = DwaConfig {
+        let c = DwaConfig::for_robot(RobotLimits {
             acc_w: f64::NAN,
-            ..DwaConfig::default()
-        };
-        assert!(c.validate().is_err());
+            ..RobotLimits::default()
+        });
+        assert_eq!(bad_field(c.validate()), "limits.acc_w");
     }
 
     #[test]
     fn serde_fills_defaults_and_rejects_unknown_fields() {
-        let c: DwaConfig = serde_json::from_str(r#"{"v_max": 0.5, "weights": {"speed": 2.0}}"#)
+        let c: DwaConfig = serde_json::from_str(r#"{"sim_time": 2.5, "weights": {"speed": 2.0}}"#)
             .expect("partial config parses");
-        assert_eq!(c.v_max, 0.5);
+        assert_eq!(c.sim_time, 2.5);
+        assert_eq!(c.limits, RobotLimits::default());
         assert_eq!(c.weights.speed, 2.0);
         assert_eq!(
             c.weights.goal_heading,
@@ -259,5 +248,7 @@ mod tests {
         );
         assert_eq!(c.w_samples, 20);
         assert_serde_round_trip::<DwaConfig>(r#"{"vmax": 1.0}"#);
+        // The robot's limits come from the robot, not from `[dwa]`.
+        assert!(serde_json::from_str::<DwaConfig>(r#"{"v_max": 0.5}"#).is_err());
     }
 }

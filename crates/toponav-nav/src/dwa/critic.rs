@@ -30,7 +30,7 @@ impl<'a> DwaContext<'a> {
     /// `config` stays in (`± max(|v_max|, |v_min|) · sim_time`); the planner
     /// narrows it to the actual rollouts.
     pub fn new(obstacles: &'a [Vec2], goal: Vec2, current: Twist, config: &'a DwaConfig) -> Self {
-        let r = config.v_max.abs().max(config.v_min.abs()) * config.sim_time;
+        let r = config.limits.v_max.abs().max(config.limits.v_min().abs()) * config.sim_time;
         Self {
             obstacles,
             goal,

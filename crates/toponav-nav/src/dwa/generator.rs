@@ -37,13 +37,13 @@ impl DynamicWindow {
         } else {
             0.0
         };
-        let clamp_v = |x: f64| x.clamp(c.v_min, c.v_max);
-        let clamp_w = |x: f64| x.clamp(-c.w_max, c.w_max);
+        let clamp_v = |x: f64| x.clamp(c.limits.v_min(), c.limits.v_max);
+        let clamp_w = |x: f64| x.clamp(-c.limits.w_max, c.limits.w_max);
         Self {
-            v_lo: clamp_v(v - c.acc_v * c.dt),
-            v_hi: clamp_v(v + c.acc_v * c.dt),
-            w_lo: clamp_w(w - c.acc_w * c.dt),
-            w_hi: clamp_w(w + c.acc_w * c.dt),
+            v_lo: clamp_v(v - c.limits.acc_v * c.limits.dt),
+            v_hi: clamp_v(v + c.limits.acc_v * c.limits.dt),
+            w_lo: clamp_w(w - c.limits.acc_w * c.limits.dt),
+            w_hi: clamp_w(w + c.limits.acc_w * c.limits.dt),
         }
     }
 
@@ -243,16 +243,16 @@ mod tests {
         ] {
             g.generate(Twist::new(v, w), &c);
             let win = g.window().unwrap();
-            assert!(win.v_lo >= c.v_min && win.v_hi <= c.v_max);
-            assert!(win.w_lo >= -c.w_max && win.w_hi <= c.w_max);
+            assert!(win.v_lo >= c.limits.v_min() && win.v_hi <= c.limits.v_max);
+            assert!(win.w_lo >= -c.limits.w_max && win.w_hi <= c.limits.w_max);
             for t in g.iter() {
                 assert!(win.contains(t.twist), "{:?} outside {:?}", t.twist, win);
-                assert!(t.twist.v >= c.v_min && t.twist.v <= c.v_max);
-                assert!(t.twist.w.abs() <= c.w_max);
+                assert!(t.twist.v >= c.limits.v_min() && t.twist.v <= c.limits.v_max);
+                assert!(t.twist.w.abs() <= c.limits.w_max);
                 // Reachable within one control period from a feasible current.
                 let cur = win.clamp(Twist::new(v, w));
-                assert!((t.twist.v - cur.v).abs() <= c.acc_v * c.dt + 1e-9);
-                assert!((t.twist.w - cur.w).abs() <= c.acc_w * c.dt + 1e-9);
+                assert!((t.twist.v - cur.v).abs() <= c.limits.acc_v * c.limits.dt + 1e-9);
+                assert!((t.twist.w - cur.w).abs() <= c.limits.acc_w * c.limits.dt + 1e-9);
             }
         }
         // At rest: v in [0, 0.1], w in [-0.3, 0.3].

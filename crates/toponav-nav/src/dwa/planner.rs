@@ -114,7 +114,7 @@ impl DwaPlanner {
     /// Changes the control period (seconds) that sizes the dynamic window.
     pub fn set_control_period(&mut self, dt: f64) -> Result<(), NavError> {
         let mut c = self.config.clone();
-        c.dt = dt;
+        c.limits.dt = dt;
         c.validate()?;
         self.config = c;
         Ok(())
@@ -501,6 +501,6 @@ mod tests {
         assert_eq!((d.twist, d.n_samples), (Twist::ZERO, 0));
         assert!(p.set_control_period(-1.0).is_err());
         assert!(p.set_control_period(0.05).is_ok());
-        assert_eq!(p.config().dt, 0.05);
+        assert_eq!(p.config().limits.dt, 0.05);
     }
 }

@@ -94,7 +94,7 @@ impl RouteFollower {
             last_place: None,
             left_at_s: 0.0,
             subgoals: Vec::new(),
-            dt: dwa.dt,
+            dt: dwa.limits.dt,
             steps: 0,
             last_decision_s: f64::NEG_INFINITY,
             cfg: cfg.clone(),
@@ -121,9 +121,15 @@ impl RouteFollower {
     /// The opening of every experience baseline's `set_experience`
     /// (`method` names it in the error): a traversal without keyframes is
     /// refused, else it becomes the follower's prior ([`Self::set_prior`]).
-    pub fn take_experience(&mut self, method: &str, experience: &Experience) -> Result<(), String> {
+    pub fn take_experience(
+        &mut self,
+        method: &str,
+        experience: &Experience,
+    ) -> Result<(), toponav_core::AgentError> {
         if experience.is_empty() {
-            return Err(format!("{method}: the prior traversal has no keyframes"));
+            return Err(toponav_core::AgentError::EmptyExperience {
+                method: method.to_string(),
+            });
         }
         self.set_prior(experience);
         Ok(())

@@ -83,14 +83,14 @@ impl FrontierAgent {
         rule: FrontierRule,
     ) -> Result<Self, NavError> {
         cfg.validate()?;
-        let inflation_m = dwa.robot_radius + cfg.inflation_margin_m;
+        let inflation_m = dwa.limits.radius + cfg.inflation_margin_m;
         let planner = GridPlanner::new(
             inflation_m,
             cfg.soft_clearance_m.max(inflation_m),
             cfg.obstacle_cost_weight,
         );
         Ok(Self {
-            dt: dwa.dt,
+            dt: dwa.limits.dt,
             dwa: DwaPlanner::new(dwa)?,
             grid: OccupancyGrid::new(&cfg),
             planner,
@@ -268,7 +268,7 @@ impl FrontierAgent {
         let bearing = target.angle();
         let slow = obs.odom.twist.v.abs() <= ROTATE_MAX_V;
         if bearing.abs() > self.cfg.rotate_in_place_rad && slow {
-            return turn_in_place(bearing, self.dwa.config().w_max);
+            return turn_in_place(bearing, self.dwa.config().limits.w_max);
         }
         obstacles_from_observation(obs, &mut self.obstacles);
         self.dwa

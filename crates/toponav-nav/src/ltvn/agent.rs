@@ -73,7 +73,7 @@ impl LtvnAgent {
         cfg.validate()?;
         Ok(Self {
             model,
-            speed_mps: dwa.v_max,
+            speed_mps: dwa.limits.v_max,
             follow: RouteFollower::new(&cfg, dwa)?,
             graph: PlaceGraph::new(),
             head: None,
@@ -179,7 +179,7 @@ impl Agent for LtvnAgent {
         true
     }
 
-    fn set_experience(&mut self, experience: &Experience) -> Result<(), String> {
+    fn set_experience(&mut self, experience: &Experience) -> Result<(), toponav_core::AgentError> {
         self.follow.take_experience("ltvn", experience)?;
         let (places, head) =
             places_and_head(experience, &self.cfg, self.model.as_ref(), self.speed_mps);

@@ -152,7 +152,7 @@ impl Agent for PlaceNavAgent {
         true
     }
 
-    fn set_experience(&mut self, experience: &Experience) -> Result<(), String> {
+    fn set_experience(&mut self, experience: &Experience) -> Result<(), toponav_core::AgentError> {
         self.follow.take_experience("placenav", experience)?;
         self.graph = Self::build_graph(experience, &self.cfg, self.encoder.as_deref());
         self.removed.clear();

@@ -92,9 +92,9 @@ impl TopomapAgent {
     /// obstacles for the clusters).
     pub fn new(cfg: TopomapConfig, dwa: DwaConfig) -> Result<Self, NavError> {
         cfg.validate()?;
-        let inflation_m = dwa.robot_radius + cfg.inflation_margin_m;
+        let inflation_m = dwa.limits.radius + cfg.inflation_margin_m;
         Ok(Self {
-            dt: dwa.dt,
+            dt: dwa.limits.dt,
             driver: Driver::new(dwa, cfg.rotate_in_place_rad)?,
             grid: OccupancyGrid::new(&cfg.grid_config()),
             space: FreeSpace::new(
@@ -229,7 +229,7 @@ impl TopomapAgent {
     /// inflation radius.
     fn path_blocked(&self, p: Vec2, ahead_m: f64) -> bool {
         let near = self.space.geom().res() * 2.0 + self.cfg.inflation_margin_m;
-        let near = near + self.driver.config().robot_radius;
+        let near = near + self.driver.config().limits.radius;
         let (goal, gr) = (self.goal, self.goal_radius.max(SNAP_M));
         self.follow
             .path()
@@ -296,7 +296,7 @@ impl Agent for TopomapAgent {
         true
     }
 
-    fn set_experience(&mut self, experience: &Experience) -> Result<(), String> {
+    fn set_experience(&mut self, experience: &Experience) -> Result<(), toponav_core::AgentError> {
         self.prior = Arc::new(
             experience
                 .keyframes

@@ -46,7 +46,7 @@ impl Driver {
         let target = pose.inverse_transform(w);
         let bearing = target.angle();
         let v = obs.odom.twist.v.abs();
-        let w_max = self.dwa.config().w_max;
+        let w_max = self.dwa.config().limits.w_max;
         // The arc through the target tangent to the heading has radius
         // d / (2 sin|bearing|); at speed v the tightest is v / w_max.
         let s = bearing.sin().abs();

@@ -81,7 +81,7 @@ impl TopoNavAgent {
             field: "toponav",
             message: m,
         })?;
-        let robot_radius = dwa.robot_radius;
+        let robot_radius = dwa.limits.radius;
         let map = TopoMap::new(cfg.map.clone()).map_err(|e| NavError::InvalidConfig {
             field: "toponav.map",
             message: e.to_string(),
@@ -366,7 +366,7 @@ impl Agent for TopoNavAgent {
         // DWA's short rollouts rarely choose a half turn by themselves.
         let bearing = target.angle();
         if bearing.abs() > self.cfg.rotate_in_place_rad {
-            return turn_in_place(bearing, self.planner.config().w_max);
+            return turn_in_place(bearing, self.planner.config().limits.w_max);
         }
         obstacles_from_observation(obs, &mut self.obstacles);
         let d = self
@@ -382,14 +382,17 @@ impl Agent for TopoNavAgent {
         true
     }
 
-    fn set_prior_map(&mut self, topomap_json: &str) -> Result<(), String> {
-        let m = TopoMap::from_json(topomap_json, "prior map").map_err(|e| e.to_string())?;
+    fn set_prior_map(&mut self, topomap_json: &str) -> Result<(), toponav_core::AgentError> {
+        let m = TopoMap::from_json(topomap_json, "prior map").map_err(|e| {
+            toponav_core::AgentError::BadPriorMap {
+                message: e.to_string(),
+            }
+        })?;
         if m.config().feature_len != self.cfg.map.feature_len {
-            return Err(format!(
-                "prior map: feature_len {} does not fit this configuration ({})",
-                m.config().feature_len,
-                self.cfg.map.feature_len
-            ));
+            return Err(toponav_core::AgentError::PriorMapFeatureLen {
+                found: m.config().feature_len,
+                expected: self.cfg.map.feature_len,
+            });
         }
         self.prior = Some(m);
         Ok(())

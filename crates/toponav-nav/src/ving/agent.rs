@@ -49,7 +49,7 @@ impl VingAgent {
         cfg.validate()?;
         Ok(Self {
             model,
-            speed_mps: dwa.v_max,
+            speed_mps: dwa.limits.v_max,
             follow: RouteFollower::new(&cfg, dwa)?,
             base: PlaceGraph::new(),
             graph: PlaceGraph::new(),
@@ -94,7 +94,7 @@ impl Agent for VingAgent {
         true
     }
 
-    fn set_experience(&mut self, experience: &Experience) -> Result<(), String> {
+    fn set_experience(&mut self, experience: &Experience) -> Result<(), toponav_core::AgentError> {
         self.follow.take_experience("ving", experience)?;
         let (places, head) =
             places_and_head(experience, &self.cfg, self.model.as_ref(), self.speed_mps);

@@ -196,17 +196,7 @@ pub fn counter(a: &dyn Agent, name: &str) -> f64 {
 
 /// The DWA config matched to the simulated robot (as the eval harness does).
 pub fn dwa_for(cfg: &SimConfig) -> DwaConfig {
-    let r = &cfg.robot;
-    DwaConfig {
-        v_max: r.v_max,
-        v_min: -r.v_reverse_max,
-        w_max: r.w_max,
-        acc_v: r.acc_v,
-        acc_w: r.acc_w,
-        robot_radius: r.radius,
-        dt: r.dt,
-        ..DwaConfig::default()
-    }
+    DwaConfig::for_robot(cfg.robot.limits)
 }
 
 /// Runs pair `pair` of `world` to the end; returns the ground-truth stats
@@ -226,7 +216,7 @@ pub fn run(
     agent.reset(&EpisodeStart {
         goal: obs.goal,
         goal_radius: cfg.episode.goal_radius,
-        dt: cfg.robot.dt,
+        dt: cfg.robot.limits.dt,
         seed,
     });
     let mut times = Vec::new();

@@ -34,7 +34,8 @@ const POLL: Duration = Duration::from_millis(5);
 /// Builds the navigator for `p.node.method` with `cfg` (loads the prior
 /// map, if any).
 pub fn build_navigator(p: &RosParams, cfg: &TopoNavConfig) -> Result<Navigator> {
-    let agent = make_agent(&p.node.method, cfg).map_err(|e| bad(format!("--method: {e}")))?;
+    let agent = make_agent(&p.node.method, cfg, &toponav_eval::Models::new())
+        .map_err(|e| bad(format!("--method: {e}")))?;
     let perception = if p.node.use_camera {
         Perception::for_method(&p.node.method, cfg, p.node.camera_hfov_deg)?
     } else {
@@ -47,7 +48,7 @@ pub fn build_navigator(p: &RosParams, cfg: &TopoNavConfig) -> Result<Navigator> 
         NavigatorConfig {
             stale_timeout: Duration::from_secs_f64(p.node.stale_timeout_s),
             goal_radius: cfg.sim.episode.goal_radius,
-            dt: cfg.sim.robot.dt,
+            dt: cfg.sim.robot.limits.dt,
             seed: p.node.seed,
             elevation: NavigatorConfig::flat_patch(e.cells, e.resolution),
         },

@@ -144,7 +144,7 @@ impl Navigator {
     }
 
     /// Gives the agent a prior topological map (odom frame).
-    pub fn set_prior_map(&mut self, json: &str) -> Result<(), String> {
+    pub fn set_prior_map(&mut self, json: &str) -> Result<(), toponav_core::AgentError> {
         self.agent.set_prior_map(json)
     }
 

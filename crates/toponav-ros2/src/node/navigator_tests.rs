@@ -7,7 +7,7 @@ use toponav_eval::TopoNavConfig;
 
 fn navigator(method: &str) -> Navigator {
     let cfg = TopoNavConfig::default();
-    let agent = make_agent(method, &cfg).expect("agent");
+    let agent = make_agent(method, &cfg, &toponav_eval::Models::new()).expect("agent");
     Navigator::new(
         agent,
         Perception::none(),

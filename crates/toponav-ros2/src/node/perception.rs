@@ -41,7 +41,10 @@ impl Perception {
             DetectorChoice::CnnNoAttention => Some(&cfg.perception.weights_no_attention),
         };
         let detector: Option<Box<dyn Detector>> = match path {
-            Some(p) => Some(Box::new(CnnDetector::new(shared_model(p)?, p.clone()))),
+            Some(p) => Some(Box::new(CnnDetector::new(
+                shared_model(p, &toponav_eval::Models::new())?,
+                p.clone(),
+            ))),
             None => None,
         };
         Ok(Self {

@@ -49,7 +49,7 @@ pub fn run(p: &RosParams, cfg: &TopoNavConfig, shutdown: &Shutdown) -> Result<()
     let mut node = participant::node(&ctx, "toponav_sim")?;
     let io = SimIo::new(&mut node, p)?;
     let f = &p.frames;
-    let dt = cfg.sim.robot.dt;
+    let dt = cfg.sim.robot.limits.dt;
     let period = Duration::from_secs_f64(dt / p.sim.speed);
     let every = |hz: f64| ((1.0 / (hz * dt)).round() as u64).max(1);
     let camera_every = w.camera_rate_hz().map(every);
@@ -185,7 +185,7 @@ fn publish_state(io: &SimIo, w: &SimWorld, p: &RosParams, t: f64, warn: &mut War
         return;
     };
     let f = &p.frames;
-    let dt = w.env.config().robot.dt;
+    let dt = w.env.config().robot.limits.dt;
     let mut scan = convert::scan_to_ros(&obs.scan, &f.laser, dt);
     scan.header = Header::new(t, &f.laser);
     let mut odom = convert::odom_to_ros(&obs.odom, &f.odom, &f.base_link);

@@ -86,7 +86,7 @@ impl Env {
         self.plugged = Some(Plugged {
             detector,
             intrinsics: cam.intrinsics(),
-            every: every(camera.rate_hz, self.cfg.robot.dt),
+            every: every(camera.rate_hz, self.cfg.robot.limits.dt),
             camera: cam,
         });
         Ok(())

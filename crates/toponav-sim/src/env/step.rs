@@ -52,7 +52,7 @@ impl Env {
     /// point (bisected along the arc) if the disk would touch an obstacle
     /// or steep terrain; whether it did.
     fn move_until_contact(&self, pose0: Pose2, t: Twist) -> (Pose2, bool) {
-        let dt = self.cfg.robot.dt;
+        let dt = self.cfg.robot.limits.dt;
         let pose1 = integrate(pose0, t, dt);
         if !self.blocked(pose1) {
             return (pose1, false);
@@ -80,7 +80,7 @@ impl Env {
     /// The driven motion: path length, pose, velocity, and odometry
     /// integrating the twist actually driven (with its noise and faults).
     fn record_motion(&mut self, pose0: Pose2, pose1: Pose2, t: Twist, collided: bool) {
-        let dt = self.cfg.robot.dt;
+        let dt = self.cfg.robot.limits.dt;
         let Some(ep) = self.ep.as_mut() else {
             return;
         };
@@ -102,7 +102,7 @@ impl Env {
     /// robot pushing or creeping against the same obstacle) continues that
     /// incident; `contact_steps` still counts every step in contact.
     fn record_contact(&mut self, pose0: Pose2, pose1: Pose2, t: Twist, collided: bool) {
-        let dt = self.cfg.robot.dt;
+        let dt = self.cfg.robot.limits.dt;
         let world = &self.world;
         let Some(ep) = self.ep.as_mut() else {
             return;
@@ -126,7 +126,7 @@ impl Env {
     /// The clock and the trajectory advance; the episode ends at the goal,
     /// at a collision when `end_on_collision`, or at the time limit.
     fn check_termination(&mut self, pose1: Pose2, collided: bool) -> StepOutcome {
-        let dt = self.cfg.robot.dt;
+        let dt = self.cfg.robot.limits.dt;
         let end_on_collision = self.cfg.robot.end_on_collision;
         let goal_radius = self.cfg.episode.goal_radius;
         let Some(ep) = self.ep.as_mut() else {

@@ -258,11 +258,11 @@ pub fn barn_sim_config(base: &SimConfig) -> SimConfig {
     c.episode.min_time_limit_s = 100.0;
     c.episode.time_limit_factor = 1.0;
     c.robot.end_on_collision = true;
-    c.robot.radius = 0.215;
-    c.robot.v_max = 2.0;
-    c.robot.w_max = 4.0;
-    c.robot.acc_v = 2.0;
-    c.robot.acc_w = 6.0;
+    c.robot.limits.radius = 0.215;
+    c.robot.limits.v_max = 2.0;
+    c.robot.limits.w_max = 4.0;
+    c.robot.limits.acc_v = 2.0;
+    c.robot.limits.acc_w = 6.0;
     c.lidar.fov_deg = 270.0;
     c.lidar.beams = 720;
     c.lidar.range_min = 0.1;

@@ -23,7 +23,7 @@ pub fn sample_pairs<R: Rng>(
             "{}: no free space for the robot: field `sim.robot.radius` = {} m leaves no \
              cell of the {:.1} x {:.1} m arena free of obstacles and walls (a radius well \
              under half the narrowest passage is needed)",
-            world.name, cfg.robot.radius, e.x, e.y
+            world.name, cfg.robot.limits.radius, e.x, e.y
         ))
     })?;
     let ext = world.extent();
@@ -32,7 +32,7 @@ pub fn sample_pairs<R: Rng>(
         cfg.scenario.min_goal_distance_frac * size,
         cfg.scenario.max_goal_distance_frac * size,
     );
-    let r = cfg.robot.radius;
+    let r = cfg.robot.limits.radius;
     let sample_point = |rng: &mut R, clearance: f64| -> Option<Vec2> {
         for _ in 0..1000 {
             let p = Vec2::new(
@@ -115,7 +115,7 @@ pub fn assign_pairs(
                     )));
                 }
             }
-            if !world.is_free(start.position(), cfg.robot.radius) {
+            if !world.is_free(start.position(), cfg.robot.limits.radius) {
                 return Err(SimError::NoPath(format!(
                     "{}: start {} ({:.2}, {:.2}) is inside an obstacle or off the map",
                     world.name, i, start.x, start.y

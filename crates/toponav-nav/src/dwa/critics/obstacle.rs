@@ -151,10 +151,10 @@ impl Critic for ObstacleCritic {
 
     fn prepare(&mut self, ctx: &DwaContext<'_>) {
         let c = ctx.config;
-        self.robot_radius = c.robot_radius;
+        self.robot_radius = c.limits.radius;
         self.reject_distance = c.reject_distance();
         self.clearance_cap = c.clearance_cap;
-        self.query_radius = c.robot_radius + c.clearance_cap.max(c.safety_margin);
+        self.query_radius = c.limits.radius + c.clearance_cap.max(c.safety_margin);
         // Only points within the query radius of the rollouts' bounding box
         // can matter.
         let (lo, hi) = ctx.pose_bounds;

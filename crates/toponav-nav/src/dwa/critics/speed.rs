@@ -41,9 +41,12 @@ impl Critic for SpeedCritic {
         let c = ctx.config;
         let d = ctx.goal.norm();
         self.target = if d.is_finite() {
-            c.v_max.min((2.0 * c.acc_v * d).sqrt()).max(0.0)
+            c.limits
+                .v_max
+                .min((2.0 * c.limits.acc_v * d).sqrt())
+                .max(0.0)
         } else {
-            c.v_max
+            c.limits.v_max
         };
     }
 
