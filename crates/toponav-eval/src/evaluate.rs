@@ -60,6 +60,23 @@ pub fn run_plan(
     run_plan_with(plan, cfg, jobs, progress, RunOptions::default())
 }
 
+/// [`run_plan`] with the caller's `models` (weights, detector models and
+/// teach traversals loaded or recorded once, shared with the caller's
+/// other runs and its report).
+pub fn run_plan_sharing(
+    plan: &EvalPlan,
+    cfg: &TopoNavConfig,
+    jobs: usize,
+    progress: &(dyn Fn(usize, usize) + Sync),
+    models: &Models,
+) -> Result<Vec<EpisodeRecord>, EvalError> {
+    let opts = RunOptions {
+        models: Some(models),
+        ..RunOptions::default()
+    };
+    run_plan_with(plan, cfg, jobs, progress, opts)
+}
+
 /// [`run_plan`] with methods of your own and/or a journal ([`RunOptions`]).
 /// Episodes taken from the journal count as done from the first
 /// `progress` call on; the records are the same as an uninterrupted run's.

@@ -93,118 +93,21 @@ pub fn run(a: BenchArgs) -> Result<()> {
         )));
     }
     let want = |g: &str| a.only.is_empty() || a.only.iter().any(|x| x == g);
-    let (steps, repeats) = if a.quick { (3_000, 3) } else { (30_000, 5) };
     let cfg = SimConfig::default();
     let mut figs = Vec::new();
     if want("sim") {
-        eprintln!("bench: simulator reference world (40 m, 200 obstacles, 360-beam 30 m LiDAR)...");
-        let v = steps_per_s(random_circles(40.0, 200, 1), &cfg, steps, repeats)?;
-        figs.push(Fig {
-            name: "sim.steps_per_s.reference".into(),
-            value: v,
-            unit: "steps/s",
-            note: "40 m x 40 m, 200 circles, 360 beams, 30 m, one core".into(),
-        });
-        for n in [50usize, 5000] {
-            eprintln!("bench: simulator 200 m world with {n} obstacles...");
-            let v = steps_per_s(random_circles(200.0, n, 2), &cfg, steps, repeats)?;
-            figs.push(Fig {
-                name: format!("sim.steps_per_s.obstacles_{n}"),
-                value: v,
-                unit: "steps/s",
-                note: "200 m x 200 m, 360 beams, 30 m, one core".into(),
-            });
-        }
+        figs.extend(sim_figures(a.quick, &cfg)?);
     }
     if want("lidar") {
-        eprintln!("bench: LiDAR rays in a 200 m world with 5000 obstacles...");
-        let w5000 = random_circles(200.0, 5000, 2);
-        let v = rays_per_s(&w5000, &cfg, if a.quick { 2_000 } else { 20_000 }, repeats);
-        figs.push(Fig {
-            name: "lidar.rays_per_s.obstacles_5000".into(),
-            value: v,
-            unit: "rays/s",
-            note: "200 m x 200 m, 5000 circles, 30 m range, one core".into(),
-        });
-        let w20k = random_circles(200.0, 20_000, 3);
-        let v = rays_per_s(&w20k, &cfg, if a.quick { 2_000 } else { 20_000 }, repeats);
-        figs.push(Fig {
-            name: "lidar.rays_per_s.obstacles_20000".into(),
-            value: v,
-            unit: "rays/s",
-            note: "200 m x 200 m, 20000 circles, 30 m range, one core".into(),
-        });
+        figs.extend(lidar_figures(a.quick, &cfg));
     }
     if want("coverage") {
-        eprintln!("bench: coverage update...");
-        let wref = random_circles(40.0, 200, 1);
-        let mask = FreeMask::new(&wref, cfg.coverage.resolution);
-        let start = free_start(&wref, 0.3, 0.3);
-        let mut cov = Coverage::new(&mask, &cfg.coverage, start.position());
-        let n = if a.quick { 200 } else { 2000 };
-        let t0 = Instant::now();
-        for i in 0..n {
-            cov.observe(
-                &wref,
-                &mask,
-                Pose2::new(start.x + (i % 7) as f64 * 0.1, start.y, 0.0),
-            );
-        }
-        figs.push(Fig {
-            name: "coverage.update_us.reference".into(),
-            value: t0.elapsed().as_secs_f64() / n as f64 * 1e6,
-            unit: "us",
-            note: "360 rays, 10 m range, 0.25 m grid".into(),
-        });
+        figs.push(coverage_figure(a.quick, &cfg));
     }
     if want("map") {
         eprintln!("bench: topological map update and planning...");
         for n in [1_000usize, 100_000] {
-            let mut map = toponav_map::bench_graph(n, 7);
-            let side = (n as f64).sqrt().ceil() * 2.0;
-            let mut rng = toponav_map::SplitMix64::new(11);
-            let reps = if a.quick { 2_000 } else { 20_000 };
-            // One update = one detection through IsNewNode (merge or new node).
-            let dets: Vec<(Vec2, Vec<f32>)> = (0..reps)
-                .map(|_| {
-                    (
-                        Vec2::new(rng.next_f64() * side, rng.next_f64() * side),
-                        rng.feature(64),
-                    )
-                })
-                .collect();
-            let t0 = Instant::now();
-            for (k, (p, f)) in dets.iter().enumerate() {
-                // New nodes are removed again, so the map keeps its size (the
-                // removal is part of the measured time, a slight overestimate).
-                if let Ok(toponav_map::Observation::New(id)) =
-                    map.observe_landmark(*p, f, k as f64, None)
-                {
-                    let _ = map.remove_node(id);
-                }
-            }
-            figs.push(Fig {
-                name: format!("map.update_us.nodes_{n}"),
-                value: t0.elapsed().as_secs_f64() / reps as f64 * 1e6,
-                unit: "us",
-                note: "observe_landmark (IsNewNode + merge/add) on a grid-like map".into(),
-            });
-            {
-                let plans = if a.quick { 20 } else { 200 };
-                let mut times = Vec::new();
-                for _ in 0..plans {
-                    let (s, g) = (rng.below(n as u64) as u32, rng.below(n as u64) as u32);
-                    let t0 = Instant::now();
-                    let _ = map.shortest_path(s, g);
-                    times.push(t0.elapsed().as_secs_f64() * 1e3);
-                }
-                figs.push(Fig {
-                    name: format!("map.plan_ms.nodes_{n}"),
-                    value: median(times),
-                    unit: "ms",
-                    note: "A* between random nodes, median".into(),
-                });
-            }
+            figs.extend(map_figures(a.quick, n));
         }
     }
     if want("learn") {
@@ -232,6 +135,135 @@ pub fn run(a: BenchArgs) -> Result<()> {
         eprintln!("bench: landmark detector...");
         figs.extend(detector_figures(a.quick)?);
     }
+    write_figures(&a, figs)
+}
+
+/// Steps and repeats of a simulator measurement.
+fn sim_budget(quick: bool) -> (usize, usize) {
+    if quick {
+        (3_000, 3)
+    } else {
+        (30_000, 5)
+    }
+}
+
+/// Simulator steps per second: the reference world and 200 m worlds with
+/// 50 and 5000 obstacles.
+fn sim_figures(quick: bool, cfg: &SimConfig) -> Result<Vec<Fig>> {
+    let (steps, repeats) = sim_budget(quick);
+    let mut figs = Vec::new();
+    eprintln!("bench: simulator reference world (40 m, 200 obstacles, 360-beam 30 m LiDAR)...");
+    let v = steps_per_s(random_circles(40.0, 200, 1), cfg, steps, repeats)?;
+    figs.push(Fig {
+        name: "sim.steps_per_s.reference".into(),
+        value: v,
+        unit: "steps/s",
+        note: "40 m x 40 m, 200 circles, 360 beams, 30 m, one core".into(),
+    });
+    for n in [50usize, 5000] {
+        eprintln!("bench: simulator 200 m world with {n} obstacles...");
+        let v = steps_per_s(random_circles(200.0, n, 2), cfg, steps, repeats)?;
+        figs.push(Fig {
+            name: format!("sim.steps_per_s.obstacles_{n}"),
+            value: v,
+            unit: "steps/s",
+            note: "200 m x 200 m, 360 beams, 30 m, one core".into(),
+        });
+    }
+    Ok(figs)
+}
+
+/// LiDAR rays per second in 200 m worlds with 5000 and 20000 obstacles.
+fn lidar_figures(quick: bool, cfg: &SimConfig) -> Vec<Fig> {
+    let (_, repeats) = sim_budget(quick);
+    let scans = if quick { 2_000 } else { 20_000 };
+    eprintln!("bench: LiDAR rays in a 200 m world with 5000 obstacles...");
+    [(5_000usize, 2u64), (20_000, 3)]
+        .into_iter()
+        .map(|(n, seed)| {
+            let w = random_circles(200.0, n, seed);
+            Fig {
+                name: format!("lidar.rays_per_s.obstacles_{n}"),
+                value: rays_per_s(&w, cfg, scans, repeats),
+                unit: "rays/s",
+                note: format!("200 m x 200 m, {n} circles, 30 m range, one core"),
+            }
+        })
+        .collect()
+}
+
+/// One coverage update in the reference world, microseconds.
+fn coverage_figure(quick: bool, cfg: &SimConfig) -> Fig {
+    eprintln!("bench: coverage update...");
+    let wref = random_circles(40.0, 200, 1);
+    let mask = FreeMask::new(&wref, cfg.coverage.resolution);
+    let start = free_start(&wref, 0.3, 0.3);
+    let mut cov = Coverage::new(&mask, &cfg.coverage, start.position());
+    let n = if quick { 200 } else { 2000 };
+    let t0 = Instant::now();
+    for i in 0..n {
+        cov.observe(
+            &wref,
+            &mask,
+            Pose2::new(start.x + (i % 7) as f64 * 0.1, start.y, 0.0),
+        );
+    }
+    Fig {
+        name: "coverage.update_us.reference".into(),
+        value: t0.elapsed().as_secs_f64() / n as f64 * 1e6,
+        unit: "us",
+        note: "360 rays, 10 m range, 0.25 m grid".into(),
+    }
+}
+
+/// Map update (IsNewNode) and A* planning times on an `n`-node map.
+fn map_figures(quick: bool, n: usize) -> Vec<Fig> {
+    let mut map = toponav_map::bench_graph(n, 7);
+    let side = (n as f64).sqrt().ceil() * 2.0;
+    let mut rng = toponav_map::SplitMix64::new(11);
+    let reps = if quick { 2_000 } else { 20_000 };
+    // One update = one detection through IsNewNode (merge or new node).
+    let dets: Vec<(Vec2, Vec<f32>)> = (0..reps)
+        .map(|_| {
+            (
+                Vec2::new(rng.next_f64() * side, rng.next_f64() * side),
+                rng.feature(64),
+            )
+        })
+        .collect();
+    let t0 = Instant::now();
+    for (k, (p, f)) in dets.iter().enumerate() {
+        // New nodes are removed again, so the map keeps its size (the
+        // removal is part of the measured time, a slight overestimate).
+        if let Ok(toponav_map::Observation::New(id)) = map.observe_landmark(*p, f, k as f64, None) {
+            let _ = map.remove_node(id);
+        }
+    }
+    let update = Fig {
+        name: format!("map.update_us.nodes_{n}"),
+        value: t0.elapsed().as_secs_f64() / reps as f64 * 1e6,
+        unit: "us",
+        note: "observe_landmark (IsNewNode + merge/add) on a grid-like map".into(),
+    };
+    let plans = if quick { 20 } else { 200 };
+    let mut times = Vec::new();
+    for _ in 0..plans {
+        let (s, g) = (rng.below(n as u64) as u32, rng.below(n as u64) as u32);
+        let t0 = Instant::now();
+        let _ = map.shortest_path(s, g);
+        times.push(t0.elapsed().as_secs_f64() * 1e3);
+    }
+    let plan = Fig {
+        name: format!("map.plan_ms.nodes_{n}"),
+        value: median(times),
+        unit: "ms",
+        note: "A* between random nodes, median".into(),
+    };
+    vec![update, plan]
+}
+
+/// Prints the figures, adds the step-cost ratio and writes `bench.json`.
+fn write_figures(a: &BenchArgs, mut figs: Vec<Fig>) -> Result<()> {
     let at = |name: &str| {
         figs.iter()
             .find(|f| f.name == name)

@@ -162,147 +162,181 @@ fn map_nodes_within(map: &TopoMap, obs: &Observation, r: f64) -> usize {
 
 /// The decision figures (see the module documentation).
 pub fn figures(quick: bool) -> Result<Vec<DecisionFig>> {
-    let (warmup, want) = if quick { (20, 300) } else { (100, 3_000) };
+    let budget = if quick { (20, 300) } else { (100, 3_000) };
     let cfg = TopoNavConfig::default();
     let world = Arc::new(Scenario::Features.generate(2_000_000, &cfg.sim)?);
     let mut env = Env::new(world, cfg.sim.clone())?;
     env.set_coverage_enabled(false);
     let learned =
         toponav_eval::learned::trained_agent("toponav", &cfg, &toponav_eval::Models::new())?;
+    let mut figs = Vec::new();
+    for n in [1_000usize, 100_000] {
+        figs.extend(learned_figures(n, &learned, &cfg, &mut env, budget)?);
+        let radius = learned.config().candidate_radius_m;
+        figs.extend(heuristic_figures(n, radius, &cfg, &mut env, budget)?);
+    }
+    Ok(figs)
+}
+
+/// The learned `toponav`'s decision times with an `n`-node prior map;
+/// `(warmup, want)` steps.
+fn learned_figures(
+    n: usize,
+    learned: &HdqnAgent,
+    cfg: &TopoNavConfig,
+    env: &mut Env,
+    (warmup, want): (usize, usize),
+) -> Result<Vec<DecisionFig>> {
     let k = learned.config().max_candidates;
     let radius = learned.config().candidate_radius_m;
     let mut figs = Vec::new();
-    for n in [1_000usize, 100_000] {
-        let t0 = Instant::now();
-        // The learned agent's map settings (its feature threshold is the
-        // CNN's); the heuristic one gets its own below.
-        let mut mcfg = cfg.toponav_for_sim().map;
-        mcfg.feature_threshold = cfg.perception.feature_threshold;
-        let json = prior_map(n, &mcfg, 11)?.to_json();
-        let mut agent: HdqnAgent = learned.clone();
-        agent.set_prior_map(&json)?;
-        drop(json);
-        eprintln!(
-            "bench:   {n}-node prior map built and loaded in {:.1} s",
-            t0.elapsed().as_secs_f64()
-        );
-        let (mut last, mut metas, mut in_radius, mut map_subgoals) = ((0, 0), 0u64, 0usize, 0u64);
-        let mut min_len = usize::MAX;
-        let s = drive(&mut agent, &mut env, warmup, want, |a, obs, _| {
-            let st = a.stats();
-            let now = (st.decisions, st.options);
-            let decided = now.0 != last.0;
-            let switched = now.1 != last.1;
-            if switched {
-                // An option switch: the candidate pool was built here.
-                metas += 1;
-                in_radius += map_nodes_within(a.map(), obs, radius);
-                if let Some((c, _)) = a.current_subgoal() {
-                    map_subgoals += matches!(c, Category::Landmark | Category::Frontier) as u64;
-                }
-            }
-            last = now;
-            min_len = min_len.min(a.map().len());
-            decided.then_some(switched)
-        })?;
-        let (s, meta) = split(&s);
-        ensure!(
-            min_len >= n,
-            "the agent's map has {min_len} nodes, fewer than the {n} of the prior"
-        );
-        let mean_in = in_radius as f64 / metas.max(1) as f64;
-        ensure!(
-            mean_in >= 1.0,
-            "no prior-map node within {radius} m of the robot"
-        );
-        eprintln!(
-            "bench:   toponav, {n} nodes: agent map >= {min_len} nodes; {metas} subgoal choices \
-             with {mean_in:.0} map nodes within {radius} m on average (cut to {k} slots), \
-             {map_subgoals} of them map nodes; {} decisions timed, {} with a subgoal choice \
-             (median {:.3} ms, max {:.3} ms), max of all {:.3} ms",
-            s.len(),
-            meta.len(),
-            if meta.is_empty() {
-                f64::NAN
-            } else {
-                pct(&meta, 0.5)
-            },
-            meta.last().copied().unwrap_or(f64::NAN),
-            s[s.len() - 1],
-        );
-        let note = format!(
-            "learned toponav act() at a decision (map update, shield over 7 primitives, \
-             candidates ~{mean_in:.0} map nodes in {radius} m -> {k} slots + meta forward \
-             when the option ends, sub forward); {n}-node prior map, features world, \
-             {} samples",
-            s.len()
-        );
-        figs.push((
-            format!("decision.median_ms.nodes_{n}"),
-            pct(&s, 0.5),
-            "ms",
-            note.clone(),
-        ));
-        figs.push((
-            format!("decision.p99_ms.nodes_{n}"),
-            pct(&s, 0.99),
-            "ms",
-            format!("{note}; target <= 1 ms at 100000 nodes"),
-        ));
-
-        let t0 = Instant::now();
-        let json = prior_map(n, &cfg.toponav_for_sim().map, 11)?.to_json();
-        let mut agent = TopoNavAgent::new(
-            "toponav-heuristic",
-            cfg.toponav_for_sim(),
-            cfg.dwa_for_robot(),
-        )?;
-        agent.set_prior_map(&json)?;
-        drop(json);
-        eprintln!(
-            "bench:   {n}-node prior map (heuristic) in {:.1} s",
-            t0.elapsed().as_secs_f64()
-        );
-        let (mut min_len, mut in_radius, mut steps) = (usize::MAX, 0usize, 0u64);
-        let s = drive(&mut agent, &mut env, warmup, want, |a, obs, cmd| {
-            min_len = min_len.min(a.map().len());
+    let mut agent = with_prior_map(n, learned, cfg)?;
+    let (mut last, mut metas, mut in_radius, mut map_subgoals) = ((0, 0), 0u64, 0usize, 0u64);
+    let mut min_len = usize::MAX;
+    let s = drive(&mut agent, env, warmup, want, |a, obs, _| {
+        let st = a.stats();
+        let now = (st.decisions, st.options);
+        let decided = now.0 != last.0;
+        let switched = now.1 != last.1;
+        if switched {
+            // An option switch: the candidate pool was built here.
+            metas += 1;
             in_radius += map_nodes_within(a.map(), obs, radius);
-            steps += 1;
-            // v = 0: the rotation shim turned in place (the DWA did not run)
-            // or the goal was reached.
-            Some(cmd.v == 0.0)
-        })?;
-        let (s, turns) = split(&s);
-        ensure!(
-            min_len >= n,
-            "the heuristic agent's map has {min_len} nodes, fewer than the {n} of the prior"
-        );
-        eprintln!(
-            "bench:   toponav-heuristic, {n} nodes: agent map >= {min_len} nodes, {:.0} map \
-             nodes within {radius} m on average; {} steps timed, {} of them without the DWA \
-             (turn in place), max {:.3} ms",
-            in_radius as f64 / steps.max(1) as f64,
-            s.len(),
-            turns.len(),
-            s[s.len() - 1],
-        );
-        let note = format!(
-            "toponav-heuristic act() (map update, Algorithm 1/2, DWA 20 x 20 samples); \
-             {n}-node prior map, features world, {} samples",
-            s.len()
-        );
-        figs.push((
-            format!("decision.heuristic.median_ms.nodes_{n}"),
-            pct(&s, 0.5),
-            "ms",
-            note.clone(),
-        ));
-        figs.push((
-            format!("decision.heuristic.p99_ms.nodes_{n}"),
-            pct(&s, 0.99),
-            "ms",
-            note,
-        ));
-    }
+            if let Some((c, _)) = a.current_subgoal() {
+                map_subgoals += matches!(c, Category::Landmark | Category::Frontier) as u64;
+            }
+        }
+        last = now;
+        min_len = min_len.min(a.map().len());
+        decided.then_some(switched)
+    })?;
+    let (s, meta) = split(&s);
+    ensure!(
+        min_len >= n,
+        "the agent's map has {min_len} nodes, fewer than the {n} of the prior"
+    );
+    let mean_in = in_radius as f64 / metas.max(1) as f64;
+    ensure!(
+        mean_in >= 1.0,
+        "no prior-map node within {radius} m of the robot"
+    );
+    eprintln!(
+        "bench:   toponav, {n} nodes: agent map >= {min_len} nodes; {metas} subgoal choices \
+         with {mean_in:.0} map nodes within {radius} m on average (cut to {k} slots), \
+         {map_subgoals} of them map nodes; {} decisions timed, {} with a subgoal choice \
+         (median {:.3} ms, max {:.3} ms), max of all {:.3} ms",
+        s.len(),
+        meta.len(),
+        if meta.is_empty() {
+            f64::NAN
+        } else {
+            pct(&meta, 0.5)
+        },
+        meta.last().copied().unwrap_or(f64::NAN),
+        s[s.len() - 1],
+    );
+    let note = format!(
+        "learned toponav act() at a decision (map update, shield over 7 primitives, \
+         candidates ~{mean_in:.0} map nodes in {radius} m -> {k} slots + meta forward \
+         when the option ends, sub forward); {n}-node prior map, features world, \
+         {} samples",
+        s.len()
+    );
+    figs.push((
+        format!("decision.median_ms.nodes_{n}"),
+        pct(&s, 0.5),
+        "ms",
+        note.clone(),
+    ));
+    figs.push((
+        format!("decision.p99_ms.nodes_{n}"),
+        pct(&s, 0.99),
+        "ms",
+        format!("{note}; target <= 1 ms at 100000 nodes"),
+    ));
+
+    Ok(figs)
+}
+
+/// `learned` with an `n`-node prior map of the learned agent's map
+/// settings (its feature threshold is the CNN's; the heuristic one gets
+/// its own).
+fn with_prior_map(n: usize, learned: &HdqnAgent, cfg: &TopoNavConfig) -> Result<HdqnAgent> {
+    let t0 = Instant::now();
+    let mut mcfg = cfg.toponav_for_sim().map;
+    mcfg.feature_threshold = cfg.perception.feature_threshold;
+    let json = prior_map(n, &mcfg, 11)?.to_json();
+    let mut agent: HdqnAgent = learned.clone();
+    agent.set_prior_map(&json)?;
+    eprintln!(
+        "bench:   {n}-node prior map built and loaded in {:.1} s",
+        t0.elapsed().as_secs_f64()
+    );
+    Ok(agent)
+}
+
+/// `toponav-heuristic`'s step times with an `n`-node prior map (map nodes
+/// counted within `radius` metres); `(warmup, want)` steps.
+fn heuristic_figures(
+    n: usize,
+    radius: f64,
+    cfg: &TopoNavConfig,
+    env: &mut Env,
+    (warmup, want): (usize, usize),
+) -> Result<Vec<DecisionFig>> {
+    let mut figs = Vec::new();
+    let t0 = Instant::now();
+    let json = prior_map(n, &cfg.toponav_for_sim().map, 11)?.to_json();
+    let mut agent = TopoNavAgent::new(
+        "toponav-heuristic",
+        cfg.toponav_for_sim(),
+        cfg.dwa_for_robot(),
+    )?;
+    agent.set_prior_map(&json)?;
+    drop(json);
+    eprintln!(
+        "bench:   {n}-node prior map (heuristic) in {:.1} s",
+        t0.elapsed().as_secs_f64()
+    );
+    let (mut min_len, mut in_radius, mut steps) = (usize::MAX, 0usize, 0u64);
+    let s = drive(&mut agent, env, warmup, want, |a, obs, cmd| {
+        min_len = min_len.min(a.map().len());
+        in_radius += map_nodes_within(a.map(), obs, radius);
+        steps += 1;
+        // v = 0: the rotation shim turned in place (the DWA did not run)
+        // or the goal was reached.
+        Some(cmd.v == 0.0)
+    })?;
+    let (s, turns) = split(&s);
+    ensure!(
+        min_len >= n,
+        "the heuristic agent's map has {min_len} nodes, fewer than the {n} of the prior"
+    );
+    eprintln!(
+        "bench:   toponav-heuristic, {n} nodes: agent map >= {min_len} nodes, {:.0} map \
+         nodes within {radius} m on average; {} steps timed, {} of them without the DWA \
+         (turn in place), max {:.3} ms",
+        in_radius as f64 / steps.max(1) as f64,
+        s.len(),
+        turns.len(),
+        s[s.len() - 1],
+    );
+    let note = format!(
+        "toponav-heuristic act() (map update, Algorithm 1/2, DWA 20 x 20 samples); \
+         {n}-node prior map, features world, {} samples",
+        s.len()
+    );
+    figs.push((
+        format!("decision.heuristic.median_ms.nodes_{n}"),
+        pct(&s, 0.5),
+        "ms",
+        note.clone(),
+    ));
+    figs.push((
+        format!("decision.heuristic.p99_ms.nodes_{n}"),
+        pct(&s, 0.99),
+        "ms",
+        note,
+    ));
     Ok(figs)
 }

@@ -104,41 +104,9 @@ pub fn run(a: DatasetArgs) -> Result<()> {
     if a.per_world == 0 {
         return Err(bad("--per-world: must be at least 1"));
     }
-    let range = match a.split.as_str() {
-        "train" => SeedRange::Training,
-        "validation" => SeedRange::Validation,
-        "heldout" => SeedRange::Evaluation,
-        s => {
-            return Err(bad(format!(
-                "--split: expected train, validation or heldout, got {s:?}"
-            )))
-        }
-    };
-    let scenarios = a
-        .scenario
-        .split(',')
-        .map(|s| {
-            Scenario::parse(s.trim()).ok_or_else(|| {
-                bad(format!(
-                    "--scenario: unknown scenario {s:?} (open, features, terrain)"
-                ))
-            })
-        })
-        .collect::<Result<Vec<_>>>()?;
-    let worlds = a.n.div_ceil(a.per_world) as u64;
-    let first = range.start().saturating_add(a.seed);
-    let last = first.saturating_add(worlds - 1);
-    if last >= range.end() {
-        return Err(bad(format!(
-            "--seed: seeds {first}..={last} leave the {} range {}..{}",
-            range.name(),
-            range.start(),
-            range.end() - 1
-        )));
-    }
-    if range == SeedRange::Evaluation {
-        eprintln!("note: heldout split uses evaluation seeds {first}..={last}; do not train on it");
-    }
+    let range = parse_split(&a.split)?;
+    let scenarios = parse_scenarios(&a.scenario)?;
+    let (first, last, worlds) = world_seeds(&a, range)?;
     let cfg = load_config(a.config.as_deref(), a.size)?;
     let cam_cfg = load_camera(a.camera.as_deref())?;
     let img_dir = a.out.join("images");
@@ -151,9 +119,7 @@ pub fn run(a: DatasetArgs) -> Result<()> {
         )
         .unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
-    let mut entries: Vec<Value> = Vec::with_capacity(a.n);
-    let mut per_class: BTreeMap<&'static str, usize> = BTreeMap::new();
-    let mut boxes_total = 0usize;
+    let mut out = Collected::default();
     let mut img = Image::default();
     for wi in 0..worlds {
         let seed = first + wi;
@@ -166,37 +132,58 @@ pub fn run(a: DatasetArgs) -> Result<()> {
         let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0xCA3E_7A00_0000_0000);
         let start = wi as usize * a.per_world;
         for i in start..(start + a.per_world).min(a.n) {
-            let pose =
-                free_pose(&world, cfg.sim.robot.limits.radius, &mut rng).ok_or_else(|| {
-                    anyhow::anyhow!("no free pose in {} seed {seed}", scenario.name())
-                })?;
-            img.header.seq = i as u64;
-            let cols = camera.render(&world, pose, &mut rng, &mut img);
-            let boxes = camera.labels(&world, &cols);
-            let file = format!("images/{i:06}.png");
-            write_atomic(&a.out.join(&file), &encode_png(&img)?)?;
-            boxes_total += boxes.len();
-            for b in &boxes {
-                *per_class.entry(b.class.name()).or_default() += 1;
-            }
-            entries.push(json!({
-                "file": file,
-                "world_seed": seed,
-                "scenario": scenario.name(),
-                "pose": pose,
-                "boxes": boxes.iter().map(|b| json!({
-                    "bbox": b.bbox,
-                    "class": b.class.name(),
-                    "instance_id": b.instance_id,
-                    "landmark": b.landmark,
-                    "range": b.range,
-                    "bearing": b.bearing,
-                })).collect::<Vec<_>>(),
-            }));
+            let shot = Shot {
+                world: &world,
+                camera: &camera,
+                scenario,
+                seed,
+                index: i,
+            };
+            out.add(
+                &a.out,
+                &shot,
+                cfg.sim.robot.limits.radius,
+                &mut rng,
+                &mut img,
+            )?;
             bar.inc(1);
         }
     }
     bar.finish_and_clear();
+    let boxes_total = out.boxes_total;
+    write_files(
+        &a,
+        range,
+        (first, last, worlds),
+        &scenarios,
+        &cfg,
+        &cam_cfg,
+        out,
+    )?;
+    eprintln!(
+        "wrote {} images ({} boxes, {} worlds, {} seeds {first}..={last}) to {}",
+        a.n,
+        boxes_total,
+        worlds,
+        range.name(),
+        a.out.display()
+    );
+    Ok(())
+}
+
+/// `labels.json` (every image's boxes) and `dataset.json` (how the set
+/// was made).
+fn write_files(
+    a: &DatasetArgs,
+    range: SeedRange,
+    (first, last, worlds): (u64, u64, u64),
+    scenarios: &[Scenario],
+    cfg: &toponav_eval::TopoNavConfig,
+    cam_cfg: &CameraConfig,
+    out: Collected,
+) -> Result<()> {
+    let boxes_total = out.boxes_total;
+    let (entries, per_class) = (out.entries, out.per_class);
     let split = match range {
         SeedRange::Training => "train",
         SeedRange::Validation => "validation",
@@ -236,13 +223,116 @@ pub fn run(a: DatasetArgs) -> Result<()> {
             },
         }),
     )?;
-    eprintln!(
-        "wrote {} images ({} boxes, {} worlds, {} seeds {first}..={last}) to {}",
-        a.n,
-        boxes_total,
-        worlds,
-        range.name(),
-        a.out.display()
-    );
     Ok(())
+}
+
+/// `--split`: the seed range of train, validation or heldout.
+fn parse_split(split: &str) -> Result<SeedRange> {
+    Ok(match split {
+        "train" => SeedRange::Training,
+        "validation" => SeedRange::Validation,
+        "heldout" => SeedRange::Evaluation,
+        s => {
+            return Err(bad(format!(
+                "--split: expected train, validation or heldout, got {s:?}"
+            )))
+        }
+    })
+}
+
+/// `--scenario a,b,...`.
+fn parse_scenarios(list: &str) -> Result<Vec<Scenario>> {
+    list.split(',')
+        .map(|s| {
+            Scenario::parse(s.trim()).ok_or_else(|| {
+                bad(format!(
+                    "--scenario: unknown scenario {s:?} (open, features, terrain)"
+                ))
+            })
+        })
+        .collect::<Result<Vec<_>>>()
+}
+
+/// The first and last world seed and the number of worlds, refused when
+/// they leave the split's seed range.
+fn world_seeds(a: &DatasetArgs, range: SeedRange) -> Result<(u64, u64, u64)> {
+    let worlds = a.n.div_ceil(a.per_world) as u64;
+    let first = range.start().saturating_add(a.seed);
+    let last = first.saturating_add(worlds - 1);
+    if last >= range.end() {
+        return Err(bad(format!(
+            "--seed: seeds {first}..={last} leave the {} range {}..{}",
+            range.name(),
+            range.start(),
+            range.end() - 1
+        )));
+    }
+    if range == SeedRange::Evaluation {
+        eprintln!("note: heldout split uses evaluation seeds {first}..={last}; do not train on it");
+    }
+    Ok((first, last, worlds))
+}
+
+/// One image to take: where, in which world.
+struct Shot<'a> {
+    world: &'a World,
+    camera: &'a Camera,
+    scenario: Scenario,
+    seed: u64,
+    index: usize,
+}
+
+/// What the images so far hold.
+#[derive(Default)]
+struct Collected {
+    entries: Vec<Value>,
+    per_class: BTreeMap<&'static str, usize>,
+    boxes_total: usize,
+}
+
+impl Collected {
+    /// Renders the image of `shot` from a random free pose, writes it
+    /// under `out` and records its boxes.
+    fn add(
+        &mut self,
+        out: &Path,
+        shot: &Shot,
+        robot_radius: f64,
+        rng: &mut ChaCha8Rng,
+        img: &mut Image,
+    ) -> Result<()> {
+        let (world, camera, scenario, seed, i) = (
+            shot.world,
+            shot.camera,
+            shot.scenario,
+            shot.seed,
+            shot.index,
+        );
+        let pose = free_pose(world, robot_radius, rng)
+            .ok_or_else(|| anyhow::anyhow!("no free pose in {} seed {seed}", scenario.name()))?;
+        img.header.seq = i as u64;
+        let cols = camera.render(world, pose, rng, img);
+        let boxes = camera.labels(world, &cols);
+        let file = format!("images/{i:06}.png");
+        write_atomic(&out.join(&file), &encode_png(img)?)?;
+        self.boxes_total += boxes.len();
+        for b in &boxes {
+            *self.per_class.entry(b.class.name()).or_default() += 1;
+        }
+        self.entries.push(json!({
+            "file": file,
+            "world_seed": seed,
+            "scenario": scenario.name(),
+            "pose": pose,
+            "boxes": boxes.iter().map(|b| json!({
+                "bbox": b.bbox,
+                "class": b.class.name(),
+                "instance_id": b.instance_id,
+                "landmark": b.landmark,
+                "range": b.range,
+                "bearing": b.bearing,
+            })).collect::<Vec<_>>(),
+        }));
+        Ok(())
+    }
 }

@@ -48,53 +48,13 @@ pub fn run(a: EvalDetectorArgs) -> Result<()> {
         let model = load_detector(&path)?.model;
         if rows.is_empty() {
             // Example detections of the first detector on the first images.
-            use toponav_eval::viz::detection_picture::{contact_sheet, Sheet};
-            let sheets: Vec<Sheet> = images
-                .iter()
-                .take(12)
-                .map(|img| {
-                    let x = toponav_learn::nn::FeatureMap::from_rgb8(
-                        img.width as usize,
-                        img.height as usize,
-                        &img.rgb,
-                    );
-                    Sheet {
-                        width: img.width,
-                        height: img.height,
-                        rgb: &img.rgb,
-                        truth: img.boxes.iter().map(|b| (b.bbox, b.ignore)).collect(),
-                        detections: model
-                            .detect(&x)
-                            .into_iter()
-                            .map(|d| (d.bbox, d.score))
-                            .collect(),
-                    }
-                })
-                .collect();
-            if let Some(pm) = contact_sheet(&sheets, 3, 3) {
-                std::fs::create_dir_all(&a.out)
-                    .map_err(|e| bad(format!("{}: {e}", a.out.display())))?;
-                let p = a.out.join("examples.png");
-                toponav_eval::viz::render::save_png(&pm, &p)
-                    .map_err(|e| bad(format!("{}: {e}", p.display())))?;
-            }
+            write_examples(&model, &images, &a.out)?;
         }
         let t0 = Instant::now();
         let r = assess(&model, &images, a.seed);
         let secs = t0.elapsed().as_secs_f64();
         let d = &r.detection;
-        eprintln!(
-            "{name}: AP@0.5 {:.3}  precision {:.3}  recall {:.3} (score >= {})  re-id {:.3} (cosine {:.3})  threshold {:.2} ({:.0} % same merged, {:.0} % different kept)",
-            d.ap,
-            d.precision,
-            d.recall,
-            model.cfg.score_threshold,
-            r.reid.accuracy,
-            r.reid.cosine_accuracy,
-            r.feature_threshold.threshold,
-            100.0 * r.feature_threshold.same_merged,
-            100.0 * r.feature_threshold.different_kept
-        );
+        log_scores(&name, &model, &r);
         series.push(Series {
             name: format!("{name} (AP {:.3})", d.ap),
             points: r
@@ -140,4 +100,63 @@ pub fn run(a: EvalDetectorArgs) -> Result<()> {
         }),
     )?;
     Ok(())
+}
+
+/// `examples.png`: the detections of `model` on the first 12 images.
+fn write_examples(
+    model: &toponav_learn::detector::DetectorModel,
+    images: &[toponav_learn::detector::LabeledImage],
+    out: &std::path::Path,
+) -> Result<()> {
+    use toponav_eval::viz::detection_picture::{contact_sheet, Sheet};
+    let sheets: Vec<Sheet> = images
+        .iter()
+        .take(12)
+        .map(|img| {
+            let x = toponav_learn::nn::FeatureMap::from_rgb8(
+                img.width as usize,
+                img.height as usize,
+                &img.rgb,
+            );
+            Sheet {
+                width: img.width,
+                height: img.height,
+                rgb: &img.rgb,
+                truth: img.boxes.iter().map(|b| (b.bbox, b.ignore)).collect(),
+                detections: model
+                    .detect(&x)
+                    .into_iter()
+                    .map(|d| (d.bbox, d.score))
+                    .collect(),
+            }
+        })
+        .collect();
+    if let Some(pm) = contact_sheet(&sheets, 3, 3) {
+        std::fs::create_dir_all(out).map_err(|e| bad(format!("{}: {e}", out.display())))?;
+        let p = out.join("examples.png");
+        toponav_eval::viz::render::save_png(&pm, &p)
+            .map_err(|e| bad(format!("{}: {e}", p.display())))?;
+    }
+    Ok(())
+}
+
+/// One detector's scores, on one line.
+fn log_scores(
+    name: &str,
+    model: &toponav_learn::detector::DetectorModel,
+    r: &toponav_learn::detector::Assessment,
+) {
+    let d = &r.detection;
+    eprintln!(
+        "{name}: AP@0.5 {:.3}  precision {:.3}  recall {:.3} (score >= {})  re-id {:.3} (cosine {:.3})  threshold {:.2} ({:.0} % same merged, {:.0} % different kept)",
+        d.ap,
+        d.precision,
+        d.recall,
+        model.cfg.score_threshold,
+        r.reid.accuracy,
+        r.reid.cosine_accuracy,
+        r.feature_threshold.threshold,
+        100.0 * r.feature_threshold.same_merged,
+        100.0 * r.feature_threshold.different_kept
+    );
 }

@@ -166,7 +166,48 @@ pub fn run(a: RunArgs) -> Result<()> {
         cfg.sim.faults = FaultConfig::from_list(&list).map_err(|e| bad(e.to_string()))?;
     }
     note_run_seed(a.seed);
-    let (label, world, world_seed) = match barn_world(&a, &mut cfg)? {
+    let (label, world, world_seed) = run_world(&a, &mut cfg)?;
+    let safe = label.replace([':', '/', ' '], "_");
+    let dir = out_dir(
+        a.out.clone(),
+        &format!("run-{safe}-{}-{}-{}", a.method, a.seed, a.pair),
+    );
+    prepare_out_dir(&dir)?;
+    // The method's weights and models, and the world's teach traversal.
+    let models = toponav_eval::Models::new();
+    let (mut agent, mut env) = prepared_agent(&a, &cfg, &world, world_seed, &models)?;
+    let id = EpisodeId {
+        scenario: label.clone(),
+        world_seed,
+        pair: a.pair,
+        episode_seed: episode_seed(world_seed, a.pair),
+    };
+    let recorded = record_episode(&a, &cfg, &mut env, agent.as_mut(), &id)?;
+    let summary = agent.summary();
+    let episode = episode_json(&cfg, &env, &world, a.pair, &recorded, &summary);
+    write_json(&dir.join("episode.json"), &episode)?;
+    write_topomap(&dir, &recorded.rec.method, &summary)?;
+    write_config(&dir, &cfg)?;
+    let png = dir.join("episode.png");
+    save_episode_png(&env, &summary, &png, 800, true)
+        .map_err(|e| anyhow::anyhow!("{}: {e}", png.display()))?;
+    let gif = recorded
+        .animator
+        .as_ref()
+        .map(|anim| anim.save(&env, &dir.join("episode.gif")))
+        .transpose()?;
+    print_summary(&a, &label, world_seed, &recorded, gif.as_ref());
+    println!("wrote {}", dir.display());
+    Ok(())
+}
+
+/// The episode's world: a BARN world, else the built-in scenario, map or
+/// world file, with its label and seed; refuses a pair the world lacks.
+fn run_world(
+    a: &RunArgs,
+    cfg: &mut toponav_eval::TopoNavConfig,
+) -> Result<(String, Arc<toponav_sim::world::World>, u64)> {
+    let (label, world, world_seed) = match barn_world(a, cfg)? {
         Some(w) => w,
         None => {
             let srcs = sources(
@@ -175,7 +216,7 @@ pub fn run(a: RunArgs) -> Result<()> {
                 a.world.as_deref(),
                 a.start.as_deref(),
                 a.goal.as_deref(),
-                &cfg,
+                cfg,
                 a.seed,
             )?;
             let src = srcs.into_iter().next().ok_or_else(|| bad("no scenario"))?;
@@ -201,15 +242,20 @@ pub fn run(a: RunArgs) -> Result<()> {
             a.pair
         )));
     }
-    let safe = label.replace([':', '/', ' '], "_");
-    let dir = out_dir(
-        a.out.clone(),
-        &format!("run-{safe}-{}-{}-{}", a.method, a.seed, a.pair),
-    );
-    prepare_out_dir(&dir)?;
-    // The method's weights and models, and the world's teach traversal.
-    let models = toponav_eval::Models::new();
-    let mut agent = make_agent(&a.method, &cfg, &models)?;
+    Ok((label, world, world_seed))
+}
+
+/// The method's agent (with `--prior-map` and, for the experience
+/// baselines, the world's teach traversal and initial pose) and the
+/// simulator with the method's detector plugged in.
+fn prepared_agent(
+    a: &RunArgs,
+    cfg: &toponav_eval::TopoNavConfig,
+    world: &Arc<toponav_sim::world::World>,
+    world_seed: u64,
+    models: &toponav_eval::Models,
+) -> Result<(Box<dyn toponav_core::Agent>, Env)> {
+    let mut agent = make_agent(&a.method, cfg, models)?;
     if let Some(prior) = &a.prior_map {
         let text = prior_map_json(prior, world.pairs[a.pair].start)?;
         agent
@@ -217,24 +263,38 @@ pub fn run(a: RunArgs) -> Result<()> {
             .map_err(|e| bad(format!("--prior-map {}: {e}", prior.display())))?;
     }
     let mut env = Env::new(world.clone(), cfg.sim.clone())?;
-    cfg.perception.plug(&mut env, &a.method, &models)?;
-    // placenav, ving, ltvn: the world's teach traversal and the initial pose.
+    cfg.perception.plug(&mut env, &a.method, models)?;
     toponav_eval::teach::prepare_agent(
         agent.as_mut(),
-        &world,
+        world,
         &Arc::new(env.free_mask().clone()),
-        &cfg,
+        cfg,
         world_seed,
         world.pairs[a.pair].start,
         &mut false,
-        &models,
+        models,
     )?;
-    let id = EpisodeId {
-        scenario: label.clone(),
-        world_seed,
-        pair: a.pair,
-        episode_seed: episode_seed(world_seed, a.pair),
-    };
+    Ok((agent, env))
+}
+
+/// What [`record_episode`] ran and recorded.
+struct Recorded {
+    rec: toponav_eval::EpisodeRecord,
+    sensor_events: Vec<toponav_core::SensorEvent>,
+    animator: Option<EpisodeAnimator>,
+    /// Messages per topic of the `--mcap` bag.
+    bag: Option<std::collections::BTreeMap<String, u32>>,
+}
+
+/// Runs the episode with the recorders asked for (`--animate`, `--mcap`,
+/// `--rerun`).
+fn record_episode(
+    a: &RunArgs,
+    cfg: &toponav_eval::TopoNavConfig,
+    env: &mut Env,
+    agent: &mut dyn toponav_core::Agent,
+    id: &EpisodeId,
+) -> Result<Recorded> {
     let mut animator = a
         .animate
         .then(|| EpisodeAnimator::new(AnimationOptions::default()));
@@ -246,43 +306,52 @@ pub fn run(a: RunArgs) -> Result<()> {
     #[cfg(not(feature = "rerun"))]
     crate::record::refuse_rerun(a.rerun.is_some(), a.rerun_connect.is_some())?;
     #[cfg(feature = "rerun")]
-    let mut rr = crate::record::rerun_recorder(
-        a.rerun.as_deref(),
-        a.rerun_connect.as_deref(),
-        &cfg,
-        agent.as_mut(),
-    )?;
-    let (rec, sensor_events) = run_episode_logged(
-        &mut env,
-        agent.as_mut(),
-        &id,
-        &mut |env, agent, cmd, done| {
-            if let Some(anim) = animator.as_mut() {
-                anim.observe(env, agent, done);
-            }
-            if let Some(bag) = bag.as_mut() {
-                bag.observe(env, agent, cmd, done);
-            }
-            #[cfg(feature = "rerun")]
-            if let Some(r) = rr.as_mut() {
-                r.observe(env, agent, cmd, done);
-            }
-        },
-    )?;
+    let mut rr =
+        crate::record::rerun_recorder(a.rerun.as_deref(), a.rerun_connect.as_deref(), cfg, agent)?;
+    let (rec, sensor_events) = run_episode_logged(env, agent, id, &mut |env, agent, cmd, done| {
+        if let Some(anim) = animator.as_mut() {
+            anim.observe(env, agent, done);
+        }
+        if let Some(bag) = bag.as_mut() {
+            bag.observe(env, agent, cmd, done);
+        }
+        #[cfg(feature = "rerun")]
+        if let Some(r) = rr.as_mut() {
+            r.observe(env, agent, cmd, done);
+        }
+    })?;
     let bag = bag.map(BagRecorder::finish).transpose()?;
     #[cfg(feature = "rerun")]
     if let Some(r) = rr {
         r.finish(&rec, &sensor_events)?;
     }
-    let pair = world.pairs[a.pair];
+    Ok(Recorded {
+        rec,
+        sensor_events,
+        animator,
+        bag,
+    })
+}
+
+/// `episode.json`: the record, its SPL inputs, the trajectory (world
+/// frame), the agent's reward terms and counters, faults and stale stops.
+fn episode_json(
+    cfg: &toponav_eval::TopoNavConfig,
+    env: &Env,
+    world: &toponav_sim::world::World,
+    pair_index: usize,
+    recorded: &Recorded,
+    summary: &toponav_core::AgentSummary,
+) -> serde_json::Value {
+    let (rec, sensor_events) = (&recorded.rec, &recorded.sensor_events);
+    let pair = world.pairs[pair_index];
     let traj: Vec<[f64; 4]> = env
         .trajectory()
         .iter()
         .enumerate()
         .map(|(i, p)| [i as f64 * cfg.sim.robot.limits.dt, p.x, p.y, p.theta])
         .collect();
-    let summary = agent.summary();
-    let episode = json!({
+    json!({
         "schema": 1,
         "scenario": rec.scenario,
         "method": rec.method,
@@ -321,8 +390,16 @@ pub fn run(a: RunArgs) -> Result<()> {
         "topomap_frame": "odom (the start pose); odom_frame_in_world gives it",
         "odom_frame_in_world": env.odom_frame().map(|p| [p.x, p.y, p.theta]),
         "commit": commit(),
-    });
-    write_json(&dir.join("episode.json"), &episode)?;
+    })
+}
+
+/// `topomap.json` (and `topomap.graphml`) of the agent's map; methods
+/// without one write an empty map (same contract).
+fn write_topomap(
+    dir: &std::path::Path,
+    method: &str,
+    summary: &toponav_core::AgentSummary,
+) -> Result<()> {
     match &summary.topomap_json {
         Some(text) => {
             write_atomic(&dir.join("topomap.json"), text.as_bytes())?;
@@ -331,20 +408,23 @@ pub fn run(a: RunArgs) -> Result<()> {
             }
         }
         None => {
-            // Methods without a topological map write an empty one (same contract).
-            let topomap = json!({"schema": 1, "method": rec.method, "nodes": [], "edges": [],
+            let topomap = json!({"schema": 1, "method": method, "nodes": [], "edges": [],
                 "note": "this method keeps no topological map"});
             write_json(&dir.join("topomap.json"), &topomap)?;
         }
     }
-    write_config(&dir, &cfg)?;
-    let png = dir.join("episode.png");
-    save_episode_png(&env, &summary, &png, 800, true)
-        .map_err(|e| anyhow::anyhow!("{}: {e}", png.display()))?;
-    let gif = animator
-        .as_ref()
-        .map(|anim| anim.save(&env, &dir.join("episode.gif")))
-        .transpose()?;
+    Ok(())
+}
+
+/// The episode's one-line outcome, and what the animation and the bag hold.
+fn print_summary(
+    a: &RunArgs,
+    label: &str,
+    world_seed: u64,
+    recorded: &Recorded,
+    gif: Option<&toponav_eval::viz::animate::GifInfo>,
+) {
+    let rec = &recorded.rec;
     println!(
         "{} on {} (seed {}, pair {}): {} in {:.1} s, {:.1} m driven (shortest {:.1} m), coverage {:.0} %, {} collisions",
         rec.method,
@@ -368,7 +448,7 @@ pub fn run(a: RunArgs) -> Result<()> {
             g.bytes as f64 / 1024.0
         );
     }
-    if let (Some(counts), Some(p)) = (&bag, &a.mcap) {
+    if let (Some(counts), Some(p)) = (&recorded.bag, &a.mcap) {
         let total: u32 = counts.values().sum();
         println!(
             "rosbag2 (MCAP): {}, {total} messages on {} topics",
@@ -376,8 +456,6 @@ pub fn run(a: RunArgs) -> Result<()> {
             counts.len()
         );
     }
-    println!("wrote {}", dir.display());
-    Ok(())
 }
 
 /// Reads a prior topological map and moves it into the odom frame of an

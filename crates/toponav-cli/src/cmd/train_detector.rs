@@ -210,93 +210,14 @@ fn read_log(path: &Path) -> Result<Vec<EpochRecord>> {
 
 /// Runs the command.
 pub fn run(a: TrainDetectorArgs) -> Result<()> {
-    if let Some(n) = a.threads {
-        if n == 0 {
-            return Err(bad("--threads: must be at least 1"));
-        }
-        let _ = rayon::ThreadPoolBuilder::new()
-            .num_threads(n)
-            .build_global();
-    }
+    set_threads(a.threads)?;
     let ck_path = a.out.join("checkpoint.safetensors");
     let fine_tune = a.images.is_some();
-    let mut tcfg = TrainConfig {
-        seed: a.seed,
-        ..Default::default()
-    };
-    if fine_tune {
-        tcfg.epochs = 5;
-        tcfg.adam.lr = 1e-4;
-    }
-    let mut best_ap = f32::NEG_INFINITY;
-    let mut trainer = if a.resume {
-        let l = load_detector(&ck_path)?;
-        let meta = |k: &str| l.metadata.get(k).cloned().unwrap_or_default();
-        tcfg = toponav_core::parse::from_json(&meta("train_config")).map_err(|e| {
-            bad(format!(
-                "{}: __metadata__.train_config: {e}",
-                ck_path.display()
-            ))
-        })?;
-        let epoch: usize = meta("epoch").parse().map_err(|_| {
-            bad(format!(
-                "{}: __metadata__.epoch: not a number",
-                ck_path.display()
-            ))
-        })?;
-        best_ap = meta("best_val_ap").parse().unwrap_or(f32::NEG_INFINITY);
-        if let Some(e) = a.epochs {
-            tcfg.epochs = e;
-        }
-        let mut t = DetectorTrainer::new(l.model, tcfg.clone())?;
-        if let Some(adam) = l.adam {
-            t.adam = adam;
-        }
-        t.epoch = epoch;
-        t.history = read_log(&a.out.join("log.csv"))?;
-        t.history.truncate(epoch);
-        eprintln!("resuming {} at epoch {epoch}", ck_path.display());
-        t
+    let mut tcfg = default_train_config(a.seed, fine_tune);
+    let (mut trainer, mut best_ap) = if a.resume {
+        resumed_trainer(&a, &ck_path, &mut tcfg)?
     } else {
-        let init = a
-            .init
-            .clone()
-            .or_else(|| fine_tune.then(|| PathBuf::from("assets/detector/detector.safetensors")));
-        let model = match &init {
-            Some(p) => load_detector(p)?.model,
-            None => {
-                let mut cfg = match &a.config {
-                    None => DetectorConfig::default(),
-                    Some(p) => {
-                        let text = toponav_core::fsutil::read_regular_string(
-                            p,
-                            toponav_core::fsutil::MAX_TEXT_BYTES,
-                        )
-                        .map_err(|e| bad(format!("{}: {e}", p.display())))?;
-                        toponav_core::parse::from_toml(&text)
-                            .map_err(|e| bad(format!("{}: {e}", p.display())))?
-                    }
-                };
-                if let Some(c) = &a.cbam {
-                    cfg.cbam = parse_cbam(c)?;
-                }
-                cfg.seed = a.seed;
-                DetectorModel::new(&cfg)?
-            }
-        };
-        if let Some(e) = a.epochs {
-            tcfg.epochs = e;
-        }
-        if let Some(b) = a.batch {
-            tcfg.batch_size = b;
-        }
-        if let Some(lr) = a.lr {
-            if !(lr.is_finite() && lr > 0.0) {
-                return Err(bad("--lr: must be positive"));
-            }
-            tcfg.adam.lr = lr;
-        }
-        DetectorTrainer::new(model, tcfg.clone())?
+        (fresh_trainer(&a, fine_tune, &mut tcfg)?, f32::NEG_INFINITY)
     };
     let (mut train, val, source) = load_images(&a, &trainer.model.cfg)?;
     if let Some(n) = a.limit {
@@ -312,7 +233,7 @@ pub fn run(a: TrainDetectorArgs) -> Result<()> {
         &val
     };
     std::fs::create_dir_all(&a.out).with_context(|| format!("creating {}", a.out.display()))?;
-    let cfg = trainer.model.cfg.clone();
+    let cfg = &trainer.model.cfg;
     eprintln!(
         "detector {:?} cbam {:?}: {} parameters, {} windows; {} training images, {} validation",
         cfg.arch,
@@ -322,40 +243,12 @@ pub fn run(a: TrainDetectorArgs) -> Result<()> {
         train.len(),
         val_set.len()
     );
-    let bar = ProgressBar::new((tcfg.epochs * train.len().div_ceil(tcfg.batch_size)) as u64);
-    bar.set_style(
-        ProgressStyle::with_template(
-            "{spinner} [{elapsed_precise}] {bar:40} {pos}/{len} steps  ETA {eta}  {msg}",
-        )
-        .unwrap_or_else(|_| ProgressStyle::default_bar()),
-    );
-    bar.set_position((trainer.epoch * train.len().div_ceil(tcfg.batch_size)) as u64);
+    let steps_per_epoch = train.len().div_ceil(tcfg.batch_size);
+    let bar = steps_bar((tcfg.epochs * steps_per_epoch) as u64);
+    bar.set_position((trainer.epoch * steps_per_epoch) as u64);
     let started = Instant::now();
     while trainer.epoch < tcfg.epochs {
-        let t0 = Instant::now();
-        let base = bar.position();
-        let loss = trainer.train_epoch(&train, &mut |done, _| bar.set_position(base + done as u64));
-        let asm = assess(&trainer.model, val_set, 0);
-        let s = asm.detection.clone();
-        let rec = EpochRecord {
-            epoch: trainer.epoch,
-            steps: trainer.adam.t,
-            lr: trainer.adam.cfg.lr,
-            train_cls: loss.cls,
-            train_reg: loss.reg,
-            val_ap: s.ap,
-            val_precision: s.precision,
-            val_recall: s.recall,
-            seconds: t0.elapsed().as_secs_f64(),
-            train_embed: loss.embed,
-            val_reid: asm.reid.accuracy,
-        };
-        bar.set_message(format!("epoch {} val AP {:.3}", rec.epoch, rec.val_ap));
-        bar.println(format!(
-            "epoch {:>3}: cls {:.4} box {:.4} embed {:.4}  val AP@0.5 {:.3} P {:.3} R {:.3} re-id {:.3}  ({:.0} s)",
-            rec.epoch, rec.train_cls, rec.train_reg, rec.train_embed, rec.val_ap, rec.val_precision, rec.val_recall,
-            rec.val_reid, rec.seconds
-        ));
+        let (rec, asm) = train_one_epoch(&mut trainer, &train, val_set, &bar);
         trainer.history.push(rec.clone());
         let improved = rec.val_ap > best_ap;
         if improved {
@@ -374,23 +267,13 @@ pub fn run(a: TrainDetectorArgs) -> Result<()> {
                 None,
                 &meta,
             )?;
-            let sidecar = json!({
-                "what": "TopoNav landmark detector (ResNet + CBAM, sliding-window ROI head), toponav-learn",
-                "command": std::env::args().collect::<Vec<_>>().join(" "),
-                "commit": commit(),
-                "training_data": source,
-                "training_images": train.len(),
-                "validation_images": val_set.len(),
-                "epoch": rec.epoch,
-                "epochs_planned": tcfg.epochs,
-                "validation": {"ap50": s.ap, "precision": s.precision, "recall": s.recall, "score_threshold": cfg.score_threshold,
-                    "reid_accuracy": asm.reid.accuracy, "feature_threshold": asm.feature_threshold},
-                "train_config": tcfg,
-                "detector_config": cfg,
-                "parameters": trainer.model.store.len(),
-                "wall_time_s_so_far": started.elapsed().as_secs_f64(),
-                "threads": rayon::current_num_threads(),
-            });
+            let made = Made {
+                source: &source,
+                images: (train.len(), val_set.len()),
+                tcfg: &tcfg,
+                started,
+            };
+            let sidecar = sidecar_json(&made, &trainer, &rec, &asm);
             toponav_eval::io::write_json(&a.out.join("detector.json"), &sidecar)?;
         }
         save_detector(&ck_path, &trainer.model, Some(&trainer.adam), &meta)?;
@@ -402,4 +285,202 @@ pub fn run(a: TrainDetectorArgs) -> Result<()> {
         started.elapsed().as_secs_f64()
     );
     Ok(())
+}
+
+/// `--threads N`: the rayon pool's size.
+fn set_threads(threads: Option<usize>) -> Result<()> {
+    if let Some(n) = threads {
+        if n == 0 {
+            return Err(bad("--threads: must be at least 1"));
+        }
+        let _ = rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build_global();
+    }
+    Ok(())
+}
+
+/// The training settings before the command line's: the defaults, or 5
+/// epochs at learning rate 1e-4 when fine-tuning on your own images.
+fn default_train_config(seed: u64, fine_tune: bool) -> TrainConfig {
+    let mut tcfg = TrainConfig {
+        seed,
+        ..Default::default()
+    };
+    if fine_tune {
+        tcfg.epochs = 5;
+        tcfg.adam.lr = 1e-4;
+    }
+    tcfg
+}
+
+/// How the detector of a run is made, for its `detector.json`.
+struct Made<'a> {
+    /// Where the images came from.
+    source: &'a str,
+    /// Training and validation images.
+    images: (usize, usize),
+    /// The training settings.
+    tcfg: &'a TrainConfig,
+    /// When training started.
+    started: Instant,
+}
+
+/// `detector.json`: how the best epoch's detector was made and scored.
+fn sidecar_json(
+    made: &Made,
+    trainer: &DetectorTrainer,
+    rec: &EpochRecord,
+    asm: &toponav_learn::detector::Assessment,
+) -> serde_json::Value {
+    let (s, cfg, tcfg) = (&asm.detection, &trainer.model.cfg, made.tcfg);
+    json!({
+        "what": "TopoNav landmark detector (ResNet + CBAM, sliding-window ROI head), toponav-learn",
+        "command": std::env::args().collect::<Vec<_>>().join(" "),
+        "commit": commit(),
+        "training_data": made.source,
+        "training_images": made.images.0,
+        "validation_images": made.images.1,
+        "epoch": rec.epoch,
+        "epochs_planned": tcfg.epochs,
+        "validation": {"ap50": s.ap, "precision": s.precision, "recall": s.recall, "score_threshold": cfg.score_threshold,
+            "reid_accuracy": asm.reid.accuracy, "feature_threshold": asm.feature_threshold},
+        "train_config": tcfg,
+        "detector_config": cfg,
+        "parameters": trainer.model.store.len(),
+        "wall_time_s_so_far": made.started.elapsed().as_secs_f64(),
+        "threads": rayon::current_num_threads(),
+    })
+}
+
+/// `--resume`: the trainer of the checkpoint at `ck_path` (its model,
+/// Adam state, epoch and log; its training settings replace `tcfg`, but
+/// for `--epochs`) and the best validation AP so far.
+fn resumed_trainer(
+    a: &TrainDetectorArgs,
+    ck_path: &std::path::Path,
+    tcfg: &mut TrainConfig,
+) -> Result<(DetectorTrainer, f32)> {
+    let l = load_detector(ck_path)?;
+    let meta = |k: &str| l.metadata.get(k).cloned().unwrap_or_default();
+    *tcfg = toponav_core::parse::from_json(&meta("train_config")).map_err(|e| {
+        bad(format!(
+            "{}: __metadata__.train_config: {e}",
+            ck_path.display()
+        ))
+    })?;
+    let epoch: usize = meta("epoch").parse().map_err(|_| {
+        bad(format!(
+            "{}: __metadata__.epoch: not a number",
+            ck_path.display()
+        ))
+    })?;
+    let best_ap = meta("best_val_ap").parse().unwrap_or(f32::NEG_INFINITY);
+    if let Some(e) = a.epochs {
+        tcfg.epochs = e;
+    }
+    let mut t = DetectorTrainer::new(l.model, tcfg.clone())?;
+    if let Some(adam) = l.adam {
+        t.adam = adam;
+    }
+    t.epoch = epoch;
+    t.history = read_log(&a.out.join("log.csv"))?;
+    t.history.truncate(epoch);
+    eprintln!("resuming {} at epoch {epoch}", ck_path.display());
+    Ok((t, best_ap))
+}
+
+/// A new trainer: the model of `--init` (or the shipped detector when
+/// fine-tuning) or a fresh one from `--config`/`--cbam`, with the
+/// command-line training settings written into `tcfg`.
+fn fresh_trainer(
+    a: &TrainDetectorArgs,
+    fine_tune: bool,
+    tcfg: &mut TrainConfig,
+) -> Result<DetectorTrainer> {
+    let init = a
+        .init
+        .clone()
+        .or_else(|| fine_tune.then(|| PathBuf::from("assets/detector/detector.safetensors")));
+    let model = match &init {
+        Some(p) => load_detector(p)?.model,
+        None => {
+            let mut cfg = match &a.config {
+                None => DetectorConfig::default(),
+                Some(p) => {
+                    let text = toponav_core::fsutil::read_regular_string(
+                        p,
+                        toponav_core::fsutil::MAX_TEXT_BYTES,
+                    )
+                    .map_err(|e| bad(format!("{}: {e}", p.display())))?;
+                    toponav_core::parse::from_toml(&text)
+                        .map_err(|e| bad(format!("{}: {e}", p.display())))?
+                }
+            };
+            if let Some(c) = &a.cbam {
+                cfg.cbam = parse_cbam(c)?;
+            }
+            cfg.seed = a.seed;
+            DetectorModel::new(&cfg)?
+        }
+    };
+    if let Some(e) = a.epochs {
+        tcfg.epochs = e;
+    }
+    if let Some(b) = a.batch {
+        tcfg.batch_size = b;
+    }
+    if let Some(lr) = a.lr {
+        if !(lr.is_finite() && lr > 0.0) {
+            return Err(bad("--lr: must be positive"));
+        }
+        tcfg.adam.lr = lr;
+    }
+    Ok(DetectorTrainer::new(model, tcfg.clone())?)
+}
+
+/// A progress bar over `steps` training steps.
+fn steps_bar(steps: u64) -> ProgressBar {
+    let bar = ProgressBar::new(steps);
+    bar.set_style(
+        ProgressStyle::with_template(
+            "{spinner} [{elapsed_precise}] {bar:40} {pos}/{len} steps  ETA {eta}  {msg}",
+        )
+        .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    bar
+}
+
+/// One epoch of training and its validation, logged on `bar`.
+fn train_one_epoch(
+    trainer: &mut DetectorTrainer,
+    train: &[LabeledImage],
+    val_set: &[LabeledImage],
+    bar: &ProgressBar,
+) -> (EpochRecord, toponav_learn::detector::Assessment) {
+    let t0 = Instant::now();
+    let base = bar.position();
+    let loss = trainer.train_epoch(train, &mut |done, _| bar.set_position(base + done as u64));
+    let asm = assess(&trainer.model, val_set, 0);
+    let s = asm.detection.clone();
+    let rec = EpochRecord {
+        epoch: trainer.epoch,
+        steps: trainer.adam.t,
+        lr: trainer.adam.cfg.lr,
+        train_cls: loss.cls,
+        train_reg: loss.reg,
+        val_ap: s.ap,
+        val_precision: s.precision,
+        val_recall: s.recall,
+        seconds: t0.elapsed().as_secs_f64(),
+        train_embed: loss.embed,
+        val_reid: asm.reid.accuracy,
+    };
+    bar.set_message(format!("epoch {} val AP {:.3}", rec.epoch, rec.val_ap));
+    bar.println(format!(
+        "epoch {:>3}: cls {:.4} box {:.4} embed {:.4}  val AP@0.5 {:.3} P {:.3} R {:.3} re-id {:.3}  ({:.0} s)",
+        rec.epoch, rec.train_cls, rec.train_reg, rec.train_embed, rec.val_ap, rec.val_precision, rec.val_recall,
+        rec.val_reid, rec.seconds
+    ));
+    (rec, asm)
 }

@@ -18,6 +18,34 @@ pub fn log_world(
     goal_radius: f64,
 ) -> rerun::RecordingStreamResult<()> {
     rec.log_static("world", &rerun::ViewCoordinates::RIGHT_HAND_Z_UP())?;
+    log_outlines(rec, w)?;
+    if !w.landmarks.is_empty() {
+        rec.log_static(
+            "world/landmarks",
+            &rerun::Points3D::new(w.landmarks.iter().map(|l| p3(l.position, 0.05)))
+                .with_radii([0.12])
+                .with_colors([Color::from_rgb(255, 170, 0)])
+                .with_show_labels(false)
+                .with_labels(
+                    w.landmarks
+                        .iter()
+                        .map(|l| format!("{} #{}", l.appearance.class.name(), l.id)),
+                ),
+        )?;
+    }
+    log_grids(rec, w)?;
+    rec.log_static(
+        "world/goal",
+        &rerun::Points3D::new([p3(goal, 0.05)])
+            .with_radii([goal_radius as f32])
+            .with_colors([Color::from_rgb(230, 30, 30)])
+            .with_labels(["goal"]),
+    )?;
+    Ok(())
+}
+
+/// `world/obstacles` (outlines) and `world/arena` (its bounds).
+fn log_outlines(rec: &RecordingStream, w: &World) -> rerun::RecordingStreamResult<()> {
     let mut strips: Vec<Vec<[f32; 3]>> = w
         .circles
         .iter()
@@ -50,20 +78,12 @@ pub fn log_world(
             .with_colors([Color::from_rgb(90, 90, 90)])
             .with_radii([0.02]),
     )?;
-    if !w.landmarks.is_empty() {
-        rec.log_static(
-            "world/landmarks",
-            &rerun::Points3D::new(w.landmarks.iter().map(|l| p3(l.position, 0.05)))
-                .with_radii([0.12])
-                .with_colors([Color::from_rgb(255, 170, 0)])
-                .with_show_labels(false)
-                .with_labels(
-                    w.landmarks
-                        .iter()
-                        .map(|l| format!("{} #{}", l.appearance.class.name(), l.id)),
-                ),
-        )?;
-    }
+    Ok(())
+}
+
+/// `world/hills` (terrain heights, shaded) and `world/cells` (a ROS map's
+/// blocked cells).
+fn log_grids(rec: &RecordingStream, w: &World) -> rerun::RecordingStreamResult<()> {
     if let Some(t) = &w.terrain {
         // Heights as a shaded grey image: 0 at the lowest cell, 255 at the highest.
         let (min, max) = t
@@ -99,12 +119,5 @@ pub fn log_world(
             .with_colormap(rerun::components::Colormap::RvizMap),
         )?;
     }
-    rec.log_static(
-        "world/goal",
-        &rerun::Points3D::new([p3(goal, 0.05)])
-            .with_radii([goal_radius as f32])
-            .with_colors([Color::from_rgb(230, 30, 30)])
-            .with_labels(["goal"]),
-    )?;
     Ok(())
 }

@@ -89,16 +89,8 @@ pub fn run_cases(
     for (i, case) in cases.iter().enumerate() {
         let mut c = cfg.clone();
         c.sim.faults = case.faults.clone();
-        let records = crate::evaluate::run_plan_with(
-            plan,
-            &c,
-            jobs,
-            &|d, t| progress(i, d, t),
-            crate::evaluate::RunOptions {
-                models: Some(models),
-                ..Default::default()
-            },
-        )?;
+        let records =
+            crate::evaluate::run_plan_sharing(plan, &c, jobs, &|d, t| progress(i, d, t), models)?;
         out.push(FaultRun {
             case: case.clone(),
             rows: aggregate_all(&records, &labels, &plan.methods),

@@ -108,15 +108,12 @@ pub fn run_extra_seeds(
             methods: methods.iter().map(|x| x.0.clone()).collect(),
             ..plan.clone()
         };
-        let recs = crate::evaluate::run_plan_with(
+        let recs = crate::evaluate::run_plan_sharing(
             &p,
             &c,
             jobs,
             &|d, _| progress(offset + d, total),
-            crate::evaluate::RunOptions {
-                models: Some(models),
-                ..Default::default()
-            },
+            models,
         )?;
         offset += p.methods.len() * per_method;
         for (m, dir) in methods {

@@ -1,90 +1,20 @@
-//! The information arms side by side (`toponav eval --compare-arms`,
-//! REPORT.md "Information arms", `arms.json`): every method the arm
-//! changes anything for runs the same episodes once more in each other arm
-//! ([`crate::arm::Arm`]).
-//!
-//! A method is arm-sensitive when it needs a teach tour, or can take one
-//! or a prior topological map; the others (`dwa`, `frontier`, `dqn`,
-//! `toponav-no-map`) see the same thing in every arm and are not rerun.
+//! The information arms side by side (REPORT.md "Information arms",
+//! `arms.json`), from the experiment of [`crate::experiments::arms`].
 
 use crate::arm::Arm;
 use crate::config::TopoNavConfig;
 use crate::error::EvalError;
+use crate::experiments::arms::{run_arms, ArmCell};
 use crate::io::write_json;
 use crate::metrics::EpisodeRecord;
 use crate::models::Models;
 use crate::plan::EvalPlan;
-use serde::Serialize;
 use std::fmt::Write as _;
 use std::path::Path;
 
-/// One method in one arm and scenario.
-#[derive(Debug, Clone, Serialize, PartialEq)]
-pub struct ArmCell {
-    /// Arm name.
-    pub arm: String,
-    /// Method.
-    pub method: String,
-    /// Scenario label.
-    pub scenario: String,
-    /// Episodes.
-    pub episodes: usize,
-    /// Success rate, fraction.
-    pub success_rate: f64,
-    /// Mean SPL.
-    pub spl: f64,
-}
-
-/// The methods of `methods` whose information some arm changes (see the
-/// [module docs](self)), in plan order, each with the arms that change it.
-/// Learned methods other than the full `toponav` are left out: they were
-/// trained without prior maps, and no arm changes anything else for them.
-pub fn arm_methods(
-    methods: &[String],
-    cfg: &TopoNavConfig,
-    models: &Models,
-) -> Result<Vec<(String, Vec<Arm>)>, EvalError> {
-    let mut out = Vec::new();
-    for m in methods {
-        if crate::learned::is_learned(m) && m != "toponav" {
-            continue;
-        }
-        let a = crate::methods::make_agent(m, cfg, models)?;
-        let arms: Vec<Arm> = Arm::ALL
-            .into_iter()
-            .filter(|&arm| arm.changes(a.as_ref()))
-            .collect();
-        if !arms.is_empty() {
-            out.push((m.clone(), arms));
-        }
-    }
-    Ok(out)
-}
-
-/// Success rate and mean SPL of `records` per (arm, method, scenario), as
-/// their `results.json` rows have them.
-pub fn cells(
-    arm: Arm,
-    records: &[EpisodeRecord],
-    labels: &[String],
-    methods: &[String],
-) -> Vec<ArmCell> {
-    crate::results::aggregate_all(records, labels, methods)
-        .into_iter()
-        .map(|r| ArmCell {
-            arm: arm.name().to_string(),
-            method: r.method,
-            scenario: r.scenario,
-            episodes: r.episodes,
-            success_rate: r.success_rate,
-            spl: r.spl,
-        })
-        .collect()
-}
-
-/// Runs the arm-sensitive methods of `plan` in every arm but `cfg`'s (the
-/// run's own arm reuses `records`), writes `arms.json` into `out_dir` and
-/// returns the REPORT.md section.
+/// Runs the arm-sensitive methods of `plan` in every arm but `cfg`'s
+/// ([`run_arms`]), writes `arms.json` into `out_dir` and returns the
+/// REPORT.md section (empty when no method is arm-sensitive).
 pub fn arms_section(
     plan: &EvalPlan,
     cfg: &TopoNavConfig,
@@ -94,77 +24,21 @@ pub fn arms_section(
     progress: &(dyn Fn(usize, usize) + Sync),
     models: &Models,
 ) -> Result<String, EvalError> {
-    let changed = arm_methods(&plan.methods, cfg, models)?;
-    if changed.is_empty() {
+    let Some(runs) = run_arms(plan, cfg, jobs, records, progress, models)? else {
         return Ok(String::new());
-    }
-    let methods: Vec<String> = changed.iter().map(|c| c.0.clone()).collect();
-    let labels = plan.labels();
-    let own = cfg.teach.arm;
-    // Method m runs again in arm X when X or the run's own arm tells it
-    // something the reference arm does not; else its episodes in X are
-    // the run's own.
-    let differs = |m: &str, x: Arm| {
-        changed
-            .iter()
-            .any(|(n, arms)| n == m && (arms.contains(&x) || arms.contains(&own)))
     };
-    let runs: Vec<(Arm, Vec<String>)> = Arm::ALL
-        .into_iter()
-        .filter(|&a| a != own)
-        .map(|a| {
-            (
-                a,
-                methods.iter().filter(|m| differs(m, a)).cloned().collect(),
-            )
-        })
-        .collect();
-    eprintln!(
-        "information arms: {} on the same {} episodes per scenario",
-        runs.iter()
-            .map(|(a, ms)| format!("{} in {}", ms.join(", "), a.name()))
-            .collect::<Vec<_>>()
-            .join("; "),
-        plan.episodes
-    );
-    let total: usize = runs.iter().map(|r| r.1.len()).sum::<usize>() * plan.episodes * labels.len();
-    let mut offset = 0;
-    let mut all = cells(own, records, &labels, &methods);
-    for (arm, ms) in &runs {
-        let mut c = cfg.clone();
-        c.teach.arm = *arm;
-        let p = EvalPlan {
-            methods: ms.clone(),
-            ..plan.clone()
-        };
-        let recs = if ms.is_empty() {
-            Vec::new()
-        } else {
-            crate::evaluate::run_plan_with(
-                &p,
-                &c,
-                jobs,
-                &|d, _| progress(offset + d, total),
-                crate::evaluate::RunOptions {
-                    models: Some(models),
-                    ..Default::default()
-                },
-            )?
-        };
-        offset += ms.len() * plan.episodes * labels.len();
-        let same: Vec<String> = methods
-            .iter()
-            .filter(|m| !ms.contains(m))
-            .cloned()
-            .collect();
-        all.extend(cells(*arm, &recs, &labels, ms));
-        all.extend(cells(*arm, records, &labels, &same));
-    }
+    let own = cfg.teach.arm;
     write_json(
         &out_dir.join("arms.json"),
-        &serde_json::json!({"schema": 1, "plan": plan.record(), "run_arm": own.name(), "cells": all}),
+        &serde_json::json!({"schema": 1, "plan": plan.record(), "run_arm": own.name(), "cells": runs.cells}),
     )?;
-    Ok(render_section(&all, own, &labels, &methods, plan.episodes))
+    Ok(render_section(
+        &runs.cells,
+        own,
+        &plan.labels(),
+        &runs.methods,
+        plan.episodes,
+    ))
 }
 
 /// The paragraph above Table I: the arm its numbers come from.
@@ -235,6 +109,7 @@ pub fn render_section(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::experiments::arms::cells;
 
     fn rec(method: &str, success: bool) -> EpisodeRecord {
         EpisodeRecord {

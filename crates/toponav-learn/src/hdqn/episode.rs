@@ -14,6 +14,7 @@ use std::collections::HashSet;
 use toponav_core::{EpisodeStart, Observation, Pose2, Twist, Vec2};
 use toponav_map::{NodeKind, TopoMap};
 use toponav_nav::reward::RewardShaper;
+use toponav_nav::toponav::MapBookkeeping;
 
 /// An option (subgoal) in progress.
 #[derive(Debug, Clone)]
@@ -74,13 +75,9 @@ pub(super) struct Episode {
     pub hold_steps: u32,
     pub started: bool,
     pub finished: bool,
-    pub last_det_seq: Option<u64>,
-    pub near: HashSet<u32>,
-    pub last_explored_m2: f64,
-    pub in_contact: bool,
-    pub last_pose: Option<Pose2>,
-    /// Driven since the option started, metres.
-    pub driven_m: f64,
+    /// Distance driven since the option started, explored area, visits,
+    /// detector frames, contact (the heuristic agent's bookkeeping).
+    pub book: MapBookkeeping,
     /// Landmarks of the latest detection frame (odom position, feature).
     pub detections: Vec<(Vec2, Vec<f32>)>,
     pub prev_node: Option<u32>,
@@ -132,12 +129,7 @@ impl Episode {
             hold_steps: 3,
             started: false,
             finished: false,
-            last_det_seq: None,
-            near: HashSet::new(),
-            last_explored_m2: 0.0,
-            in_contact: false,
-            last_pose: None,
-            driven_m: 0.0,
+            book: MapBookkeeping::default(),
             detections: Vec::new(),
             prev_node: None,
             tried: HashSet::new(),

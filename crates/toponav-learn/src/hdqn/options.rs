@@ -193,7 +193,7 @@ impl HdqnAgent {
         self.counters.options_started[c.category.index()] += 1;
         self.ep.options += 1;
         self.ep.option_reached = false;
-        self.ep.driven_m = 0.0;
+        self.ep.book.restart_leg();
         self.ep.option = Some(ActiveOption {
             run,
             target: c,
@@ -240,10 +240,10 @@ impl HdqnAgent {
                 // heuristic agent's rule: its novelty drops).
                 let _ = self.ep.map.record_visit(id);
                 if let Some(prev) = self.ep.prev_node.filter(|&q| q != id) {
-                    let _ = self
-                        .ep
-                        .map
-                        .record_traversal(prev, id, success, self.ep.driven_m);
+                    let _ =
+                        self.ep
+                            .map
+                            .record_traversal(prev, id, success, self.ep.book.driven_m());
                 }
                 if success {
                     self.ep.prev_node = Some(id);

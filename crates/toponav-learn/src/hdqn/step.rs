@@ -15,6 +15,7 @@ use crate::rl::Transition;
 use toponav_core::{EpisodeStart, Observation, Pose2, Twist};
 use toponav_nav::dwa::{add_elevation_obstacles, obstacles_from_scan};
 use toponav_nav::reward::StepEvents;
+use toponav_nav::toponav::{Exploration, MapBookkeeping};
 
 /// While the episode runs, the agent trusts its odometry to have reached
 /// the goal only within this fraction of the goal radius: odometry drifts,
@@ -93,40 +94,24 @@ impl HdqnAgent {
         let pose = obs.odom.pose;
         let p = pose.position();
         let t = if obs.time.is_finite() { obs.time } else { 0.0 };
-        if let Some(lp) = ep.last_pose {
-            ep.driven_m += lp.position().dist(p);
-        }
-        ep.last_pose = Some(pose);
         if let Some(g) = ep.grid.as_mut() {
             g.observe(pose, obs, t);
         }
-        // U(s) before marking, then the frontiers reached.
-        let r = nav.sensing_radius;
-        let uncertainty = ep.map.unexplored_fraction(p, r);
-        let frontiers_reached = ep
-            .map
-            .mark_explored(p, r)
-            .map(|v| v.len() as u32)
-            .unwrap_or(0);
-        let explored = ep.map.explored_area_m2();
-        let gain = explored - ep.last_explored_m2;
-        ep.last_explored_m2 = explored;
-        let now: std::collections::HashSet<u32> =
-            ep.map.within(p, nav.visit_radius).into_iter().collect();
-        for &id in now.difference(&ep.near) {
-            let _ = ep.map.record_visit(id);
-        }
-        ep.near = now;
+        // Distance, U(s) before marking, frontiers reached, explored area,
+        // visits: the heuristic agent's bookkeeping.
+        let Exploration {
+            uncertainty,
+            frontiers_reached,
+            explored_gain_m2: gain,
+        } = ep
+            .book
+            .step(&mut ep.map, pose, nav.sensing_radius, nav.visit_radius);
         // Every detection of a new frame goes through IsNewNode.
         let mut new_subgoals = std::mem::take(&mut ep.pending_new_subgoals);
-        if ep.last_det_seq != Some(obs.detections.header.seq) {
-            ep.last_det_seq = Some(obs.detections.header.seq);
+        if ep.book.new_detection_frame(obs) {
             ep.detections.clear();
             for d in &obs.detections.items {
-                if !(d.score >= nav.min_detection_score as f32
-                    && d.range.is_finite()
-                    && d.bearing.is_finite())
-                {
+                if !MapBookkeeping::usable(d, nav.min_detection_score) {
                     continue;
                 }
                 let pos = toponav_map::landmark_position(pose, d.bearing, d.range);
@@ -152,9 +137,7 @@ impl HdqnAgent {
                 first_milestone = opt.target.node.is_none_or(|id| ep.reached_nodes.insert(id));
             }
         }
-        let hit = obs.scan.min_range() < (self.dwa.limits.radius + 0.03) as f32;
-        let new_hit = hit && !ep.in_contact;
-        ep.in_contact = hit;
+        let new_hit = ep.book.new_contact(obs, self.dwa.limits.radius);
         let reached_goal =
             reached_override.unwrap_or(p.dist(ep.goal) <= ep.goal_radius * ODOM_GOAL_FRACTION);
         let selected = ep.pending_selected.take();

@@ -24,6 +24,7 @@
 
 mod escape;
 
+use super::bookkeeping::{Exploration, MapBookkeeping};
 use super::config::TopoNavAgentConfig;
 use super::scan_space::scan_descriptor;
 use super::selection::{select_landmark, Candidate};
@@ -32,7 +33,7 @@ use crate::dwa::{obstacles_from_observation, DwaConfig, DwaPlanner};
 use crate::error::NavError;
 use crate::reward::{RewardShaper, StepEvents};
 use std::collections::HashSet;
-use toponav_core::{Agent, AgentSummary, EpisodeStart, Observation, Pose2, Twist, Vec2};
+use toponav_core::{Agent, AgentSummary, EpisodeStart, Observation, Twist, Vec2};
 use toponav_map::{NodeKind, TopoMap};
 
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -55,17 +56,13 @@ pub struct TopoNavAgent {
     start_node: Option<u32>,
     target: Target,
     prev_node: Option<u32>,
-    last_det_seq: Option<u64>,
     stuck_since_s: f64,
     stuck_best_m: f64,
-    driven_m: f64,
-    last_pose: Option<Pose2>,
-    near: HashSet<u32>,
+    /// Distance driven, explored area, visits, detector frames, contact.
+    book: MapBookkeeping,
     /// Nodes that were subgoals this episode (escape candidates exclude them).
     abandoned: HashSet<u32>,
     obstacles: Vec<Vec2>,
-    last_explored_m2: f64,
-    in_contact: bool,
     subgoals: Vec<Vec2>,
     stuck_recoveries: u32,
     generated: u32,
@@ -99,16 +96,11 @@ impl TopoNavAgent {
             start_node: None,
             target: Target::Goal,
             prev_node: None,
-            last_det_seq: None,
             stuck_since_s: 0.0,
             stuck_best_m: f64::INFINITY,
-            driven_m: 0.0,
-            last_pose: None,
-            near: HashSet::new(),
+            book: MapBookkeeping::default(),
             abandoned: HashSet::new(),
             obstacles: Vec::new(),
-            last_explored_m2: 0.0,
-            in_contact: false,
             subgoals: Vec::new(),
             stuck_recoveries: 0,
             generated: 0,
@@ -162,7 +154,7 @@ impl TopoNavAgent {
         self.target = t;
         self.stuck_since_s = time_s;
         self.stuck_best_m = f64::INFINITY;
-        self.driven_m = 0.0;
+        self.book.restart_leg();
         let tp = self.target_point(p);
         self.subgoals.push(tp);
     }
@@ -190,15 +182,10 @@ impl Agent for TopoNavAgent {
         let _ = self.map.add_node(NodeKind::Goal, start.goal, f, 0.0, None);
         self.prev_node = self.start_node;
         self.target = Target::Goal;
-        self.last_det_seq = None;
         self.stuck_since_s = 0.0;
         self.stuck_best_m = f64::INFINITY;
-        self.driven_m = 0.0;
-        self.last_pose = None;
-        self.near.clear();
+        self.book.reset();
         self.abandoned.clear();
-        self.last_explored_m2 = 0.0;
-        self.in_contact = false;
         self.subgoals.clear();
         self.stuck_recoveries = 0;
         self.generated = 0;
@@ -212,46 +199,28 @@ impl Agent for TopoNavAgent {
         }
         let t = obs.time;
         let p = pose.position();
-        if let Some(lp) = self.last_pose {
-            self.driven_m += lp.position().dist(p);
-        }
-        self.last_pose = Some(pose);
-        // Exploration bookkeeping: U(s) before marking, then frontiers reached.
-        let r = self.cfg.sensing_radius;
-        let uncertainty = self.map.unexplored_fraction(p, r);
-        let frontiers_reached = self
-            .map
-            .mark_explored(p, r)
-            .map(|v| v.len() as u32)
-            .unwrap_or(0);
-        let explored = self.map.explored_area_m2();
-        let gain = explored - self.last_explored_m2;
-        self.last_explored_m2 = explored;
-        // Visits: entering a node's visit radius counts one visit.
-        let now: HashSet<u32> = self
-            .map
-            .within(p, self.cfg.visit_radius)
-            .into_iter()
-            .collect();
-        for &id in now.difference(&self.near) {
-            let _ = self.map.record_visit(id);
-        }
-        self.near = now;
+        // Distance, U(s) before marking, frontiers reached, explored area,
+        // visits (entering a node's visit radius counts one).
+        let Exploration {
+            uncertainty,
+            frontiers_reached,
+            explored_gain_m2: gain,
+        } = self.book.step(
+            &mut self.map,
+            pose,
+            self.cfg.sensing_radius,
+            self.cfg.visit_radius,
+        );
 
         let mut new_subgoals = 0u32;
         let mut selected: Option<Vec<f32>> = None;
         // Algorithm 2, lines 5-13.
-        if self.last_det_seq != Some(obs.detections.header.seq) {
-            self.last_det_seq = Some(obs.detections.header.seq);
+        if self.book.new_detection_frame(obs) {
             let dets: Vec<_> = obs
                 .detections
                 .items
                 .iter()
-                .filter(|d| {
-                    d.score >= self.cfg.min_detection_score as f32
-                        && d.range.is_finite()
-                        && d.bearing.is_finite()
-                })
+                .filter(|d| MapBookkeeping::usable(d, self.cfg.min_detection_score))
                 .collect();
             if !dets.is_empty() {
                 let mut cands = Vec::with_capacity(dets.len());
@@ -308,7 +277,9 @@ impl Agent for TopoNavAgent {
             if let Target::Node(id) = self.target {
                 let _ = self.map.record_visit(id);
                 if let Some(prev) = self.prev_node.filter(|&q| q != id) {
-                    let _ = self.map.record_traversal(prev, id, true, self.driven_m);
+                    let _ = self
+                        .map
+                        .record_traversal(prev, id, true, self.book.driven_m());
                 }
                 self.prev_node = Some(id);
                 milestone = true;
@@ -326,7 +297,9 @@ impl Agent for TopoNavAgent {
                 // so Algorithm 1 does not pick the same spot again.
                 let _ = self.map.record_visit(id);
                 if let Some(prev) = self.prev_node.filter(|&q| q != id) {
-                    let _ = self.map.record_traversal(prev, id, false, self.driven_m);
+                    let _ = self
+                        .map
+                        .record_traversal(prev, id, false, self.book.driven_m());
                 }
             }
             self.stuck_recoveries += 1;
@@ -339,7 +312,7 @@ impl Agent for TopoNavAgent {
             }
         }
         // Reward bookkeeping (what the agent itself can know).
-        let hit = obs.scan.min_range() < (self.robot_radius + 0.03) as f32;
+        let new_hit = self.book.new_contact(obs, self.robot_radius);
         let reached_goal = p.dist(self.goal) <= self.goal_radius;
         self.shaper.step(&StepEvents {
             time_s: t,
@@ -353,9 +326,8 @@ impl Agent for TopoNavAgent {
             total_area_m2: self.cfg.area_total_m2,
             uncertainty,
             selected_subgoal: selected.as_deref(),
-            hit_obstacle: hit && !self.in_contact,
+            hit_obstacle: new_hit,
         });
-        self.in_contact = hit;
         if reached_goal {
             return Twist::ZERO;
         }
