@@ -1,7 +1,7 @@
 //! Landmark detections: what a detector (the CNN of the paper, or the
 //! simulator's oracle) reports for one camera frame.
 
-use crate::msgs::Header;
+use crate::header::Header;
 use serde::{Deserialize, Serialize};
 
 /// One detected landmark, object or tree.

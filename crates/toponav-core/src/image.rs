@@ -1,7 +1,7 @@
 //! Camera frames and the pinhole model that relates image columns to
 //! robot-frame bearings, shared by the simulator's camera and any detector.
 
-use crate::msgs::Header;
+use crate::header::Header;
 use serde::{Deserialize, Serialize};
 
 /// An RGB8 image, row-major, row 0 at the top, column 0 at the left.

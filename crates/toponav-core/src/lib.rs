@@ -20,6 +20,7 @@ pub mod exact;
 pub mod experience;
 pub mod fsutil;
 pub mod geometry;
+pub mod header;
 pub mod image;
 pub mod msgs;
 pub mod parse;

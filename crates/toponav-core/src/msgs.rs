@@ -2,20 +2,9 @@
 
 use crate::detection::Detections;
 use crate::geometry::{Pose2, Twist, Vec2};
+pub use crate::header::Header;
 use crate::image::Image;
 use serde::{Deserialize, Serialize};
-
-/// Timestamp and sequence number carried by every sensor reading.
-///
-/// A reading is *fresh* when its `seq` advanced; a robot at rest legitimately
-/// sees identical values, so freshness is never judged by content.
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
-pub struct Header {
-    /// Time the reading was taken, seconds of simulation (or ROS) time.
-    pub stamp: f64,
-    /// Sequence number, incremented by one per published reading of this sensor.
-    pub seq: u64,
-}
 
 /// A planar laser scan with REP-117 semantics.
 ///

@@ -19,7 +19,7 @@
 
 use std::sync::Arc;
 use toponav_core::Vec2;
-use toponav_eval::perception::detector_for;
+use toponav_eval::methods::detector_for;
 use toponav_eval::place::shared_place_model;
 use toponav_eval::teach::teach_traversal;
 use toponav_eval::TopoNavConfig;

@@ -3,7 +3,7 @@
 //! teach_stats -- SEED WORLDS` (default: training seed 100, 3 worlds).
 
 use std::sync::Arc;
-use toponav_eval::perception::detector_for;
+use toponav_eval::methods::detector_for;
 use toponav_eval::teach::teach_traversal;
 use toponav_eval::TopoNavConfig;
 use toponav_sim::coverage::FreeMask;

@@ -189,13 +189,8 @@ pub fn train_model(
     })
 }
 
-/// Loads (once per [`Models`]) the network stored at `path` (a relative path
-/// is looked up in the working folder, then in the repository).
+/// The temporal-distance network stored at `path`, loaded once per
+/// [`Models`] ([`Models::distance_net`]).
 pub fn shared_distance_model(path: &str, models: &Models) -> Result<Arc<DistanceNet>, EvalError> {
-    models.distance(path, DistanceNet::load, |e| {
-        format!(
-            "experience.distance_weights: {e} (train them with `toponav train-distance`, \
-             or set [experience] distance_model = \"ridge\")"
-        )
-    })
+    models.distance_net(path)
 }

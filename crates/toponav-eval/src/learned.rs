@@ -17,7 +17,7 @@
 use crate::config::TopoNavConfig;
 use crate::error::EvalError;
 use crate::models::Models;
-use crate::perception::resolve;
+use crate::paths::resolve;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::path::PathBuf;
@@ -124,7 +124,7 @@ fn agent_settings(
 ) -> Result<(HdqnConfig, TopoNavAgentConfig, DwaConfig), EvalError> {
     let h = hdqn_config_for(method, cfg)?;
     let mut t = cfg.toponav_for_sim();
-    if crate::perception::detector_for(method) != crate::perception::DetectorChoice::Oracle {
+    if crate::methods::detector_for(method) != crate::perception::DetectorChoice::Oracle {
         t.map.feature_threshold = cfg.perception.feature_threshold;
     }
     Ok((h, t, cfg.dwa_for_robot()))

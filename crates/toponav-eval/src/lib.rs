@@ -20,10 +20,10 @@ pub mod methods;
 pub mod metrics;
 pub mod models;
 pub mod offline;
+pub mod paths;
 pub mod perception;
 pub mod place;
 pub mod plan;
-pub mod probes;
 pub mod renamed;
 pub mod report;
 pub mod results;
@@ -43,3 +43,6 @@ pub use methods::MethodRegistry;
 pub use metrics::EpisodeRecord;
 pub use models::Models;
 pub use results::{aggregate_all, ResultRow, ResultsFile};
+/// The sub-controller's probe targets, scored at every validation round
+/// (`toponav train --probe-episodes`).
+pub use train::probes;

@@ -12,7 +12,7 @@
 //! and a fresh one are identical.
 
 use crate::error::EvalError;
-use crate::perception::resolve;
+use crate::paths::resolve;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex, MutexGuard};
@@ -87,6 +87,30 @@ impl Models {
         explain: impl FnOnce(E) -> String,
     ) -> Result<Arc<DetectorModel>, EvalError> {
         Self::model(&self.detectors, path, load, explain)
+    }
+
+    /// `placenav`'s place descriptor stored at `path`
+    /// (`[experience] place_weights`), loaded once; a relative path is looked
+    /// up in the working folder, then in the repository.
+    pub fn place_net(&self, path: &str) -> Result<Arc<PlaceNet>, EvalError> {
+        self.place(path, PlaceNet::load, |e| {
+            format!(
+                "experience.place_weights: {e} (train them with `toponav train-place`, \
+                 or set [experience] place_descriptor = \"features\")"
+            )
+        })
+    }
+
+    /// `ving`/`ltvn`'s temporal-distance network stored at `path`
+    /// (`[experience] distance_weights`), loaded once; a relative path is
+    /// looked up in the working folder, then in the repository.
+    pub fn distance_net(&self, path: &str) -> Result<Arc<DistanceNet>, EvalError> {
+        self.distance(path, DistanceNet::load, |e| {
+            format!(
+                "experience.distance_weights: {e} (train them with `toponav train-distance`, \
+                 or set [experience] distance_model = \"ridge\")"
+            )
+        })
     }
 
     /// The place descriptor at `path` (see [`Models::model`]).

@@ -5,8 +5,9 @@
 
 use crate::error::EvalError;
 use crate::models::Models;
+pub use crate::paths::resolve;
 use serde::{Deserialize, Serialize};
-use std::path::{Path, PathBuf};
+
 use std::sync::Arc;
 use toponav_learn::detector::{load_detector, CnnDetector, DetectorModel};
 use toponav_sim::sensors::CameraConfig;
@@ -56,27 +57,6 @@ pub enum DetectorChoice {
     CnnNoAttention,
 }
 
-/// Which detector each built-in method uses
-/// ([`crate::methods::MethodSpec::detector`]); the oracle for any other
-/// name.
-pub fn detector_for(method: &str) -> DetectorChoice {
-    crate::methods::spec(method).map_or(DetectorChoice::Oracle, |m| m.detector)
-}
-
-/// Resolves a weights path: as given, else relative to the repository root.
-pub fn resolve(path: &str) -> PathBuf {
-    let p = PathBuf::from(path);
-    if p.is_absolute() || p.exists() {
-        return p;
-    }
-    let repo = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..").join(&p);
-    if repo.exists() {
-        repo
-    } else {
-        p
-    }
-}
-
 /// The detector model stored at `path`, loaded once per [`Models`].
 pub fn shared_model(path: &str, models: &Models) -> Result<Arc<DetectorModel>, EvalError> {
     models.detector(
@@ -87,11 +67,6 @@ pub fn shared_model(path: &str, models: &Models) -> Result<Arc<DetectorModel>, E
 }
 
 impl PerceptionConfig {
-    /// Plugs the detector `method` uses into `env` (nothing for the oracle).
-    pub fn plug(&self, env: &mut Env, method: &str, models: &Models) -> Result<(), EvalError> {
-        self.plug_choice(env, detector_for(method), models)
-    }
-
     /// Plugs the detector `choice` into `env` (nothing for the oracle).
     pub fn plug_choice(
         &self,

@@ -184,14 +184,8 @@ pub fn train_place_model(
     })
 }
 
-/// Loads (once per [`Models`]) the place descriptor stored at `path` (a
-/// relative path is looked up in the working folder, then in the
-/// repository).
+/// The place descriptor stored at `path`, loaded once per [`Models`]
+/// ([`Models::place_net`]).
 pub fn shared_place_model(path: &str, models: &Models) -> Result<Arc<PlaceNet>, EvalError> {
-    models.place(path, PlaceNet::load, |e| {
-        format!(
-            "experience.place_weights: {e} (train them with `toponav train-place`, \
-             or set [experience] place_descriptor = \"features\")"
-        )
-    })
+    models.place_net(path)
 }

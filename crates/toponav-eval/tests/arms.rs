@@ -6,8 +6,8 @@
 use std::sync::Arc;
 use toponav_core::Agent;
 use toponav_eval::arm::Arm;
+use toponav_eval::methods::detector_for;
 use toponav_eval::methods::make_agent;
-use toponav_eval::perception::detector_for;
 use toponav_eval::teach::{prepare_agent, teach_traversal};
 use toponav_eval::TopoNavConfig;
 use toponav_nav::experience::GlobalLocaliser;

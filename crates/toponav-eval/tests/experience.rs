@@ -6,8 +6,8 @@
 use std::sync::Arc;
 use toponav_core::Agent;
 use toponav_eval::evaluate::{run_plan, EvalPlan, ScenarioSource};
+use toponav_eval::methods::detector_for;
 use toponav_eval::methods::make_agent;
-use toponav_eval::perception::detector_for;
 use toponav_eval::runner::{episode_seed, run_episode, EpisodeId};
 use toponav_eval::teach::{prepare_agent, teach_traversal};
 use toponav_eval::EpisodeRecord;

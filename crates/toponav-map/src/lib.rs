@@ -57,6 +57,7 @@ pub mod node;
 mod observe;
 mod persist;
 mod planner;
+mod search_state;
 mod spatial;
 
 pub use bench::{bench_graph, SplitMix64};

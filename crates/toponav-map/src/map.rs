@@ -8,7 +8,7 @@ use crate::edge::Edge;
 use crate::error::{check_position, check_time, TopoMapError};
 use crate::explored::ExploredGrid;
 use crate::node::{Node, NodeKind};
-use crate::planner::ScratchCell;
+use crate::search_state::ScratchCell;
 use crate::spatial::{FastMap, SpatialHash};
 use toponav_core::Vec2;
 

@@ -11,85 +11,7 @@
 
 use crate::error::TopoMapError;
 use crate::map::TopoMap;
-use std::cmp::Ordering;
-use std::collections::BinaryHeap;
-use std::sync::{Mutex, TryLockError};
-
-/// Per-slot search state (16 bytes).
-#[derive(Debug, Clone, Copy, Default)]
-struct Cell {
-    /// Best cost found so far, metres-equivalent.
-    g: f64,
-    /// Slot of the predecessor on the best path (`u32::MAX` at the source).
-    parent: u32,
-    /// `generation` while the slot is open in the current search,
-    /// `generation + 1` once settled; anything else means unseen.
-    stamp: u32,
-}
-
-/// Heap entry (16 bytes) ordered as a min-heap on `f`, then slot. Costs are
-/// non-negative, so comparing IEEE bit patterns orders them.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-struct Item {
-    f_bits: u64,
-    slot: u32,
-}
-
-impl Ord for Item {
-    fn cmp(&self, o: &Self) -> Ordering {
-        o.f_bits.cmp(&self.f_bits).then(o.slot.cmp(&self.slot))
-    }
-}
-impl PartialOrd for Item {
-    fn partial_cmp(&self, o: &Self) -> Option<Ordering> {
-        Some(self.cmp(o))
-    }
-}
-
-/// Reusable search buffers.
-#[derive(Debug, Default)]
-pub(crate) struct PlanScratch {
-    cells: Vec<Cell>,
-    generation: u32,
-    heap: BinaryHeap<Item>,
-}
-
-impl PlanScratch {
-    /// Starts a search over `n` slots.
-    fn begin(&mut self, n: usize) {
-        if self.cells.len() < n {
-            self.cells.resize(n, Cell::default());
-        }
-        if self.generation >= u32::MAX - 3 {
-            self.cells.iter_mut().for_each(|c| c.stamp = 0);
-            self.generation = 0;
-        }
-        self.generation += 2;
-        self.heap.clear();
-    }
-}
-
-/// The map's planning scratch behind a lock, so that planning takes `&self`
-/// and the map stays `Sync`; a contended lock falls back to fresh buffers.
-/// Cloning gives empty buffers.
-#[derive(Debug, Default)]
-pub(crate) struct ScratchCell(Mutex<PlanScratch>);
-
-impl Clone for ScratchCell {
-    fn clone(&self) -> Self {
-        Self::default()
-    }
-}
-
-impl ScratchCell {
-    fn with<R>(&self, f: impl FnOnce(&mut PlanScratch) -> R) -> R {
-        match self.0.try_lock() {
-            Ok(mut g) => f(&mut g),
-            Err(TryLockError::Poisoned(p)) => f(&mut p.into_inner()),
-            Err(TryLockError::WouldBlock) => f(&mut PlanScratch::default()),
-        }
-    }
-}
+use crate::search_state::{Cell, Item, PlanScratch};
 
 /// Scale on the Euclidean heuristic: a hair below one, so rounding in the
 /// distance computations can never make it overestimate.
@@ -236,6 +158,7 @@ impl TopoMap {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use std::collections::BinaryHeap;
 
     #[test]
     fn heap_pops_smallest_f_then_smallest_slot() {

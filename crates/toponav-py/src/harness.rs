@@ -16,7 +16,7 @@ use pyo3::types::PyDict;
 use std::path::PathBuf;
 use std::sync::{Arc, Mutex};
 use toponav_eval::evaluate::{run_plan_with, EvalPlan, RunOptions, ScenarioSource};
-use toponav_eval::perception::detector_for;
+use toponav_eval::methods::detector_for;
 use toponav_eval::user_run::write_run_files;
 use toponav_eval::MethodRegistry;
 use toponav_learn::hdqn::{ExternalPolicy, Level, MetaQuery, SubQuery};

@@ -24,7 +24,7 @@ pub struct SimConfig {
     /// Scenario generation.
     pub scenario: ScenarioConfig,
     /// Oracle landmark detector (the simulator's stand-in for the CNN).
-    pub oracle: crate::sensors::OracleConfig,
+    pub oracle: OracleConfig,
     /// Injected sensor faults (all off by default; `--faults`).
     pub faults: crate::faults::FaultConfig,
 }
@@ -466,5 +466,45 @@ impl SimConfig {
             "must be at most 1 m",
         )?;
         Ok(())
+    }
+}
+
+/// Oracle detector settings.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct OracleConfig {
+    /// Horizontal field of view of the camera, degrees.
+    pub fov_deg: f64,
+    /// Maximum detection range, metres (also the coverage range by default).
+    pub max_range: f64,
+    /// Detection rate, Hz.
+    pub rate_hz: f64,
+    /// Probability that a visible landmark is missed.
+    pub false_negative: f64,
+    /// Expected spurious detections per frame.
+    pub false_positive_rate: f64,
+    /// Bearing noise standard deviation, radians.
+    pub bearing_noise_sd: f64,
+    /// Range noise standard deviation, as a fraction of the range.
+    pub range_noise_frac: f64,
+    /// Feature noise standard deviation (per component).
+    pub feature_noise_sd: f64,
+    /// Length of the feature vector `f` (contract: 64).
+    pub feature_len: usize,
+}
+
+impl Default for OracleConfig {
+    fn default() -> Self {
+        Self {
+            fov_deg: 90.0,
+            max_range: 10.0,
+            rate_hz: 2.0,
+            false_negative: 0.1,
+            false_positive_rate: 0.05,
+            bearing_noise_sd: 0.02,
+            range_noise_frac: 0.03,
+            feature_noise_sd: 0.03,
+            feature_len: 64,
+        }
     }
 }

@@ -8,7 +8,7 @@ use crate::error::EvalError;
 use crate::learned::is_learned;
 use crate::metrics::EpisodeRecord;
 use crate::models::Models;
-use crate::perception::resolve;
+use crate::paths::resolve;
 use crate::plan::EvalPlan;
 use std::collections::BTreeSet;
 use std::path::PathBuf;

@@ -98,10 +98,9 @@ pub(super) fn experience(
     let base = name.strip_suffix("-ridge");
     let model: Option<std::sync::Arc<dyn TemporalDistance>> =
         match (base, cfg.experience.distance_model) {
-            (None, DistanceModel::Learned) => Some(crate::distance::shared_distance_model(
-                &cfg.experience.distance_weights,
-                models,
-            )?),
+            (None, DistanceModel::Learned) => {
+                Some(models.distance_net(&cfg.experience.distance_weights)?)
+            }
             _ => None,
         };
     let (exp, dwa) = (cfg.experience.clone(), cfg.dwa_for_robot());
@@ -116,7 +115,7 @@ pub(super) fn experience(
     };
     Ok(match base {
         None => agent,
-        Some(_) => Box::new(crate::renamed::Renamed {
+        Some(_) => Box::new(super::Renamed {
             name: name.to_string(),
             inner: agent,
         }),
@@ -135,10 +134,7 @@ pub(super) fn placenav(
     use toponav_nav::experience::{PlaceAppearance, PlaceEncoder};
     let learned = name == "placenav" && cfg.experience.place_descriptor == PlaceAppearance::Learned;
     let encoder: Option<std::sync::Arc<dyn PlaceEncoder>> = if learned {
-        Some(crate::place::shared_place_model(
-            &cfg.experience.place_weights,
-            models,
-        )?)
+        Some(models.place_net(&cfg.experience.place_weights)?)
     } else {
         None
     };
@@ -150,7 +146,7 @@ pub(super) fn placenav(
     Ok(if name == "placenav" {
         Box::new(agent)
     } else {
-        Box::new(crate::renamed::Renamed {
+        Box::new(super::Renamed {
             name: name.to_string(),
             inner: Box::new(agent),
         })

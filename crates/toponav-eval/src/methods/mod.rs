@@ -3,15 +3,32 @@
 //! user's own methods join ([`MethodRegistry`]).
 
 mod build;
+mod renamed;
 pub mod table;
 
+pub use renamed::Renamed;
 pub use table::{spec, MethodSpec, METHODS};
 
 use crate::config::TopoNavConfig;
 use crate::error::EvalError;
 use crate::models::Models;
-use crate::perception::{detector_for, DetectorChoice};
+use crate::perception::{DetectorChoice, PerceptionConfig};
 use toponav_core::Agent;
+use toponav_sim::Env;
+
+/// Which detector each built-in method uses
+/// ([`crate::methods::MethodSpec::detector`]); the oracle for any other
+/// name.
+pub fn detector_for(method: &str) -> DetectorChoice {
+    spec(method).map_or(DetectorChoice::Oracle, |m| m.detector)
+}
+
+impl PerceptionConfig {
+    /// Plugs the detector `method` uses into `env` (nothing for the oracle).
+    pub fn plug(&self, env: &mut Env, method: &str, models: &Models) -> Result<(), EvalError> {
+        self.plug_choice(env, detector_for(method), models)
+    }
+}
 
 /// Whether `name` is a built-in method's.
 pub fn is_contract_method(name: &str) -> bool {
@@ -107,7 +124,7 @@ pub type AgentFactory = dyn Fn(&TopoNavConfig) -> Result<Box<dyn Agent>, EvalErr
 /// custom_method`. Registered methods get the simulator's oracle landmark
 /// detector in `Observation::detections` unless registered with another
 /// ([`MethodRegistry::register_with_detector`]; built-in methods use the
-/// one [`crate::perception::detector_for`] names), and a
+/// one [`detector_for`] names), and a
 /// teach traversal and lifelong episodes if their agent asks for them
 /// ([`Agent::needs_experience`], [`Agent::lifelong`]).
 #[derive(Default)]
@@ -188,7 +205,7 @@ impl MethodRegistry {
     }
 
     /// The detector plugged for `name`: a registered method's own, else
-    /// the built-in choice ([`crate::perception::detector_for`]).
+    /// the built-in choice ([`detector_for`]).
     pub fn detector(&self, name: &str) -> DetectorChoice {
         self.custom
             .iter()

@@ -110,7 +110,7 @@ pub fn write_report(input: ReportInput, parts: ReportParts) -> Result<(), EvalEr
         &json!({"schema": 1, "reference": reference, "comparisons": comparisons}),
     )?;
     report.push_str(&super::perception::perception_section(
-        &crate::perception::resolve("assets/detector/detector_eval.json"),
+        &crate::paths::resolve("assets/detector/detector_eval.json"),
         &plan.methods,
         rows,
     ));

@@ -53,7 +53,7 @@ pub fn perception_section(eval_file: &Path, methods: &[String], rows: &[ResultRo
     let uses: Vec<String> = methods
         .iter()
         .map(|m| {
-            let d = match crate::perception::detector_for(m) {
+            let d = match crate::methods::detector_for(m) {
                 _ if matches!(
                     m.as_str(),
                     "dwa" | "frontier" | "frontier-nearest" | "topomap" | "dqn"

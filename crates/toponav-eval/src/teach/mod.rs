@@ -19,17 +19,17 @@
 //! not re-registered: the keyframes carry the teach robot's dead-reckoned
 //! pose, chained from the tour's start, drift included.
 
-mod config;
 mod tour;
 
-pub use config::TeachConfig;
+pub use crate::config::TeachConfig;
 pub use tour::{keyframe_image, teach_traversal, KEYFRAME_IMAGE_SCALE};
 
 use crate::arm::{Arm, TourUse};
 use crate::config::TopoNavConfig;
 use crate::error::EvalError;
+use crate::methods::detector_for;
 use crate::models::Models;
-use crate::perception::{detector_for, DetectorChoice};
+use crate::perception::DetectorChoice;
 use std::sync::Arc;
 use toponav_core::{Agent, Experience, Pose2};
 use toponav_sim::coverage::FreeMask;

@@ -115,7 +115,7 @@ impl<'a> TourPlan<'a> {
 
 /// Records the teach traversal of `world` (seeded by `seed`, the world's
 /// seed) with `detector`, the one the method that will use it sees
-/// ([`crate::perception::detector_for`]), so that its keyframes' `f_ROI`
+/// ([`crate::methods::detector_for`]), so that its keyframes' `f_ROI`
 /// match what the method observes in its episodes.
 pub fn teach_traversal(
     world: &Arc<World>,

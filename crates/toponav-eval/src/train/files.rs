@@ -5,11 +5,11 @@
 //! (how they were made). [`RunFiles`] keeps them in step with the loop's
 //! events; on `--resume` it keeps only the rows up to the checkpoint.
 
+use super::probes::ProbeRound;
 use super::{BarnSplit, TrainState, Validation};
 use crate::error::EvalError;
 use crate::io::{find_dir, write_atomic, write_dir_atomic, write_json};
 use crate::metrics::EpisodeRecord;
-use crate::probes::ProbeRound;
 use crate::viz::plot::{LineChart, Series};
 use serde_json::{json, Value};
 use std::collections::VecDeque;

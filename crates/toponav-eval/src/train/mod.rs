@@ -7,6 +7,7 @@
 //! atomically, so `--resume` continues exactly.
 
 pub mod files;
+pub mod probes;
 
 use crate::config::TopoNavConfig;
 use crate::error::EvalError;
@@ -246,7 +247,7 @@ pub enum TrainEvent<'a> {
     /// A validation round ended.
     Validated(&'a Validation),
     /// The probes after a validation round ended.
-    Probed(&'a crate::probes::ProbeRound),
+    Probed(&'a probes::ProbeRound),
     /// A checkpoint is about to be written (with this state): files that
     /// must not fall behind the checkpoint (the logs up to it) are written
     /// now; a resume drops rows past its checkpoint, never misses one.
@@ -432,7 +433,7 @@ pub fn train(
     // The detector of this run, loaded once.
     let models = Models::new();
     let mut current: Option<(u64, String, u64, Arc<World>)> = None;
-    let mut probe_set: Option<crate::probes::ProbeSet> = None;
+    let mut probe_set: Option<probes::ProbeSet> = None;
     while state.env_steps < plan.steps {
         let (w, pair) = (state.cursor / ppw, state.cursor % ppw);
         if current.as_ref().map(|c| c.0) != Some(w) {
@@ -468,13 +469,11 @@ pub fn train(
                 // The probe set is fixed: built at the first round of the sitting.
                 let set = match &probe_set {
                     Some(set) => set,
-                    None => probe_set.insert(crate::probes::ProbeSet::new(
-                        plan,
-                        cfg,
-                        plan.probe_episodes,
-                    )?),
+                    None => {
+                        probe_set.insert(probes::ProbeSet::new(plan, cfg, plan.probe_episodes)?)
+                    }
                 };
-                if let Some(p) = crate::probes::run_probes(agent, cfg, set, state.env_steps)? {
+                if let Some(p) = probes::run_probes(agent, cfg, set, state.env_steps)? {
                     on(TrainEvent::Probed(&p));
                 }
             }

@@ -7,7 +7,8 @@
 
 use anyhow::Result;
 use toponav_core::{CameraIntrinsics, Detections, Detector, Header, Image, LaserScan};
-use toponav_eval::perception::{detector_for, shared_model, DetectorChoice};
+use toponav_eval::methods::detector_for;
+use toponav_eval::perception::{shared_model, DetectorChoice};
 use toponav_eval::TopoNavConfig;
 use toponav_learn::detector::cnn::CnnDetector;
 

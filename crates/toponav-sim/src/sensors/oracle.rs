@@ -9,51 +9,11 @@
 //! nearly the same feature: re-identification is as ambiguous as it is for a
 //! camera, which is why `IsNewNode` needs a spatial gate.
 
+pub use crate::config::OracleConfig;
 use crate::world::{Appearance, ObjectClass, World};
 use rand::Rng;
 use rand_distr::{Distribution, StandardNormal};
-use serde::{Deserialize, Serialize};
 use toponav_core::{Detection, Detections, Header, Pose2, Vec2};
-
-/// Oracle detector settings.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct OracleConfig {
-    /// Horizontal field of view of the camera, degrees.
-    pub fov_deg: f64,
-    /// Maximum detection range, metres (also the coverage range by default).
-    pub max_range: f64,
-    /// Detection rate, Hz.
-    pub rate_hz: f64,
-    /// Probability that a visible landmark is missed.
-    pub false_negative: f64,
-    /// Expected spurious detections per frame.
-    pub false_positive_rate: f64,
-    /// Bearing noise standard deviation, radians.
-    pub bearing_noise_sd: f64,
-    /// Range noise standard deviation, as a fraction of the range.
-    pub range_noise_frac: f64,
-    /// Feature noise standard deviation (per component).
-    pub feature_noise_sd: f64,
-    /// Length of the feature vector `f` (contract: 64).
-    pub feature_len: usize,
-}
-
-impl Default for OracleConfig {
-    fn default() -> Self {
-        Self {
-            fov_deg: 90.0,
-            max_range: 10.0,
-            rate_hz: 2.0,
-            false_negative: 0.1,
-            false_positive_rate: 0.05,
-            bearing_noise_sd: 0.02,
-            range_noise_frac: 0.03,
-            feature_noise_sd: 0.03,
-            feature_len: 64,
-        }
-    }
-}
 
 fn splitmix(mut x: u64) -> u64 {
     x = x.wrapping_add(0x9E37_79B9_7F4A_7C15);

@@ -19,10 +19,10 @@
 //! apart from the validation rounds' worlds; no detector is plugged in
 //! (the sub-controller does not see detections).
 
+use super::{Learner, TrainPlan};
 use crate::config::TopoNavConfig;
 use crate::error::EvalError;
 use crate::runner::{episode_seed, run_episode, EpisodeId};
-use crate::train::{Learner, TrainPlan};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use std::sync::Arc;

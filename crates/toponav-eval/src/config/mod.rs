@@ -1,5 +1,9 @@
 //! The resolved TopoNav configuration: one typed section per component.
 
+mod teach;
+
+pub use teach::TeachConfig;
+
 use crate::error::EvalError;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
@@ -39,7 +43,7 @@ pub struct TopoNavConfig {
     /// The experience-based baselines (`placenav`, `ving`, `ltvn`).
     pub experience: toponav_nav::ExperienceConfig,
     /// The prior-experience budget: one teach traversal per world.
-    pub teach: crate::teach::TeachConfig,
+    pub teach: TeachConfig,
 }
 
 /// `[dwa]` keys that were the robot's limits until they became one struct
