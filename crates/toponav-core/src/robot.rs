@@ -1,6 +1,7 @@
 //! The robot's kinematic limits: one struct that the simulator's robot
-//! (`[sim.robot]`) and every local planner (the DWA) share, so that a
-//! controller never plans with limits the robot does not have.
+//! (`[sim.robot]`, which checks their ranges) and every local planner (the
+//! DWA) share, so that a controller never plans with limits the robot does
+//! not have.
 
 use serde::{Deserialize, Serialize};
 
@@ -50,33 +51,6 @@ impl RobotLimits {
     pub fn v_min(&self) -> f64 {
         -self.v_reverse_max
     }
-
-    /// Checks every field against its range; the error names the field
-    /// under `prefix` (for example `sim.robot.v_max`).
-    pub fn validate(&self, prefix: &str) -> Result<(), crate::CoreError> {
-        let bad = |field: &str, message: &str| crate::CoreError::OutOfRange {
-            field: format!("{prefix}{field}"),
-            message: message.to_string(),
-        };
-        let pos = |v: f64, f: &str| {
-            (v.is_finite() && v > 0.0)
-                .then_some(())
-                .ok_or_else(|| bad(f, &format!("must be finite and > 0, got {v}")))
-        };
-        pos(self.radius, "radius")?;
-        pos(self.v_max, "v_max")?;
-        if !(self.v_reverse_max.is_finite() && self.v_reverse_max >= 0.0) {
-            return Err(bad(
-                "v_reverse_max",
-                &format!("must be finite and >= 0, got {}", self.v_reverse_max),
-            ));
-        }
-        pos(self.w_max, "w_max")?;
-        pos(self.acc_v, "acc_v")?;
-        pos(self.acc_w, "acc_w")?;
-        pos(self.dt, "dt")?;
-        Ok(())
-    }
 }
 
 #[cfg(test)]
@@ -84,33 +58,12 @@ mod tests {
     use super::*;
 
     #[test]
-    fn defaults_are_valid_and_v_min_is_minus_the_reverse_speed() {
-        let l = RobotLimits::default();
-        l.validate("").unwrap();
-        assert_eq!(l.v_min(), 0.0);
+    fn v_min_is_minus_the_reverse_speed() {
+        assert_eq!(RobotLimits::default().v_min(), 0.0);
         let r = RobotLimits {
             v_reverse_max: 0.4,
-            ..l
+            ..RobotLimits::default()
         };
         assert_eq!(r.v_min(), -0.4);
-    }
-
-    #[test]
-    fn a_bad_field_is_named_with_its_prefix() {
-        let l = RobotLimits {
-            acc_w: f64::NAN,
-            ..RobotLimits::default()
-        };
-        let e = l.validate("sim.robot.").unwrap_err().to_string();
-        assert!(e.starts_with("sim.robot.acc_w:"), "{e}");
-        let l = RobotLimits {
-            v_reverse_max: -1.0,
-            ..RobotLimits::default()
-        };
-        assert!(l
-            .validate("")
-            .unwrap_err()
-            .to_string()
-            .starts_with("v_reverse_max"));
     }
 }

@@ -93,7 +93,7 @@ impl Models {
     /// (`[experience] place_weights`), loaded once; a relative path is looked
     /// up in the working folder, then in the repository.
     pub fn place_net(&self, path: &str) -> Result<Arc<PlaceNet>, EvalError> {
-        self.place(path, PlaceNet::load, |e| {
+        Self::model(&self.places, path, PlaceNet::load, |e| {
             format!(
                 "experience.place_weights: {e} (train them with `toponav train-place`, \
                  or set [experience] place_descriptor = \"features\")"
@@ -105,32 +105,12 @@ impl Models {
     /// (`[experience] distance_weights`), loaded once; a relative path is
     /// looked up in the working folder, then in the repository.
     pub fn distance_net(&self, path: &str) -> Result<Arc<DistanceNet>, EvalError> {
-        self.distance(path, DistanceNet::load, |e| {
+        Self::model(&self.distances, path, DistanceNet::load, |e| {
             format!(
                 "experience.distance_weights: {e} (train them with `toponav train-distance`, \
                  or set [experience] distance_model = \"ridge\")"
             )
         })
-    }
-
-    /// The place descriptor at `path` (see [`Models::model`]).
-    pub(crate) fn place<E>(
-        &self,
-        path: &str,
-        load: impl FnOnce(&Path) -> Result<PlaceNet, E>,
-        explain: impl FnOnce(E) -> String,
-    ) -> Result<Arc<PlaceNet>, EvalError> {
-        Self::model(&self.places, path, load, explain)
-    }
-
-    /// The temporal-distance network at `path` (see [`Models::model`]).
-    pub(crate) fn distance<E>(
-        &self,
-        path: &str,
-        load: impl FnOnce(&Path) -> Result<DistanceNet, E>,
-        explain: impl FnOnce(E) -> String,
-    ) -> Result<Arc<DistanceNet>, EvalError> {
-        Self::model(&self.distances, path, load, explain)
     }
 
     /// The model stored at `path` (a relative path is looked up in the
@@ -186,16 +166,34 @@ mod tests {
             loads += 1;
             Err("broken".into())
         };
-        let e = models
-            .distance("no/such/net.safetensors", &mut load, |e| {
-                format!("net: {e}")
-            })
-            .unwrap_err();
+        let e = Models::model(
+            &models.distances,
+            "no/such/net.safetensors",
+            &mut load,
+            |e| format!("net: {e}"),
+        )
+        .unwrap_err();
         assert!(e.to_string().contains("no/such/net.safetensors"), "{e}");
         assert!(e.to_string().contains("net: broken"), "{e}");
         // A failed load is not kept: the next call tries again.
-        let _ = models.distance("no/such/net.safetensors", &mut load, |e| e);
+        let _ = Models::model(
+            &models.distances,
+            "no/such/net.safetensors",
+            &mut load,
+            |e| e,
+        );
         assert_eq!(loads, 2);
+        // A loaded model is kept: the second call does not load again.
+        let cache: ModelCache<u32> = ModelCache::default();
+        let mut ok_loads = 0;
+        let mut ok = |_: &Path| -> Result<u32, String> {
+            ok_loads += 1;
+            Ok(7)
+        };
+        let a = Models::model(&cache, "some/model", &mut ok, |e| e).unwrap();
+        let b = Models::model(&cache, "some/model", &mut ok, |e| e).unwrap();
+        assert!(Arc::ptr_eq(&a, &b) && *a == 7);
+        assert_eq!(ok_loads, 1);
         // Two values share nothing.
         assert!(Models::new().tours().is_empty());
         models.keep_tour("k".into(), ("w".into(), 7, Arc::new(Experience::default())));

@@ -142,7 +142,7 @@ impl DwaConfig {
     /// Checks every field against its documented range.
     pub fn validate(&self) -> Result<(), NavError> {
         let l = &self.limits;
-        positive("limits.radius", l.radius)?;
+        non_negative("limits.radius", l.radius)?;
         positive("limits.v_max", l.v_max)?;
         non_negative("limits.v_reverse_max", l.v_reverse_max)?;
         positive("limits.w_max", l.w_max)?;
